@@ -1,0 +1,68 @@
+#pragma once
+// One trial: the contract between the runner (experiments/runner*) and the
+// closed-loop simulation (experiments/trial.cpp, which wires engine/ and
+// controller/ together). The runner sees only these types.
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace ctcr::experiments {
+
+/// Which trial of a plan to run.
+struct TrialSpec {
+  std::string plan_name;     ///< plan file stem, e.g. "bowl"
+  std::string scenario;      ///< "bowl", "two_spheres", "terrain_flat", "terrain_curved"
+  int placement = 0;         ///< index into the scenario's placements
+  std::uint64_t seed = 0;    ///< every random draw of the trial comes from this
+  std::string trial_id;      ///< unique within a plan, e.g. "bowl-p0-s1"
+};
+
+/// One contact episode between the tube body and the phantom.
+struct CollisionEvent {
+  double t_start_s = 0.0;
+  double t_end_s = 0.0;
+  double max_depth_m = 0.0;
+  std::string tube;              ///< "inner", "middle" or "outer"
+  std::string controller_state;  ///< state when the contact started
+};
+
+/// A sample of the trial's course, at the controller's decision times.
+struct TimelineSample {
+  double t_s = 0.0;
+  std::string state;
+  double removed_fraction = 0.0;
+  double p_W_tip_m[3] = {0.0, 0.0, 0.0};
+  double min_clearance_m = 0.0;  ///< tube-phantom clearance (<0 when penetrating)
+};
+
+/// The outcome of one trial (DESIGN.md step 6).
+struct TrialRecord {
+  TrialSpec spec;
+  std::string status = "failed";  ///< "finished", "timeout" or "failed"
+  std::string reason;             ///< why it ended (or failed)
+  int liquid_particles = 0;
+  double liquid_mL = 0.0;
+  double removed_percent = 0.0;
+  double execution_time_s = 0.0;  ///< simulated time to Finish Suction (or the cap)
+  int actions = 0;                ///< commands issued by the decision unit
+  int homing_count = 0;
+  int ik_table_fallbacks = 0;
+  double max_penetration_m = 0.0;
+  double controller_rate_hz = 0.0;  ///< measured wall-clock rate of one controller cycle
+  std::map<std::string, double> state_durations_s;
+  std::vector<CollisionEvent> collisions;
+  std::vector<TimelineSample> timeline;
+};
+
+/// Live progress for the runner's display.
+struct Progress {
+  double sim_time_s = 0.0;
+  std::string state;
+  double removed_fraction = 0.0;
+};
+using ProgressFn = std::function<void(const Progress&)>;
+
+}  // namespace ctcr::experiments

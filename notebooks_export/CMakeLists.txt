@@ -1,0 +1,1 @@
+# notebooks_export/: notebook writer (see README.md)

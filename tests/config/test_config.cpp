@@ -1,0 +1,139 @@
+// The configuration layer: defaults, ranges, types, unknown keys, messages.
+#include "tools/config/config.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+namespace ctcr::config {
+namespace {
+
+struct Inner {
+  double length_mm = 80.0;
+  int samples = 10;
+  template <class A> void Serialize(A& a) {
+    a("length_mm", length_mm, 0.0, 500.0, "Tube length");
+    a("samples", samples, 1, 1000, "Samples along the tube");
+  }
+};
+
+struct Outer {
+  bool enabled = true;
+  std::string method = "dfsph";
+  std::string name = "bowl";
+  Inner inner;
+  std::vector<Inner> more;
+  std::array<double, 3> p_mm{0, 0, 0};
+  double lo = 0.0, hi = 1.0;
+  template <class A> void Serialize(A& a) {
+    a("enabled", enabled, "Switch");
+    a.Choice("method", method, {"dfsph", "pbf"}, "Pressure solver");
+    a("name", name, "Name");
+    a("inner", inner, "Nested");
+    a("more", more, "List of nested");
+    a("p_mm", p_mm, -100.0, 100.0, "A point");
+    a("lo", lo, -10.0, 10.0, "Lower");
+    a("hi", hi, -10.0, 10.0, "Upper");
+  }
+  std::string Check() const { return lo <= hi ? "" : "lo must not exceed hi"; }
+};
+
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    LoadYamlString<Outer>(yaml, "plan.yaml");
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, DefaultsSurviveAnEmptyDocument) {
+  Outer o = LoadYamlString<Outer>("", "plan.yaml");
+  EXPECT_TRUE(o.enabled);
+  EXPECT_EQ(o.method, "dfsph");
+  EXPECT_DOUBLE_EQ(o.inner.length_mm, 80.0);
+}
+
+TEST(Config, ReadsEveryFieldKind) {
+  Outer o = LoadYamlString<Outer>(
+      "enabled: false\nmethod: pbf\nname: terrain\ninner: {length_mm: 12.5, samples: 3}\n"
+      "more: [{samples: 2}, {length_mm: 1}]\np_mm: [1, -2, 3.5]\n",
+      "plan.yaml");
+  EXPECT_FALSE(o.enabled);
+  EXPECT_EQ(o.method, "pbf");
+  EXPECT_EQ(o.name, "terrain");
+  EXPECT_DOUBLE_EQ(o.inner.length_mm, 12.5);
+  EXPECT_EQ(o.inner.samples, 3);
+  ASSERT_EQ(o.more.size(), 2u);
+  EXPECT_EQ(o.more[0].samples, 2);
+  EXPECT_DOUBLE_EQ(o.more[1].length_mm, 1.0);
+  EXPECT_DOUBLE_EQ(o.p_mm[2], 3.5);
+}
+
+TEST(Config, OutOfRangeNamesFileLineKeyValueAndRange) {
+  std::string e = ErrorOf("name: x\ninner:\n  length_mm: 900\n");
+  EXPECT_NE(e.find("plan.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("inner.length_mm"), std::string::npos) << e;
+  EXPECT_NE(e.find("900"), std::string::npos) << e;
+  EXPECT_NE(e.find("[0, 500]"), std::string::npos) << e;
+}
+
+TEST(Config, UnknownKeyIsRejectedWithTheAllowedKeys) {
+  std::string e = ErrorOf("inner:\n  lenght_mm: 9\n");
+  EXPECT_NE(e.find("inner.lenght_mm"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+  EXPECT_NE(e.find("length_mm"), std::string::npos) << e;
+}
+
+TEST(Config, WrongTypesAreRejected) {
+  EXPECT_NE(ErrorOf("inner: {length_mm: abc}").find("expected a number, got 'abc'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("inner: {samples: 2.5}").find("expected an integer"), std::string::npos);
+  EXPECT_NE(ErrorOf("enabled: maybe").find("expected true or false"), std::string::npos);
+  EXPECT_NE(ErrorOf("inner: 5").find("expected a map"), std::string::npos);
+  EXPECT_NE(ErrorOf("p_mm: [1, 2]").find("exactly 3"), std::string::npos);
+  EXPECT_NE(ErrorOf("p_mm: [1, 2, 300]").find("p_mm[2]"), std::string::npos);
+  EXPECT_NE(ErrorOf("more: [{samples: 0}]").find("more[0].samples"), std::string::npos);
+}
+
+TEST(Config, ChoiceListsTheAllowedNames) {
+  std::string e = ErrorOf("method: sph");
+  EXPECT_NE(e.find("'sph' is not one of: dfsph, pbf"), std::string::npos) << e;
+}
+
+TEST(Config, CrossFieldCheckRuns) {
+  std::string e = ErrorOf("lo: 2\nhi: 1\n");
+  EXPECT_NE(e.find("lo must not exceed hi"), std::string::npos) << e;
+}
+
+TEST(Config, SyntaxErrorAndMissingFileAreClear) {
+  EXPECT_NE(ErrorOf("inner: [1, 2").find("plan.yaml"), std::string::npos);
+  try {
+    LoadYamlFile<Outer>("/nonexistent/plan.yaml");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/plan.yaml"), std::string::npos);
+  }
+}
+
+TEST(Config, LoadsASectionOfAFile) {
+  const std::string path = ::testing::TempDir() + "/cfg_section.yaml";
+  std::ofstream(path) << "other: 1\nouter:\n  name: abc\n";
+  EXPECT_EQ(LoadYamlFile<Outer>(path, "outer").name, "abc");
+}
+
+TEST(Config, DescribeListsDefaultsRangesAndDescriptions) {
+  auto rows = Describe<Outer>();
+  bool found = false;
+  for (const auto& r : rows)
+    if (r.key_path == "inner.length_mm") {
+      found = true;
+      EXPECT_EQ(r.default_value, "80");
+      EXPECT_EQ(r.range, "[0, 500]");
+      EXPECT_EQ(r.description, "Tube length");
+    }
+  EXPECT_TRUE(found);
+}
+
+}  // namespace
+}  // namespace ctcr::config
