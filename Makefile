@@ -1,0 +1,45 @@
+# Two commands on a fresh Debian 12 machine (as root):
+#   make run    installs what is missing, builds Release into build/, runs the main job
+#   make test   the same set-up, then the whole default test suite
+# SANITIZE=address,undefined builds into build-san/ with those sanitizers.
+SANITIZE ?=
+ifeq ($(SANITIZE),)
+BUILD ?= build
+BUILD_TYPE ?= Release
+else
+BUILD ?= build-san
+BUILD_TYPE ?= RelWithDebInfo
+endif
+JOBS ?= $(shell nproc)
+CTEST_ARGS ?=
+OUT ?= out
+
+.PHONY: all deps configure build run test test-full bench clean
+
+all: build
+
+deps:
+	@bash tools/bootstrap.sh
+
+configure: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DCTCR_SANITIZE=$(SANITIZE) >/dev/null
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+
+run: build
+	@bash tools/main_job.sh $(BUILD) $(OUT)
+
+# Default suite: everything but the full-size `slow` regressions (their small
+# versions run here).
+test: build
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE slow $(CTEST_ARGS)
+
+test-full: build
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) $(CTEST_ARGS)
+
+bench: build
+	@bash tools/run_benchmarks.sh $(BUILD)
+
+clean:
+	rm -rf build build-san

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs, with apt-get, exactly the Debian 12 packages that the build and the
+# tests need -- only those missing. Silent when everything is present.
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain
+  cmake g++ make pkg-config
+  # libraries named by the design
+  libeigen3-dev libbullet-dev libfcl-dev libosmesa6-dev
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  # configuration, CLI, tests, benchmarks
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
+  # notebooks (run under Debian's own python3)
+  python3 python3-nbformat python3-nbconvert jupyter-nbconvert python3-ipykernel
+  python3-matplotlib python3-pandas
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "bootstrap: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "bootstrap: done"
