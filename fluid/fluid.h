@@ -1,0 +1,150 @@
+#pragma once
+// ctcr::fluid: a divergence-free SPH solver (DFSPH, Bender and Koschier 2017)
+// for millimetre-scale liquid in moving rigid cavities, with a suction sink.
+//
+// Usage (engine, fixed world dt):
+//   FluidModel model(params, {phantom_desc});          // bakes the SDF once
+//   FluidState state = MakeState(model, seeded.positions_W);
+//   StepInputs in; in.dt_s = 0.004; in.bodies = {pose}; in.capsules = tube; in.sinks = {sink};
+//   StepResult r = Step(model, state, in);           // sub-steps with an adaptive CFL dt
+//
+// Volume convention: every particle holds spacing^3 of liquid, so
+// volume_m3 = particles * model.particle_volume_m3(). Mass accounting is exact
+// in particles: initial + emitted == present + removed.
+// Particle order changes every sub-step (particles are sorted by grid cell).
+// Results are bit-identical for any thread_count.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fluid/boundary.h"
+#include "fluid/fluid_params.h"
+#include "fluid/sink.h"
+
+namespace ctcr::fluid {
+
+namespace detail {
+struct BakedSdf;   // grid of distance and normal in a body frame
+struct Workspace;  // scratch arrays and the worker pool
+/// Copies as empty: a copied state builds its own scratch space lazily.
+struct WorkspaceHandle {
+  std::unique_ptr<Workspace> ptr;
+  WorkspaceHandle();
+  ~WorkspaceHandle();
+  WorkspaceHandle(const WorkspaceHandle&);
+  WorkspaceHandle& operator=(const WorkspaceHandle&);
+  WorkspaceHandle(WorkspaceHandle&&) noexcept;
+  WorkspaceHandle& operator=(WorkspaceHandle&&) noexcept;
+};
+}  // namespace detail
+
+/// Fixed data: parameters, kernel constants, baked boundary SDFs.
+class FluidModel {
+ public:
+  /// @throws std::invalid_argument on a bad parameter (names the key) or an empty AABB.
+  explicit FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc> bodies = {});
+  ~FluidModel();
+  FluidModel(FluidModel&&) noexcept;
+  FluidModel& operator=(FluidModel&&) noexcept;
+
+  const FluidParams& params() const { return params_; }
+  int body_count() const { return static_cast<int>(bodies_.size()); }
+  const std::string& body_name(int i) const;
+  double particle_volume_m3() const { return params_.particle_volume_m3(); }
+  double particle_mass_kg() const { return mass_kg_; }
+  double support_radius_m() const { return h_; }
+
+  /// Baked signed distance (m) of body i at a body-frame point, normal (unit, out of the solid).
+  double BodyDistance(int i, const Eigen::Vector3d& p_B, Eigen::Vector3d* n_B = nullptr) const;
+
+  // Implementation data (read by the solver).
+  double h_ = 0.0;        // m, support radius
+  double mass_kg_ = 0.0;  // kg per particle (rest density on the lattice)
+  std::vector<double> wall_volume_table_;    // boundary volume fraction vs distance
+  std::vector<double> wall_volume_slope_;    // its derivative (1/m)
+  std::vector<double> wall_adhesion_table_;  // integrated Akinci adhesion kernel vs distance
+  double table_d0_ = 0.0, table_step_ = 0.0;
+
+ private:
+  FluidParams params_;
+  std::vector<std::unique_ptr<detail::BakedSdf>> bodies_;
+};
+
+enum class FluidStatus { kOk, kNaN, kBlowup };
+const char* ToString(FluidStatus s);
+
+/// Changing data. Positions and velocities are structure-of-arrays, world frame.
+struct FluidState {
+  std::vector<double> x, y, z;     // m
+  std::vector<double> vx, vy, vz;  // m/s
+  std::vector<double> pressure_pa; // Pa, last density solve (warm start)
+  double time_s = 0.0;
+  int64_t initial_count = 0;       // particles at MakeState
+  int64_t emitted_count = 0;       // particles added by sources
+  int64_t removed_count = 0;       // particles removed by sinks
+  int64_t step_count = 0;          // world steps taken
+  int64_t substep_count = 0;       // fluid sub-steps taken
+  int64_t warning_count = 0;       // sub-steps whose solve hit the iteration cap
+  double last_dt_s = 0.0;          // s, last sub-step
+  std::vector<double> sink_budget; // particles, fractional budget per sink
+  std::vector<double> source_budget;
+  std::vector<int64_t> source_emitted;
+  // Poses at the end of the previous world step, for sub-step interpolation.
+  std::vector<BoundaryPose> prev_bodies;
+  std::vector<Capsule> prev_capsules;
+  bool has_prev = false;
+  detail::WorkspaceHandle work;
+
+  int64_t size() const { return static_cast<int64_t>(x.size()); }
+  Eigen::Vector3d position(int64_t i) const { return {x[i], y[i], z[i]}; }
+  Eigen::Vector3d velocity(int64_t i) const { return {vx[i], vy[i], vz[i]}; }
+};
+
+/// A state at rest with these particles (world frame, m).
+FluidState MakeState(const FluidModel& model, const std::vector<Eigen::Vector3d>& positions_W);
+
+/// Liquid volume present, m^3 (particles * spacing^3).
+double VolumeM3(const FluidModel& model, const FluidState& state);
+
+struct StepInputs {
+  double dt_s = 0.004;                 // s, world step to advance (sub-stepped inside)
+  std::vector<BoundaryPose> bodies;    // one per model body (end of step); empty = identity, at rest
+  std::vector<Capsule> capsules;       // end-of-step capsules, replaced every step
+  std::vector<Sink> sinks;
+  std::vector<Source> sources;
+};
+
+/// Force and torque the liquid exerts on a rigid body, averaged over the world step.
+struct BodyLoad {
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();   // N
+  Eigen::Vector3d torque_W = Eigen::Vector3d::Zero();  // N m, about the body origin
+};
+
+struct StepResult {
+  FluidStatus status = FluidStatus::kOk;
+  std::string message;
+  int64_t particles = 0;
+  int64_t removed_this_step = 0;
+  int64_t removed_total = 0;
+  int64_t emitted_this_step = 0;
+  int substeps = 0;
+  double mean_dt_s = 0.0;              // s, over this step's sub-steps
+  double min_dt_s = 0.0;               // s
+  double mean_density_error = 0.0;     // mean max(rho - rho0, 0) / rho0, last sub-step
+  double max_density_error = 0.0;      // max |rho - rho0| / rho0 over compressed particles
+  double max_speed_m_per_s = 0.0;
+  int solver_iterations = 0;           // density + divergence, summed over sub-steps
+  int max_solver_iterations_hit = 0;   // sub-steps whose solve hit the cap
+  std::vector<BodyLoad> body_loads;    // one per model body
+  BodyLoad capsule_load;               // summed over all capsules
+};
+
+/// Advances the state by inputs.dt_s. Never throws on numerical trouble: a
+/// NaN or a blow-up stops sub-stepping and is reported in the result.
+/// @throws std::invalid_argument if inputs.bodies has the wrong size or dt_s <= 0.
+StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& inputs);
+
+}  // namespace ctcr::fluid

@@ -1,0 +1,78 @@
+#pragma once
+// Physical and numerical parameters of the particle fluid (ctcr::fluid).
+// SI units everywhere. Serialize lists every field once for the YAML layer
+// (tools/config/config.h); this header includes no YAML code.
+
+#include <array>
+#include <string>
+
+namespace ctcr::fluid {
+
+struct FluidParams {
+  double rest_density_kg_per_m3 = 1060.0;   // kg/m^3 (blood)
+  double dynamic_viscosity_pa_s = 3.5e-3;   // Pa s (blood); nu = mu / rho
+  double particle_spacing_m = 5.0e-4;       // m; particle volume = spacing^3 (see fluid.h)
+  double support_factor = 2.0;              // kernel support radius h = factor * spacing
+  double surface_tension_n_per_m = 0.056;   // N/m (blood); Akinci 2013 cohesion + curvature
+  double adhesion = 0.5;                    // Akinci 2013 beta (dimensionless wall attraction)
+  double cfl_number = 0.4;                  // dt <= cfl * spacing / max speed
+  double dt_min_s = 1.0e-5;                 // s, lower bound of the adaptive step
+  double dt_max_s = 2.0e-3;                 // s, upper bound of the adaptive step
+  double density_tolerance = 1.0e-3;        // mean relative compression the pressure solve accepts
+  double divergence_tolerance = 1.0e-3;     // mean relative compression rate * dt accepted
+  int max_solver_iterations = 50;           // per pressure / divergence solve
+  int min_solver_iterations = 2;
+  int thread_count = 2;                     // worker threads (results do not depend on it)
+  std::array<double, 3> gravity_m_per_s2 = {0.0, 0.0, -9.81};  // m/s^2, world frame
+  double blowup_speed_m_per_s = 50.0;       // m/s; a faster particle flags status blowup
+  double wall_clearance_factor = 0.25;      // particles are kept >= factor * spacing off walls
+
+  double kinematic_viscosity() const { return dynamic_viscosity_pa_s / rest_density_kg_per_m3; }
+  double support_radius() const { return support_factor * particle_spacing_m; }
+  double particle_volume_m3() const {
+    return particle_spacing_m * particle_spacing_m * particle_spacing_m;
+  }
+
+  template <class A>
+  void Serialize(A& a) {
+    a("rest_density_kg_per_m3", rest_density_kg_per_m3, 1.0, 2.0e4, "Rest density of the liquid");
+    a("dynamic_viscosity_pa_s", dynamic_viscosity_pa_s, 0.0, 10.0, "Dynamic viscosity");
+    a("particle_spacing_m", particle_spacing_m, 1.0e-5, 1.0, "Lattice spacing; particle volume = spacing^3");
+    a("support_factor", support_factor, 1.5, 4.0, "Kernel support radius / spacing");
+    a("surface_tension_n_per_m", surface_tension_n_per_m, 0.0, 1.0, "Surface tension (Akinci 2013 cohesion)");
+    a("adhesion", adhesion, 0.0, 100.0, "Wall adhesion beta (Akinci 2013)");
+    a("cfl_number", cfl_number, 0.01, 1.0, "CFL number of the adaptive time step");
+    a("dt_min_s", dt_min_s, 1.0e-8, 1.0, "Smallest fluid sub-step");
+    a("dt_max_s", dt_max_s, 1.0e-7, 1.0, "Largest fluid sub-step");
+    a("density_tolerance", density_tolerance, 1.0e-6, 0.1, "Mean relative compression accepted by the pressure solve");
+    a("divergence_tolerance", divergence_tolerance, 1.0e-6, 0.1, "Mean relative compression per step accepted by the divergence solve");
+    a("max_solver_iterations", max_solver_iterations, 1, 10000, "Iteration cap of each solve");
+    a("min_solver_iterations", min_solver_iterations, 1, 100, "Iterations each solve runs at least");
+    a("thread_count", thread_count, 1, 256, "Worker threads; results are bit-identical for any count");
+    a("gravity_m_per_s2", gravity_m_per_s2, -1.0e3, 1.0e3, "Gravity in the world frame");
+    a("blowup_speed_m_per_s", blowup_speed_m_per_s, 1.0e-3, 1.0e6, "Speed that flags a blow-up");
+    a("wall_clearance_factor", wall_clearance_factor, 0.0, 1.0, "Minimum wall distance / spacing");
+  }
+
+  /// Empty when consistent, else a message naming the keys.
+  std::string Check() const {
+    if (dt_min_s > dt_max_s) return "dt_min_s must not exceed dt_max_s";
+    if (min_solver_iterations > max_solver_iterations)
+      return "min_solver_iterations must not exceed max_solver_iterations";
+    return "";
+  }
+};
+
+/// Blood: 1060 kg/m^3, 3.5 mPa s, 0.056 N/m.
+inline FluidParams BloodParams() { return FluidParams{}; }
+
+/// Water at 20 C: 998 kg/m^3, 1.0 mPa s, 0.072 N/m.
+inline FluidParams WaterParams() {
+  FluidParams p;
+  p.rest_density_kg_per_m3 = 998.0;
+  p.dynamic_viscosity_pa_s = 1.0e-3;
+  p.surface_tension_n_per_m = 0.072;
+  return p;
+}
+
+}  // namespace ctcr::fluid
