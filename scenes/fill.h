@@ -12,9 +12,9 @@ namespace ctcr::scenes {
 
 class CavityProfile {
  public:
-  /// `column_m`: column width, m (0.1 mm keeps the volume within ~0.1%).
+  /// `column_m`: column width, m (0.2 mm keeps the volume within ~0.2% for mm-sized cavities).
   /// @throws std::invalid_argument if column_m is not in (0, cube/10].
-  explicit CavityProfile(const Phantom& phantom, double column_m = 0.1e-3);
+  explicit CavityProfile(const Phantom& phantom, double column_m = 0.2e-3);
 
   /// Cavity volume below height z (frame P), m^3; z above the top face counts as 0.
   double VolumeBelow(double z_m) const;

@@ -1,0 +1,64 @@
+#include "scenes/scenario.h"
+
+#include <filesystem>
+#include <numbers>
+#include <stdexcept>
+
+#include "scenes/fill.h"
+#include "tools/config/config.h"
+
+#ifndef CTCR_SCENES_DATA_DIR
+#error "CTCR_SCENES_DATA_DIR must be defined by scenes/CMakeLists.txt"
+#endif
+
+namespace ctcr::scenes {
+
+Eigen::Isometry3d PlacementSpec::Pose() const {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(offset_mm[0], offset_mm[1], offset_mm[2]) * 1e-3;
+  X.linear() = Eigen::AngleAxisd(yaw_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ())
+                   .toRotationMatrix();
+  return X;
+}
+
+std::string ScenarioSpec::Check() const {
+  if (placements.empty()) return "placements: at least one placement is needed";
+  return "";
+}
+
+double ScenarioSpec::ParticleSpacing() const {
+  return (resolution == "paper" ? paper_spacing_mm : default_spacing_mm) * 1e-3;
+}
+
+std::vector<std::string> ScenarioNames() {
+  return {"bowl", "two_spheres", "terrain_flat", "terrain_curved"};
+}
+
+std::string ScenarioDataDir() { return CTCR_SCENES_DATA_DIR; }
+
+ScenarioSpec LoadScenario(const std::string& name_or_path) {
+  const bool is_path = name_or_path.find('/') != std::string::npos ||
+                       (name_or_path.size() > 5 &&
+                        name_or_path.compare(name_or_path.size() - 5, 5, ".yaml") == 0);
+  const std::string path =
+      is_path ? name_or_path : ScenarioDataDir() + "/" + name_or_path + ".yaml";
+  if (!std::filesystem::is_regular_file(path)) {
+    std::string known;
+    for (const std::string& n : ScenarioNames()) known += (known.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("LoadScenario: no scenario file '" + path +
+                                "' (shipped scenarios: " + known + ")");
+  }
+  ScenarioSpec spec = config::LoadYamlFile<ScenarioSpec>(path);
+  // The liquid must fit below the top face; this needs the geometry, so it is
+  // checked here rather than in Check().
+  const Phantom phantom(spec.phantom);
+  const double capacity_mL = CavityProfile(phantom).Capacity() * 1e6;
+  if (spec.liquid_volume_mL > capacity_mL)
+    throw std::invalid_argument(path + ": liquid_volume_mL: value " +
+                                std::to_string(spec.liquid_volume_mL) +
+                                " exceeds the phantom's cavity volume " +
+                                std::to_string(capacity_mL) + " mL below its top face");
+  return spec;
+}
+
+}  // namespace ctcr::scenes
