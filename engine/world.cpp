@@ -1,0 +1,221 @@
+#include "engine/world.h"
+
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "engine/actuators.h"
+#include "engine/phantom_body.h"
+#include "engine/plant.h"
+#include "engine/suction.h"
+#include "fluid/seeding.h"
+#include "robot/joint_limits.h"
+#include "scenes/fill.h"
+
+namespace ctcr::engine {
+
+namespace {
+constexpr double kMm = 1e-3;
+// Mesh cell for FCL, Bullet and the renderer: 0.5 mm resolves the 10 mm
+// cavities' curvature to well under the tube radii (0.6-1.5 mm).
+constexpr double kMeshCellM = 0.5e-3;
+// The fluid's baked SDF box reaches this far beyond the cube so liquid at
+// the rim still sees the wall.
+constexpr double kSdfMarginM = 3e-3;
+
+double SpacingFor(const WorldConfig& c, const scenes::ScenarioSpec& s) {
+  if (c.resolution == "spacing") return c.particle_spacing_mm * kMm;
+  if (c.resolution == "default") return s.default_spacing_mm * kMm;
+  if (c.resolution == "paper") return s.paper_spacing_mm * kMm;
+  return s.ParticleSpacing();
+}
+
+std::shared_ptr<const render::TriMesh> ToRenderMesh(const scenes::TriangleMesh& m) {
+  auto out = std::make_shared<render::TriMesh>();
+  out->vertices_M.reserve(m.vertices.size());
+  for (const auto& v : m.vertices) out->vertices_M.push_back(v.cast<float>());
+  out->triangles.reserve(m.triangles.size());
+  for (const auto& t : m.triangles)
+    out->triangles.push_back({std::uint32_t(t[0]), std::uint32_t(t[1]), std::uint32_t(t[2])});
+  return out;
+}
+}  // namespace
+
+struct World::Parts {
+  robot::CtcrModel nominal;
+  robot::CtcrModel plant;
+  scenes::Phantom phantom;
+  scenes::TriangleMesh mesh_P;
+  std::shared_ptr<const render::TriMesh> render_mesh;
+  std::unique_ptr<PhantomBody> bullet;
+  std::unique_ptr<PhantomCollider> collider;
+  std::unique_ptr<fluid::FluidModel> fluid_model;
+  fluid::FluidState fluid_state;
+};
+
+World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, int placement)
+    : config_(config), scenario_(scenario), contacts_(config.dt_s) {
+  if (placement < 0 || placement >= int(scenario.placements.size()))
+    throw std::invalid_argument("World: placement " + std::to_string(placement) +
+                                " is out of range [0, " +
+                                std::to_string(int(scenario.placements.size()) - 1) +
+                                "] for scenario '" + scenario.name + "'");
+  const double spacing = SpacingFor(config, scenario);
+  config_.fluid.particle_spacing_m = spacing;
+
+  parts_ = std::unique_ptr<Parts>(new Parts{
+      robot::CtcrModel(config.tubes),
+      robot::CtcrModel(PlantTubeSet(config.tubes, config.plant)),
+      scenes::Phantom(scenario.phantom), {}, {}, {}, {}, {}, {}});
+  Parts& p = *parts_;
+
+  // Phantom: nominal pose at the world origin, shifted and turned by the placement.
+  const Eigen::Isometry3d X_W_P0 = scenario.placements[placement].Pose();
+  p.mesh_P = p.phantom.Mesh(kMeshCellM);
+  p.render_mesh = ToRenderMesh(p.mesh_P);
+  p.bullet = std::make_unique<PhantomBody>(p.mesh_P, X_W_P0, config.phantom_motion, config.dt_s);
+  p.collider = std::make_unique<PhantomCollider>(p.mesh_P);
+  p.collider->SetPose(p.bullet->X_W_P());
+
+  // Fluid: the phantom's exact SDF baked once; liquid seeded in the cavity.
+  const scenes::Phantom* phantom = &p.phantom;
+  auto sdf = [phantom](const Eigen::Vector3d& x) { return phantom->SignedDistance(x); };
+  const scenes::Aabb box = p.phantom.BodyAabb();
+  fluid::RigidBoundaryDesc desc;
+  desc.name = "phantom";
+  desc.sdf_B = sdf;
+  desc.aabb_min_B = box.lo - Eigen::Vector3d::Constant(kSdfMarginM);
+  desc.aabb_max_B = box.hi + Eigen::Vector3d::Constant(kSdfMarginM);
+  p.fluid_model = std::make_unique<fluid::FluidModel>(config_.fluid, std::vector{desc});
+
+  const double level_P = scenes::FillLevelForVolume(p.phantom, scenario.LiquidVolume());
+  const scenes::Aabb cav = p.phantom.CavityAabb();
+  fluid::SeedRequest seed;
+  seed.sdf_B = sdf;
+  seed.aabb_min_B = cav.lo;
+  seed.aabb_max_B = Eigen::Vector3d(cav.hi.x(), cav.hi.y(), std::min(cav.hi.z(), 0.0));
+  seed.X_W_body = X_W_P0;
+  seed.spacing_m = spacing;
+  // Placements turn about the vertical only, so the level keeps its meaning.
+  seed.fill_level_W_m = (X_W_P0 * Eigen::Vector3d(0, 0, level_P)).z() + 2.0 * spacing;
+  seed.target_volume_m3 = scenario.LiquidVolume();
+  const fluid::SeedResult seeded = fluid::SeedLattice(seed);
+  p.fluid_state = fluid::MakeState(*p.fluid_model, seeded.positions_W);
+
+  // Robot: nominal base from the mount; the plant's base carries the registration error.
+  X_W_Bn_ = NominalBasePose(config.mount);
+  X_W_B_ = PlantBasePose(X_W_Bn_, config.plant);
+  q_ = p.plant.Home();
+  q_target_ = q_;
+  const double rot = config.actuators.rotation_speed_deg_per_s * std::numbers::pi / 180.0;
+  const double trans = config.actuators.translation_speed_mm_per_s * kMm;
+  max_speed_ << rot, rot, rot, trans, trans, trans;
+
+  // Camera: looks at the nominal phantom centre, robot on the right of the image.
+  const Eigen::Vector3d p_W_look(0.0, 0.0, -5.0 * kMm);
+  camera_ = render::MakePaperCamera(config.camera, p_W_look, Eigen::Vector3d::UnitX());
+
+  // Suction: Poiseuille flow through the inner tube's bore.
+  const auto& inner = config.tubes.inner;
+  const double length = config.suction.line_length_mm > 0 ? config.suction.line_length_mm * kMm
+                                                          : inner.length_mm() * kMm;
+  flow_cap_m3_per_s_ = config.suction.flow_cap_mL_per_s > 0
+                           ? config.suction.flow_cap_mL_per_s * 1e-6
+                           : PoiseuilleFlow(0.5 * inner.id_mm * kMm, config.suction.vacuum_kPa * 1e3,
+                                            config_.fluid.dynamic_viscosity_pa_s, length);
+  UpdateBody();
+  prev_body_ = body_;
+}
+
+World::~World() = default;
+
+const robot::CtcrModel& World::nominal_model() const { return parts_->nominal; }
+Eigen::Isometry3d World::X_W_phantom() const { return parts_->bullet->X_W_P(); }
+const fluid::FluidState& World::fluid_state() const { return parts_->fluid_state; }
+const fluid::FluidModel& World::fluid_model() const { return *parts_->fluid_model; }
+
+void World::SetJointTargets(const robot::Joints& q_target) {
+  q_target_ = robot::ProjectToLimits(parts_->plant, q_target);
+}
+
+bool World::AtTarget(double tol) const { return (q_ - q_target_).cwiseAbs().maxCoeff() <= tol; }
+
+void World::UpdateBody() {
+  robot::FkResult fk = robot::SolveFk(parts_->plant, q_, &fk_state_);
+  info_.fk_converged = fk.converged;
+  if (!fk.converged) {
+    ++fk_failures_;  // keep the last good body; a wrong pose is worse than a stale one
+    if (!body_.p_W.empty()) return;
+  }
+  body_ = MakeTubeBody(fk.backbone, X_W_B_);
+}
+
+Eigen::Vector3d World::p_W_tip() const { return body_.p_W.empty() ? Eigen::Vector3d::Zero() : body_.p_W.back(); }
+
+const WorldStepInfo& World::Step() {
+  Parts& p = *parts_;
+  const double dt = config_.dt_s;
+  // 1. Actuators, 2. forward kinematics and the tube body.
+  q_ = StepActuators(q_, q_target_, max_speed_, dt);
+  prev_body_ = body_;
+  UpdateBody();
+  // 3. The phantom (Bullet) to the end of the step.
+  const double t_next = t_s_ + dt;
+  p.bullet->StepTo(t_next);
+  const Eigen::Isometry3d X_W_P = p.bullet->X_W_P();
+  p.collider->SetPose(X_W_P);
+  // 4. Fluid with the tube as a moving boundary and the sink at the tip.
+  fluid::StepInputs in;
+  in.dt_s = dt;
+  fluid::BoundaryPose pose;
+  pose.X_W_body = X_W_P;
+  pose.v_W = p.bullet->v_W();
+  in.bodies = {pose};
+  in.capsules = FluidCapsules(body_, &prev_body_, dt);
+  if (config_.suction.enabled && body_.p_W.size() >= 2) {
+    fluid::Sink sink;
+    sink.position_W = body_.p_W.back();
+    sink.axis_W = (body_.p_W.back() - body_.p_W[body_.p_W.size() - 2]).normalized();
+    sink.mouth_radius_m = 0.5 * config_.tubes.inner.id_mm * kMm;
+    sink.capture_radius_m = config_.suction.capture_radius_mm * kMm;
+    sink.flow_cap_m3_per_s = flow_cap_m3_per_s_;
+    in.sinks = {sink};
+  }
+  info_.fluid = fluid::Step(*p.fluid_model, p.fluid_state, in);
+  // 5. Collision check and contact log.
+  info_.collision = p.collider->Check(CollisionCapsules(body_));
+  t_s_ = t_next;
+  contacts_.Add(t_s_, info_.collision);
+  return info_;
+}
+
+LiquidAccount World::liquid() const {
+  const auto& s = parts_->fluid_state;
+  LiquidAccount a;
+  a.initial_particles = s.initial_count + s.emitted_count;
+  a.present_particles = s.size();
+  a.removed_particles = s.removed_count;
+  a.particle_volume_m3 = parts_->fluid_model->particle_volume_m3();
+  return a;
+}
+
+render::RenderScene World::MakeRenderScene() const {
+  const Parts& p = *parts_;
+  render::RenderScene scene;
+  render::MeshInstance phantom;
+  phantom.mesh = p.render_mesh;
+  phantom.X_W_mesh = p.bullet->X_W_P();
+  phantom.label = render::Label::kPhantom;
+  scene.meshes.push_back(phantom);
+  render::LiquidParticles liquid;
+  const auto& s = p.fluid_state;
+  liquid.p_W.reserve(s.size());
+  for (std::int64_t i = 0; i < s.size(); ++i)
+    liquid.p_W.emplace_back(float(s.x[i]), float(s.y[i]), float(s.z[i]));
+  liquid.radius_m = float(0.5 * config_.fluid.particle_spacing_m);
+  scene.liquids.push_back(std::move(liquid));
+  scene.tubes.push_back(RenderTubeBody(body_));
+  return scene;
+}
+
+}  // namespace ctcr::engine

@@ -1,0 +1,113 @@
+#pragma once
+// The world a trial runs in (DESIGN.md steps 2-3): the phantom as a Bullet
+// body, the fluid filled into its cavities, the robot plant and its
+// actuators, the tube body as a moving boundary and a collision geometry, the
+// suction sink at the inner tube's tip, FCL contact logging, and the camera.
+// Fixed step, deterministic: the same config and scenario give bit-identical
+// worlds.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+
+#include "engine/collision.h"
+#include "engine/render/paper_camera.h"
+#include "engine/render/render_types.h"
+#include "engine/tube_body.h"
+#include "engine/world_config.h"
+#include "fluid/fluid.h"
+#include "robot/kinematics.h"
+#include "scenes/scenario.h"
+
+namespace ctcr::engine {
+
+/// What one step did.
+struct WorldStepInfo {
+  fluid::StepResult fluid;
+  CollisionResult collision;
+  bool fk_converged = true;
+};
+
+/// Liquid accounting in particles: initial == present + removed, always.
+struct LiquidAccount {
+  std::int64_t initial_particles = 0;
+  std::int64_t present_particles = 0;
+  std::int64_t removed_particles = 0;
+  double particle_volume_m3 = 0.0;
+  double initial_mL() const { return initial_particles * particle_volume_m3 * 1e6; }
+  double removed_fraction() const {
+    return initial_particles ? double(removed_particles) / double(initial_particles) : 0.0;
+  }
+};
+
+class World {
+ public:
+  /// @throws std::invalid_argument on a bad config or placement index.
+  World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, int placement);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// New joint targets (projected onto the plant's limits); the actuators
+  /// approach them at bounded speed.
+  void SetJointTargets(const robot::Joints& q_target);
+  /// One fixed step of config.dt_s.
+  const WorldStepInfo& Step();
+
+  double time_s() const { return t_s_; }
+  double dt_s() const { return config_.dt_s; }
+  /// Joint readings (the actuators' positions).
+  const robot::Joints& joints() const { return q_; }
+  const robot::Joints& joint_targets() const { return q_target_; }
+  /// True when every joint is within tol of its target.
+  bool AtTarget(double tol = 1e-9) const;
+
+  const WorldConfig& config() const { return config_; }
+  const scenes::ScenarioSpec& scenario() const { return scenario_; }
+  /// The controller's model: nominal tube set, never the plant's.
+  const robot::CtcrModel& nominal_model() const;
+  /// Nominal base pose (what calibration says) and the plant's true one.
+  const Eigen::Isometry3d& X_W_B_nominal() const { return X_W_Bn_; }
+  const Eigen::Isometry3d& X_W_B_plant() const { return X_W_B_; }
+  Eigen::Isometry3d X_W_phantom() const;
+  const render::CameraModel& camera() const { return camera_; }
+  /// Camera pose in the nominal base frame: the controller's calibration.
+  Eigen::Isometry3d X_B_camera() const { return X_W_Bn_.inverse() * camera_.X_W_camera; }
+
+  /// Tip of the inner tube in the world (plant), m.
+  Eigen::Vector3d p_W_tip() const;
+  const TubeBodyState& tube_body() const { return body_; }
+  const WorldStepInfo& last_step() const { return info_; }
+  LiquidAccount liquid() const;
+  double flow_cap_m3_per_s() const { return flow_cap_m3_per_s_; }
+  const fluid::FluidState& fluid_state() const;
+  const fluid::FluidModel& fluid_model() const;
+  const ContactEventLog& contact_log() const { return contacts_; }
+  /// Closes open contact events (end of trial).
+  void FinishContacts() { contacts_.Finish(); }
+  std::int64_t fk_failures() const { return fk_failures_; }
+
+  /// The current state as the renderer draws it.
+  render::RenderScene MakeRenderScene() const;
+
+ private:
+  void UpdateBody();
+
+  WorldConfig config_;
+  scenes::ScenarioSpec scenario_;
+  struct Parts;
+  std::unique_ptr<Parts> parts_;
+  Eigen::Isometry3d X_W_Bn_, X_W_B_;
+  render::CameraModel camera_;
+  robot::Joints q_, q_target_;
+  robot::Joints max_speed_;
+  robot::FkState fk_state_;
+  TubeBodyState body_, prev_body_;
+  ContactEventLog contacts_;
+  WorldStepInfo info_;
+  double flow_cap_m3_per_s_ = 0.0;
+  double t_s_ = 0.0;
+  std::int64_t fk_failures_ = 0;
+};
+
+}  // namespace ctcr::engine

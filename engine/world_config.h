@@ -1,0 +1,130 @@
+#pragma once
+// Everything that fixes a world: time step, robot mount and plant, actuators,
+// suction, phantom motion, fluid, camera and renderer. Keys speak their units.
+
+#include <array>
+#include <string>
+
+#include "engine/render/paper_camera.h"
+#include "engine/render/render_config.h"
+#include "fluid/fluid_params.h"
+#include "robot/tube_set.h"
+
+namespace ctcr::engine {
+
+/// Where the robot's base plate sits relative to the nominal phantom position
+/// (the centre of the phantom's top face, world origin). The tubes point down
+/// along the base +z, tilted about the world y axis so that the base lies on
+/// the world +x side.
+struct RobotMountConfig {
+  double tilt_deg = 15.0;              ///< angle of base +z from straight down, deg
+  double plate_distance_mm = 100.0;    ///< plate centre to the aim point along base +z, mm
+  std::array<double, 3> aim_point_mm{0.0, 0.0, -6.0};  ///< world point on the base axis, mm
+
+  template <class A>
+  void Serialize(A& a) {
+    a("tilt_deg", tilt_deg, 0.0, 60.0, "Tilt of the insertion axis from vertical, deg");
+    a("plate_distance_mm", plate_distance_mm, 20.0, 400.0,
+      "Front plate to the aim point along the insertion axis, mm");
+    a("aim_point_mm", aim_point_mm, -100.0, 100.0, "World point the insertion axis passes, mm");
+  }
+};
+
+/// How the simulated robot (the plant) differs from the controller's nominal
+/// model: a real robot is never its model.
+struct PlantPerturbation {
+  double stiffness_scale = 1.0;     ///< multiplies every tube's Young's modulus
+  double precurvature_scale = 1.0;  ///< multiplies every tube's precurvature
+  std::array<double, 3> base_offset_mm{0.0, 0.0, 0.0};  ///< true base minus nominal, base frame, mm
+  double base_yaw_deg = 0.0;        ///< true base rotation about its z axis, deg
+
+  template <class A>
+  void Serialize(A& a) {
+    a("stiffness_scale", stiffness_scale, 0.5, 2.0, "Plant Young's modulus / nominal");
+    a("precurvature_scale", precurvature_scale, 0.5, 2.0, "Plant precurvature / nominal");
+    a("base_offset_mm", base_offset_mm, -10.0, 10.0, "Base registration error, mm");
+    a("base_yaw_deg", base_yaw_deg, -10.0, 10.0, "Base registration error about base z, deg");
+  }
+};
+
+/// Joint targets are approached at bounded speed.
+struct ActuatorConfig {
+  double rotation_speed_deg_per_s = 90.0;
+  double translation_speed_mm_per_s = 10.0;
+
+  template <class A>
+  void Serialize(A& a) {
+    a("rotation_speed_deg_per_s", rotation_speed_deg_per_s, 1.0, 3600.0, "Max tube rotation speed");
+    a("translation_speed_mm_per_s", translation_speed_mm_per_s, 0.1, 1000.0,
+      "Max tube translation speed");
+  }
+};
+
+/// Suction through the inner tube: Poiseuille flow for a vacuum, a viscosity
+/// and the tube's bore and length, removed in a capture zone at the mouth.
+struct SuctionConfig {
+  bool enabled = true;
+  double vacuum_kPa = 20.0;          ///< pressure difference driving the flow, kPa
+  double line_length_mm = 0.0;       ///< flow length; 0 = the inner tube's length, mm
+  double capture_radius_mm = 1.0;    ///< particles inside are removed (budget permitting), mm
+  double flow_cap_mL_per_s = 0.0;    ///< > 0 overrides the Poiseuille flow, mL/s
+
+  template <class A>
+  void Serialize(A& a) {
+    a("enabled", enabled, "Suction on");
+    a("vacuum_kPa", vacuum_kPa, 0.0, 100.0, "Vacuum at the pump, kPa");
+    a("line_length_mm", line_length_mm, 0.0, 5000.0, "Flow length, 0 = inner tube length, mm");
+    a("capture_radius_mm", capture_radius_mm, 0.1, 10.0, "Capture radius at the mouth, mm");
+    a("flow_cap_mL_per_s", flow_cap_mL_per_s, 0.0, 100.0,
+      "Fixed flow cap, 0 = from Poiseuille flow, mL/s");
+  }
+};
+
+/// Optional scripted motion of the phantom: a slow sinusoidal shift.
+struct PhantomMotionConfig {
+  std::array<double, 3> amplitude_mm{0.0, 0.0, 0.0};
+  double period_s = 10.0;
+
+  template <class A>
+  void Serialize(A& a) {
+    a("amplitude_mm", amplitude_mm, -20.0, 20.0, "Sinusoidal shift amplitude per world axis, mm");
+    a("period_s", period_s, 0.1, 1000.0, "Period of the shift, s");
+  }
+  bool moving() const { return amplitude_mm[0] != 0 || amplitude_mm[1] != 0 || amplitude_mm[2] != 0; }
+};
+
+struct WorldConfig {
+  double dt_s = 0.004;  ///< fixed world step, s (the fluid sub-steps inside)
+  std::string resolution = "scenario";  ///< particle spacing: scenario preset or `spacing`
+  double particle_spacing_mm = 0.5;     ///< used when resolution = spacing
+  RobotMountConfig mount;
+  robot::TubeSet tubes;  ///< the nominal tube set (controller's model); the plant perturbs it
+  PlantPerturbation plant;
+  ActuatorConfig actuators;
+  SuctionConfig suction;
+  PhantomMotionConfig phantom_motion;
+  fluid::FluidParams fluid;
+  render::PaperCameraConfig camera;
+  render::RenderConfig render;
+  double camera_rate_hz = 30.0;
+
+  template <class A>
+  void Serialize(A& a) {
+    a("dt_s", dt_s, 1e-4, 0.02, "Fixed world time step, s");
+    a.Choice("resolution", resolution, {"scenario", "default", "paper", "spacing"},
+             "Particle spacing: the scenario's preset, a named preset, or particle_spacing_mm");
+    a("particle_spacing_mm", particle_spacing_mm, 0.1, 3.0, "Particle spacing when resolution = spacing");
+    a("mount", mount, "Robot mount");
+    a("tubes", tubes, "Nominal tube set");
+    a("plant", plant, "Plant perturbation");
+    a("actuators", actuators, "Actuator speed limits");
+    a("suction", suction, "Suction");
+    a("phantom_motion", phantom_motion, "Scripted phantom motion");
+    a("fluid", fluid, "Fluid parameters (particle_spacing_m is set from resolution)");
+    a("camera", camera, "Camera");
+    a("render", render, "Renderer");
+    a("camera_rate_hz", camera_rate_hz, 1.0, 240.0, "Camera frame rate (sim time), Hz");
+  }
+};
+
+}  // namespace ctcr::engine
