@@ -18,7 +18,7 @@ namespace ctcr::engine {
 /// the world +x side.
 struct RobotMountConfig {
   double tilt_deg = 15.0;              ///< angle of base +z from straight down, deg
-  double plate_distance_mm = 100.0;    ///< plate centre to the aim point along base +z, mm
+  double plate_distance_mm = 115.0;    ///< plate centre to the aim point along base +z, mm (home tip ~1 cm above the top face)
   std::array<double, 3> aim_point_mm{0.0, 0.0, -6.0};  ///< world point on the base axis, mm
 
   template <class A>

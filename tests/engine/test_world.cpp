@@ -1,0 +1,158 @@
+// The world as a whole: mass accounting, suction in air and in liquid, the
+// tube as a moving boundary, a moving phantom, determinism.
+#include "engine/world.h"
+
+#include <gtest/gtest.h>
+
+#include "robot/hybrid_ik.h"
+#include "robot/joint_limits.h"
+
+namespace ctcr::engine {
+namespace {
+
+// Coarse liquid (1 mm spacing, ~1.5k particles in the Bowl) keeps this test
+// in seconds; the physics checked here does not depend on resolution.
+constexpr double kCoarseSpacingMm = 1.0;
+// A particle may sit this far inside a wall or tube after a step: the solver
+// keeps particles a quarter spacing off walls, and the wall/capsule surface
+// is resolved by its baked grid to about a tenth of a spacing.
+constexpr double kPenetrationTolM = 0.1e-3;
+
+WorldConfig CoarseConfig() {
+  WorldConfig c;
+  c.resolution = "spacing";
+  c.particle_spacing_mm = kCoarseSpacingMm;
+  return c;
+}
+
+// Joints that put the plant's tip at p_W (plant == nominal here).
+robot::Joints JointsForTip(const World& w, const Eigen::Vector3d& p_W) {
+  robot::HybridIk ik(w.nominal_model());
+  robot::IkRequest req;
+  req.p_B_target = w.X_W_B_nominal().inverse() * p_W;
+  req.q_current = w.joints();
+  robot::FkState fk;
+  const robot::IkResult r = ik.Solve(req, &fk);
+  EXPECT_TRUE(r.converged) << "residual " << r.residual;
+  return r.q;
+}
+
+void RunUntilAtTarget(World& w, double max_s) {
+  while (!w.AtTarget() && w.time_s() < max_s) w.Step();
+}
+
+TEST(World, HomeTipIsAboveTheLiquidAndSuctionInAirRemovesNothing) {
+  const auto scenario = scenes::LoadScenario("bowl");
+  World w(CoarseConfig(), scenario, 0);
+  const LiquidAccount start = w.liquid();
+  ASSERT_GT(start.initial_particles, 500);
+  EXPECT_GT(w.p_W_tip().z(), 0.0) << "home tip should be above the phantom's top face";
+  for (int i = 0; i < 50; ++i) {
+    const WorldStepInfo& info = w.Step();
+    ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
+  }
+  EXPECT_EQ(w.liquid().removed_particles, 0);
+  EXPECT_EQ(w.liquid().present_particles, start.initial_particles);
+}
+
+TEST(World, SuctionInLiquidHoldsItsFlowCapAndMassIsExact) {
+  const auto scenario = scenes::LoadScenario("bowl");
+  World w(CoarseConfig(), scenario, 0);
+  const LiquidAccount start = w.liquid();
+  // Lower the tip to 5 mm below the top face, in the liquid (level ~ -1.9 mm).
+  const Eigen::Vector3d p_W_target = w.X_W_phantom() * Eigen::Vector3d(0, 0, -5e-3);
+  w.SetJointTargets(JointsForTip(w, p_W_target));
+  double t_first_removal = -1.0;
+  std::int64_t removed_at_first = 0;
+  while (w.time_s() < 8.0) {
+    const WorldStepInfo& info = w.Step();
+    ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
+    const LiquidAccount a = w.liquid();
+    ASSERT_EQ(a.initial_particles, a.present_particles + a.removed_particles);  // every step
+    if (t_first_removal < 0 && a.removed_particles > 0) {
+      t_first_removal = w.time_s();
+      removed_at_first = a.removed_particles;
+    }
+    if (a.removed_particles > a.initial_particles / 4) break;
+  }
+  ASSERT_GT(t_first_removal, 0.0) << "the tip never removed liquid";
+  const LiquidAccount end = w.liquid();
+  // Never more than the flow cap allows (plus the one particle of a fractional budget).
+  const double cap_particles =
+      w.flow_cap_m3_per_s() * (w.time_s() - t_first_removal + w.dt_s()) / end.particle_volume_m3;
+  EXPECT_LE(end.removed_particles - removed_at_first, cap_particles + 1.0);
+  // And, submerged in a full bowl, close to it: the sink is flow limited.
+  constexpr double kMinFlowFraction = 0.5;  // liquid refills the capture zone at least this fast
+  EXPECT_GE(end.removed_particles - removed_at_first, kMinFlowFraction * cap_particles - 1.0);
+  EXPECT_GT(w.liquid().removed_fraction(), 0.0);
+  (void)start;
+}
+
+TEST(World, TubeDisplacesLiquidAndNoParticleEntersItOrTheWalls) {
+  const auto scenario = scenes::LoadScenario("bowl");
+  WorldConfig c = CoarseConfig();
+  c.suction.enabled = false;
+  World w(c, scenario, 0);
+  const Eigen::Vector3d p_W_target = w.X_W_phantom() * Eigen::Vector3d(0, 0, -6e-3);
+  w.SetJointTargets(JointsForTip(w, p_W_target));
+  RunUntilAtTarget(w, 6.0);
+  for (int i = 0; i < 50; ++i) w.Step();
+  ASSERT_LT((w.p_W_tip() - p_W_target).norm(), 1e-3);
+  const auto caps = FluidCapsules(w.tube_body(), nullptr, 0.0);
+  const auto& s = w.fluid_state();
+  const Eigen::Isometry3d X_P_W = w.X_W_phantom().inverse();
+  scenes::Phantom phantom(scenario.phantom);
+  double worst_tube = 1.0, worst_wall = 1.0;
+  for (std::int64_t i = 0; i < s.size(); ++i) {
+    const Eigen::Vector3d p = s.position(i);
+    for (const auto& cap : caps) worst_tube = std::min(worst_tube, fluid::CapsuleDistance(cap, p));
+    worst_wall = std::min(worst_wall, phantom.SignedDistance(X_P_W * p));
+  }
+  EXPECT_GT(worst_tube, -kPenetrationTolM);
+  EXPECT_GT(worst_wall, -kPenetrationTolM);
+  EXPECT_EQ(w.liquid().present_particles, w.liquid().initial_particles);
+}
+
+TEST(World, MovingPhantomKeepsItsLiquid) {
+  const auto scenario = scenes::LoadScenario("bowl");
+  WorldConfig c = CoarseConfig();
+  c.phantom_motion.amplitude_mm = {3.0, 0.0, 0.0};
+  c.phantom_motion.period_s = 2.0;
+  World w(c, scenario, 0);
+  scenes::Phantom phantom(scenario.phantom);
+  const Eigen::Isometry3d X_W_P0 = w.X_W_phantom();
+  while (w.time_s() < 1.0) {
+    const WorldStepInfo& info = w.Step();
+    ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
+  }
+  EXPECT_GT((w.X_W_phantom().translation() - X_W_P0.translation()).norm(), 1e-4);  // it moved
+  const Eigen::Isometry3d X_P_W = w.X_W_phantom().inverse();
+  const auto& s = w.fluid_state();
+  for (std::int64_t i = 0; i < s.size(); ++i) {
+    const Eigen::Vector3d p_P = X_P_W * s.position(i);
+    ASSERT_GT(phantom.SignedDistance(p_P), -kPenetrationTolM) << "particle " << i << " in a wall";
+    ASSERT_LT(p_P.z(), 2e-3) << "particle " << i << " left the cavity";
+  }
+}
+
+TEST(World, BitIdenticalAcrossRunsAndThreadCounts) {
+  const auto scenario = scenes::LoadScenario("two_spheres");
+  auto run = [&](int threads) {
+    WorldConfig c = CoarseConfig();
+    c.fluid.thread_count = threads;
+    World w(c, scenario, 1);
+    robot::Joints q = w.joints();
+    q[0] += 0.3;
+    q[3] -= 0.004;
+    w.SetJointTargets(robot::ProjectToLimits(w.nominal_model(), q));
+    for (int i = 0; i < 60; ++i) w.Step();
+    return std::make_pair(w.fluid_state().x, w.joints());
+  };
+  const auto a = run(2), b = run(2), c1 = run(1);
+  EXPECT_EQ(a.first, b.first);
+  EXPECT_EQ(a.first, c1.first);
+  EXPECT_EQ(a.second, c1.second);
+}
+
+}  // namespace
+}  // namespace ctcr::engine
