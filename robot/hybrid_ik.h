@@ -1,0 +1,73 @@
+#pragma once
+// Hybrid differential IK of Algorithm 1: iterate WDLS steps toward a tip
+// position; when the cosine similarity between the motion a step predicts and
+// the motion asked for falls below a threshold, jump to the lookup-table
+// solution and refine it by WDLS.
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "robot/kinematics.h"
+#include "robot/lookup_table.h"
+#include "robot/wdls.h"
+
+namespace ctcr::robot {
+
+struct IkConfig {
+  WdlsConfig wdls;
+  int max_iterations = 200;
+  double tolerance_mm = 0.02;         // converged when |target - tip| below this, mm
+  double max_step_mm = 5.0;           // v0 clamped to this length per iteration, mm
+  double cosine_threshold = 0.5;      // below: fall back to the table (paper, Alg. 1)
+  int stall_iterations = 15;          // no 1% progress for this many iterations: give up/fall back
+  int table_window_cells = -1;        // -1: the table's own window
+
+  template <class A>
+  void Serialize(A& a) {
+    a("wdls", wdls, "Weighted damped least squares weights");
+    a("max_iterations", max_iterations, 1, 100000, "WDLS iterations per solve");
+    a("tolerance_mm", tolerance_mm, 1e-6, 100.0, "Position tolerance in mm");
+    a("max_step_mm", max_step_mm, 1e-3, 1000.0, "Longest task-space step per iteration in mm");
+    a("cosine_threshold", cosine_threshold, -1.0, 1.0,
+      "Cosine similarity of predicted vs desired tip motion below which the table is used");
+    a("stall_iterations", stall_iterations, 1, 100000,
+      "Iterations without 1% progress before falling back to the table or stopping");
+    a("table_window_cells", table_window_cells, -1, 1000, "Table query window, -1 = table default");
+  }
+};
+
+struct IkRequest {
+  Eigen::Vector3d p_B_target = Eigen::Vector3d::Zero();  // m, base frame
+  Joints q_current = Joints::Zero();                     // start (projected onto the limits)
+  bool allow_table = true;   // false: WDLS only
+  int max_iterations = -1;   // -1: IkConfig::max_iterations
+};
+
+struct IkResult {
+  Joints q = Joints::Zero();  // always IsValid()
+  bool converged = false;
+  int iterations = 0;
+  double residual = 0.0;      // |target - tip(q)|, m
+  bool used_table = false;
+  Eigen::Vector3d p_B_tip = Eigen::Vector3d::Zero();  // tip at q, m
+};
+
+class HybridIk {
+ public:
+  /// @throws std::invalid_argument on a bad config.
+  HybridIk(const CtcrModel& model, IkConfig config = {},
+           std::shared_ptr<const LookupTable> table = nullptr);
+  /// `state` (nullable) is the FK warm start, updated to the returned q's solve.
+  /// Unreachable targets: converged=false and the closest valid q found.
+  IkResult Solve(const IkRequest& request, FkState* state) const;
+
+  const IkConfig& config() const { return config_; }
+  const CtcrModel& model() const { return model_; }
+
+ private:
+  CtcrModel model_;
+  IkConfig config_;
+  std::shared_ptr<const LookupTable> table_;
+};
+
+}  // namespace ctcr::robot

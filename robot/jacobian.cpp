@@ -1,0 +1,79 @@
+#include "robot/jacobian.h"
+
+#include <Eigen/LU>
+
+#include "robot/detail/shooting.h"
+
+namespace ctcr::robot {
+
+namespace {
+
+// Tip motion from a to b as (dp, rotation vector), small-angle vee of R_b R_a^T.
+Eigen::Matrix<double, 6, 1> TipDelta(const detail::IvpResult& a, const detail::IvpResult& b) {
+  Eigen::Matrix<double, 6, 1> d;
+  d.head<3>() = b.p_tip - a.p_tip;
+  const Eigen::Matrix3d A = b.R_tip * a.R_tip.transpose();
+  d[3] = 0.5 * (A(2, 1) - A(1, 2));
+  d[4] = 0.5 * (A(0, 2) - A(2, 0));
+  d[5] = 0.5 * (A(1, 0) - A(0, 1));
+  return d;
+}
+
+// Forward-difference steps: truncation ~h*f'' stays below 1e-5 relative and
+// round-off ~eps/h below 1e-9. Betas step backward so beta_outer = 0 stays valid.
+constexpr double kStepAlphaRad = 1e-6;
+constexpr double kStepBetaM = -1e-6;
+constexpr double kStepUzPerM = 1e-6;
+
+}  // namespace
+
+JacobianResult ComputeTipJacobian(const CtcrModel& model, const Joints& q, FkState* state) {
+  FkState local;
+  FkState* st = state ? state : &local;
+  detail::Layout L0;
+  detail::MakeLayout(model, q, nullptr, &L0);
+  const detail::ShootingResult sr = detail::SolveShooting(model, L0, q, st, nullptr);
+  JacobianResult out;
+  out.converged = sr.converged;
+  out.residual = sr.residual;
+  out.X_B_tip.linear() = Eigen::Quaterniond(sr.ivp.R_tip).normalized().toRotationMatrix();
+  out.X_B_tip.translation() = sr.ivp.p_tip;
+  if (!sr.converged) return out;
+
+  const Eigen::Vector3d uz0 = st->uz0_per_m;
+  Eigen::Matrix<double, 6, 6> dT_dq;
+  Eigen::Matrix<double, 3, 6> dr_dq;
+  Eigen::Matrix<double, 6, 3> dT_du;
+  Eigen::Matrix3d dr_du;
+  detail::Layout Lj;
+  detail::IvpResult rj;
+  for (int j = 0; j < 6; ++j) {
+    const double h = j < 3 ? kStepAlphaRad : kStepBetaM;
+    Joints qj = q;
+    qj[j] += h;
+    const detail::Layout* L = &L0;
+    if (j >= 3) {
+      detail::MakeLayout(model, qj, &L0, &Lj);
+      L = &Lj;
+    }
+    detail::Integrate(model, *L, qj, uz0, &rj, nullptr);
+    dT_dq.col(j) = TipDelta(sr.ivp, rj) / h;
+    dr_dq.col(j) = (rj.residual - sr.ivp.residual) / h;
+  }
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d u = uz0;
+    u[k] += kStepUzPerM;
+    detail::Integrate(model, L0, q, u, &rj, nullptr);
+    dT_du.col(k) = TipDelta(sr.ivp, rj) / kStepUzPerM;
+    dr_du.col(k) = (rj.residual - sr.ivp.residual) / kStepUzPerM;
+  }
+  st->integrations += 9;
+  const Eigen::PartialPivLU<Eigen::Matrix3d> lu(dr_du);
+  // Implicit function theorem: the base torsions move so the distal ends stay torque free.
+  out.J_B = dT_dq - dT_du * lu.solve(dr_dq);
+  st->dres_duz0 = dr_du;  // fresh chord Jacobian for the next warm solve
+  st->has_jacobian = true;
+  return out;
+}
+
+}  // namespace ctcr::robot

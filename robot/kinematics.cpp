@@ -1,0 +1,82 @@
+#include "robot/kinematics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "robot/detail/shooting.h"
+
+namespace ctcr::robot {
+
+namespace {
+
+// Backbone between integration nodes: cubic Hermite positions (the tangents
+// are the frames' z axes) and slerped frames; nodes themselves are exact.
+void SampleBackbone(const CtcrModel& model, const detail::Layout& L,
+                    const std::vector<detail::Node>& nodes, std::vector<BackbonePoint>* out) {
+  const double spacing_m = model.fk_options().backbone_spacing_mm * 1e-3;
+  out->clear();
+  out->reserve(static_cast<std::size_t>(L.s_tip / spacing_m) + nodes.size() + 2);
+  auto radius_of = [&](int seg, TubeId* id) {
+    const int i = L.n > 0 ? L.seg[seg].outermost : 2;
+    *id = static_cast<TubeId>(i);
+    return model.tube(i).outer_radius_m;
+  };
+  BackbonePoint bp;
+  bp.s_m = nodes[0].s;
+  bp.p_B = nodes[0].p;
+  bp.R_B = nodes[0].R;
+  bp.outer_radius_m = radius_of(0, &bp.outermost);
+  out->push_back(bp);
+  for (std::size_t k = 1; k < nodes.size(); ++k) {
+    const detail::Node& a = nodes[k - 1];
+    const detail::Node& b = nodes[k];
+    const double h = b.s - a.s;
+    TubeId id;
+    const double r = radius_of(b.segment, &id);
+    const int m = std::max(1, static_cast<int>(std::ceil(h / spacing_m - 1e-9)));
+    const Eigen::Quaterniond qa(a.R), qb(b.R);
+    const Eigen::Vector3d ta = a.R.col(2), tb = b.R.col(2);
+    for (int j = 1; j < m; ++j) {
+      const double t = static_cast<double>(j) / m;
+      const double t2 = t * t, t3 = t2 * t;
+      bp.s_m = a.s + t * h;
+      bp.p_B = (2 * t3 - 3 * t2 + 1) * a.p + (t3 - 2 * t2 + t) * h * ta + (-2 * t3 + 3 * t2) * b.p +
+               (t3 - t2) * h * tb;
+      bp.R_B = qa.slerp(t, qb).toRotationMatrix();
+      bp.outer_radius_m = r;
+      bp.outermost = id;
+      out->push_back(bp);
+    }
+    bp.s_m = b.s;
+    bp.p_B = b.p;
+    bp.R_B = b.R;
+    bp.outer_radius_m = r;
+    bp.outermost = id;
+    out->push_back(bp);
+  }
+}
+
+}  // namespace
+
+FkResult SolveFk(const CtcrModel& model, const Joints& q, FkState* state, FkOutput output) {
+  FkState local;
+  FkState* st = state ? state : &local;
+  detail::Layout layout;
+  detail::MakeLayout(model, q, nullptr, &layout);
+  std::vector<detail::Node> nodes;
+  const bool want_backbone = output == FkOutput::kBackbone;
+  if (want_backbone) nodes.reserve(2 * layout.n + 16);
+  const detail::ShootingResult sr =
+      detail::SolveShooting(model, layout, q, st, want_backbone ? &nodes : nullptr);
+  FkResult res;
+  res.converged = sr.converged;
+  res.residual = sr.residual;
+  res.iterations = sr.iterations;
+  // Remove the RK4 drift from orthonormality before handing out a rotation.
+  res.X_B_tip.linear() = Eigen::Quaterniond(sr.ivp.R_tip).normalized().toRotationMatrix();
+  res.X_B_tip.translation() = sr.ivp.p_tip;
+  if (want_backbone) SampleBackbone(model, layout, nodes, &res.backbone);
+  return res;
+}
+
+}  // namespace ctcr::robot
