@@ -1,5 +1,6 @@
 #include "robot/hybrid_ik.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -71,7 +72,9 @@ IkResult HybridIk::Solve(const IkRequest& req, FkState* state) const {
       out.converged = true;
       break;
     }
-    if (r < 0.99 * ref_r) {
+    // Progress: 0.1% of the residual (or a tenth of the tolerance), so unreachable
+    // targets still creep to their local optimum before the solve gives up.
+    if (!std::isfinite(ref_r) || r < ref_r - std::max(1e-3 * ref_r, 0.1 * tol_m)) {
       ref_r = r;
       since_progress = 0;
     } else if (++since_progress >= config_.stall_iterations) {

@@ -19,7 +19,7 @@ struct IkConfig {
   double tolerance_mm = 0.02;         // converged when |target - tip| below this, mm
   double max_step_mm = 5.0;           // v0 clamped to this length per iteration, mm
   double cosine_threshold = 0.5;      // below: fall back to the table (paper, Alg. 1)
-  int stall_iterations = 15;          // no 1% progress for this many iterations: give up/fall back
+  int stall_iterations = 15;          // no 0.1% progress for this many iterations: give up/fall back
   int table_window_cells = -1;        // -1: the table's own window
 
   template <class A>
@@ -31,7 +31,7 @@ struct IkConfig {
     a("cosine_threshold", cosine_threshold, -1.0, 1.0,
       "Cosine similarity of predicted vs desired tip motion below which the table is used");
     a("stall_iterations", stall_iterations, 1, 100000,
-      "Iterations without 1% progress before falling back to the table or stopping");
+      "Iterations without 0.1% progress before falling back to the table or stopping");
     a("table_window_cells", table_window_cells, -1, 1000, "Table query window, -1 = table default");
   }
 };

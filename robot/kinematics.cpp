@@ -21,10 +21,14 @@ void SampleBackbone(const CtcrModel& model, const detail::Layout& L,
     *id = static_cast<TubeId>(i);
     return model.tube(i).outer_radius_m;
   };
+  // RK4 drifts from orthonormality by ~1e-7 over a long step: hand out
+  // rotations rebuilt from unit quaternions.
+  Eigen::Quaterniond qa(nodes[0].R);
+  qa.normalize();
   BackbonePoint bp;
   bp.s_m = nodes[0].s;
   bp.p_B = nodes[0].p;
-  bp.R_B = nodes[0].R;
+  bp.R_B = qa.toRotationMatrix();
   bp.outer_radius_m = radius_of(0, &bp.outermost);
   out->push_back(bp);
   for (std::size_t k = 1; k < nodes.size(); ++k) {
@@ -34,7 +38,9 @@ void SampleBackbone(const CtcrModel& model, const detail::Layout& L,
     TubeId id;
     const double r = radius_of(b.segment, &id);
     const int m = std::max(1, static_cast<int>(std::ceil(h / spacing_m - 1e-9)));
-    const Eigen::Quaterniond qa(a.R), qb(b.R);
+    Eigen::Quaterniond qb(b.R);
+    qb.normalize();
+    if (qa.dot(qb) < 0) qb.coeffs() *= -1.0;  // shortest slerp
     const Eigen::Vector3d ta = a.R.col(2), tb = b.R.col(2);
     for (int j = 1; j < m; ++j) {
       const double t = static_cast<double>(j) / m;
@@ -49,10 +55,11 @@ void SampleBackbone(const CtcrModel& model, const detail::Layout& L,
     }
     bp.s_m = b.s;
     bp.p_B = b.p;
-    bp.R_B = b.R;
+    bp.R_B = qb.toRotationMatrix();
     bp.outer_radius_m = r;
     bp.outermost = id;
     out->push_back(bp);
+    qa = qb;
   }
 }
 
