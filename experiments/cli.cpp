@@ -1,0 +1,250 @@
+#include "experiments/cli.h"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "experiments/plan.h"
+#include "experiments/record_io.h"
+#include "experiments/report.h"
+#include "experiments/results.h"
+#include "experiments/selection.h"
+#include "tools/config/config.h"
+
+extern char** environ;
+
+namespace ctcr::experiments {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Selection {
+  std::vector<std::string> plans;
+  std::string trials;
+  std::string shard = "0/1";
+};
+
+std::vector<PlannedTrial> Select(const Selection& s) {
+  auto all = ExpandTrials(LoadPlans(s.plans));
+  return ApplyShard(SelectTrials(all, s.trials), ParseShard(s.shard));
+}
+
+ProgressStyle StyleFromName(const std::string& name) {
+  if (name == "bars") return ProgressStyle::kBars;
+  if (name == "lines") return ProgressStyle::kLines;
+  if (name == "quiet") return ProgressStyle::kQuiet;
+  return DetectProgressStyle(STDERR_FILENO);
+}
+
+std::string UtcNow() {
+  std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+int Spawn(const std::vector<std::string>& args, std::ostream& err) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) {
+    err << "error: cannot start " << args[0] << "\n";
+    return 1;
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return 1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+int Notebook(const CliHooks& hooks, const std::string& dir, bool execute, std::ostream& err) {
+  std::string script = hooks.notebook_script;
+  if (const char* env = std::getenv("CTCR_NOTEBOOK_SCRIPT")) script = env;
+  if (script.empty() || !fs::exists(script)) {
+    err << "error: notebook exporter not found: '" << script << "'\n";
+    return 1;
+  }
+  std::vector<std::string> args = {hooks.python, script, dir};
+  if (!execute) args.push_back("--no-execute");
+  return Spawn(args, err);
+}
+
+}  // namespace
+
+int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std::ostream& err) {
+  CLI::App app{"ctcr-suction: the paper's suction experiments, reports and notebooks"};
+  app.require_subcommand(1);
+
+  // run
+  Selection run_sel;
+  RunRequest req;
+  std::string progress = "auto";
+  bool run_notebook = false;
+  auto* run = app.add_subcommand("run", "Run the trials of one or more plans into --out");
+  run->add_option("plans", run_sel.plans, "Plan files (YAML)")->required()->check(CLI::ExistingFile);
+  run->add_option("--out", req.out_dir, "Run directory for records and tables")->required();
+  run->add_option("--trials", run_sel.trials,
+                  "Selection: indices (3), ranges (0-5), ids (bowl-p0-s1) or patterns (bowl-*), "
+                  "comma-separated; indices count over all plans as `list` shows them");
+  run->add_option("--jobs", req.jobs, "Trials in parallel (threads); results do not depend on it")
+      ->check(CLI::Range(1, 256));
+  run->add_option("--shard", run_sel.shard,
+                  "K/N: run every N-th selected trial starting at K (0 <= K < N), for array jobs");
+  run->add_flag("--resume", req.resume, "Skip trials whose record exists in --out");
+  run->add_flag("--retry-failed", req.retry_failed, "With --resume: run failed trials again");
+  run->add_flag("--frames", req.save_frames, "Save camera frames under --out/frames/<trial_id>");
+  run->add_option("--progress", progress, "auto | bars | lines | quiet")
+      ->check(CLI::IsMember({"auto", "bars", "lines", "quiet"}));
+  run->add_flag("--notebook", run_notebook, "Write and execute the notebook when done");
+
+  // report
+  std::string report_dir;
+  auto* report = app.add_subcommand("report", "Table II vs the paper and the collision analysis");
+  report->add_option("dir", report_dir, "Run directory")->required()->check(CLI::ExistingDirectory);
+
+  // dataset
+  Selection ds_sel;
+  std::string ds_out;
+  DatasetRequest ds_req;
+  int ds_jobs = 1;
+  auto* dataset = app.add_subcommand("dataset", "Frames and labels for segmentation training");
+  dataset->add_option("plans", ds_sel.plans, "Plan files (YAML)")->required()->check(CLI::ExistingFile);
+  dataset->add_option("--out", ds_out, "Dataset directory")->required();
+  dataset->add_option("--trials", ds_sel.trials, "Selection, as for run");
+  dataset->add_option("--shard", ds_sel.shard, "K/N, as for run");
+  dataset->add_option("--jobs", ds_jobs, "Trials in parallel (threads)")->check(CLI::Range(1, 256));
+  dataset->add_option("--frame-rate-hz", ds_req.frame_rate_hz, "Hz; 0 = every camera frame")
+      ->check(CLI::Range(0.0, 1000.0));
+
+  // notebook
+  std::string nb_dir;
+  bool nb_no_exec = false;
+  auto* notebook = app.add_subcommand("notebook", "Write DIR/notebook.ipynb and execute it to HTML");
+  notebook->add_option("dir", nb_dir, "Run directory")->required()->check(CLI::ExistingDirectory);
+  notebook->add_flag("--no-execute", nb_no_exec, "Only write the .ipynb");
+
+  // list
+  Selection list_sel;
+  auto* list = app.add_subcommand("list", "List the trials of plans with their indices");
+  list->add_option("plans", list_sel.plans, "Plan files (YAML)")->required()->check(CLI::ExistingFile);
+  list->add_option("--trials", list_sel.trials, "Selection, as for run");
+  list->add_option("--shard", list_sel.shard, "K/N, as for run");
+
+  // describe
+  auto* describe = app.add_subcommand("describe", "Keys of a plan's trial: section");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e, out, err);
+  }
+
+  try {
+    if (*run) {
+      auto trials = Select(run_sel);
+      std::string started = UtcNow();
+      RunResult res;
+      {
+        ProgressDisplay display(err, StyleFromName(progress), static_cast<int>(trials.size()));
+        res = RunTrials(trials, hooks.trial, req, display);
+      }
+      auto records = LoadRecords(req.out_dir);
+      nlohmann::json info = {{"started_utc", started},
+                             {"plans", run_sel.plans},
+                             {"trials_selected", trials.size()},
+                             {"ran", res.ran_ids.size()},
+                             {"skipped", res.skipped_ids.size()},
+                             {"failed", res.failed},
+                             {"jobs", req.jobs},
+                             {"shard", run_sel.shard},
+                             {"wall_s", res.wall_s}};
+      WriteFileAtomic((fs::path(req.out_dir) / "run.json").string(), info.dump(1) + "\n");
+      WriteFileAtomic((fs::path(req.out_dir) / "report.txt").string(), FormatReport(records));
+      out << FormatTable2(records);
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "\nran %zu, skipped %zu, failed %d; wall %.1f s; results in ",
+                    res.ran_ids.size(), res.skipped_ids.size(), res.failed, res.wall_s);
+      out << buf << req.out_dir << "\n";
+      if (run_notebook) return Notebook(hooks, req.out_dir, true, err);
+      return 0;
+    }
+    if (*report) {
+      std::vector<std::string> unreadable;
+      auto records = LoadRecords(report_dir, &unreadable);
+      for (const auto& u : unreadable) err << "warning: skipped " << u << "\n";
+      out << FormatReport(records);
+      return 0;
+    }
+    if (*dataset) {
+      auto trials = Select(ds_sel);
+      ProgressDisplay display(err, DetectProgressStyle(STDERR_FILENO),
+                              static_cast<int>(trials.size()));
+      std::atomic<std::size_t> next{0};
+      std::atomic<int> failed{0};
+      auto worker = [&]() {
+        for (std::size_t i; (i = next++) < trials.size();) {
+          const auto& t = trials[i];
+          DatasetRequest r = ds_req;
+          r.out_dir = (fs::path(ds_out) / t.spec.trial_id).string();
+          fs::create_directories(r.out_dir);
+          display.Start(t.spec.trial_id);
+          DatasetResult res;
+          try {
+            res = hooks.dataset(t.config, t.spec, r,
+                                [&](const Progress& p) { display.Update(t.spec.trial_id, p); });
+          } catch (const std::exception& e) {
+            res.status = "failed";
+            res.reason = std::string("exception: ") + e.what();
+          }
+          if (res.status != "finished") ++failed;
+          display.Finish(t.spec.trial_id, res.status + ", " + std::to_string(res.frames) +
+                                              " frames" +
+                                              (res.reason.empty() ? "" : ": " + res.reason));
+        }
+      };
+      std::vector<std::thread> pool;
+      for (int k = 1; k < ds_jobs; ++k) pool.emplace_back(worker);
+      worker();
+      for (auto& th : pool) th.join();
+      return failed ? 1 : 0;
+    }
+    if (*notebook) return Notebook(hooks, nb_dir, !nb_no_exec, err);
+    if (*list) {
+      auto all = ExpandTrials(LoadPlans(list_sel.plans));
+      auto chosen = ApplyShard(SelectTrials(all, list_sel.trials), ParseShard(list_sel.shard));
+      for (std::size_t i = 0; i < all.size(); ++i) {
+        bool in = false;
+        for (const auto& c : chosen) in = in || c.spec.trial_id == all[i].spec.trial_id;
+        if (!in) continue;
+        out << i << "\t" << all[i].spec.trial_id << "\t" << all[i].spec.scenario << "\tplacement "
+            << all[i].spec.placement << "\tseed " << all[i].spec.seed << "\n";
+      }
+      return 0;
+    }
+    if (*describe) {
+      for (const auto& f : config::Describe<TrialConfig>())
+        out << "trial." << f.key_path << "\t" << f.type << "\tdefault " << f.default_value << "\t"
+            << f.range << "\t" << f.description << "\n";
+      return 0;
+    }
+  } catch (const std::invalid_argument& e) {
+    err << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace ctcr::experiments

@@ -1,0 +1,178 @@
+#include "experiments/plan.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+#include <stdexcept>
+
+#include "tools/config/config.h"
+
+namespace ctcr::experiments {
+
+namespace fs = std::filesystem;
+using config::Node;
+using config::Reader;
+
+namespace {
+
+// The paper runs 4 placements per scenario (paper.md, "Trials").
+constexpr int kMaxPlacement = 3;
+// Seeds stay exactly representable through the YAML layer's double path.
+constexpr double kMaxSeed = 9007199254740992.0;  // 2^53
+
+struct TrialEntry {
+  int placement = 0;
+  std::uint64_t seed = 0;
+  template <class A>
+  void Serialize(A& a) {
+    a("placement", placement, 0, kMaxPlacement, "Index into the scenario's placements");
+    a("seed", seed, 0, kMaxSeed, "Seed of every random draw of the trial");
+  }
+};
+
+const std::vector<std::string> kLeafKeys = {"name", "scenario", "placements", "seeds", "trials",
+                                            "trial"};
+const std::vector<std::string> kIncluderKeys = {"name", "include", "trial"};
+
+std::string JoinKeys(const std::vector<std::string>& keys) {
+  std::string s;
+  for (std::size_t i = 0; i < keys.size(); ++i) s += (i ? ", " : "") + keys[i];
+  return s;
+}
+
+void CheckKeys(const Node& root, const std::vector<std::string>& allowed, const std::string& kind) {
+  for (const auto& k : root.Keys())
+    if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
+      config::detail::Fail(root.Child(k), k,
+                           "unknown key in a " + kind + "; allowed keys here: " + JoinKeys(allowed));
+}
+
+void LoadRecursive(const fs::path& path, const std::vector<Node>& overrides,
+                   std::vector<fs::path>& stack, std::vector<Plan>& out) {
+  fs::path canon = fs::weakly_canonical(path);
+  if (std::find(stack.begin(), stack.end(), canon) != stack.end())
+    throw std::invalid_argument(path.string() + ": include cycle (" + canon.string() +
+                                " includes itself)");
+  Node root = Node::ParseFile(path.string());  // throws naming the file
+  if (!root.IsMap()) config::detail::Fail(root, "<root>", "a plan must be a map of keys");
+  stack.push_back(canon);
+
+  Node include = root.Child("include");
+  if (include.valid()) {
+    CheckKeys(root, kIncluderKeys, "plan with include:");
+    if (!include.IsSequence() || include.size() == 0)
+      config::detail::Fail(include, "include", "expected a non-empty list of plan files");
+    std::vector<Node> next = overrides;
+    Node trial = root.Child("trial");
+    if (trial.valid()) next.insert(next.begin(), trial);  // innermost override first
+    for (std::size_t i = 0; i < include.size(); ++i) {
+      Node item = include.At(i);
+      if (!item.IsScalar())
+        config::detail::Fail(item, "include[" + std::to_string(i) + "]", "expected a file name");
+      fs::path child = path.parent_path() / item.Scalar();
+      if (!fs::exists(child))
+        config::detail::Fail(item, "include[" + std::to_string(i) + "]",
+                             "file '" + child.string() + "' does not exist");
+      LoadRecursive(child, next, stack, out);
+    }
+    stack.pop_back();
+    return;
+  }
+
+  CheckKeys(root, kLeafKeys, "plan");
+  Plan plan;
+  plan.file = path.string();
+  plan.name = path.stem().string();
+  std::vector<int> placements;
+  std::vector<std::uint64_t> seeds;
+  std::vector<TrialEntry> entries;
+  Reader r(root, "");
+  r("name", plan.name, "Plan name, prefix of its trial ids");
+  plan.scenario.clear();
+  r.Choice("scenario", plan.scenario, {"bowl", "two_spheres", "terrain_flat", "terrain_curved"},
+           "Phantom of the paper");
+  r("placements", placements, 0, kMaxPlacement, "Placements, crossed with seeds");
+  r("seeds", seeds, 0, kMaxSeed, "Seeds, crossed with placements");
+  r("trials", entries, "Explicit {placement, seed} trials");
+  r("trial", plan.trial, "Trial settings (TrialConfig)");
+  if (plan.scenario.empty()) config::detail::Fail(root, "scenario", "missing (required)");
+  if (plan.name.empty() ||
+      plan.name.find_first_of("/\\ \t") != std::string::npos)
+    config::detail::Fail(root.Child("name"), "name",
+                         "value '" + plan.name + "' must be non-empty without '/' or spaces");
+  if (placements.empty() != seeds.empty())
+    config::detail::Fail(root.Child(placements.empty() ? "seeds" : "placements"),
+                         placements.empty() ? "seeds" : "placements",
+                         "placements and seeds go together (every placement x every seed)");
+  // Overrides from including files, innermost first; absent keys keep values.
+  for (const Node& o : overrides) Reader::ReadStruct(o, "trial", plan.trial);
+
+  std::set<std::string> ids;
+  auto add = [&](int placement, std::uint64_t seed, const Node& where, const std::string& key) {
+    TrialSpec s;
+    s.plan_name = plan.name;
+    s.scenario = plan.scenario;
+    s.placement = placement;
+    s.seed = seed;
+    s.trial_id = MakeTrialId(plan.name, placement, seed);
+    if (!ids.insert(s.trial_id).second)
+      config::detail::Fail(where, key, "duplicate trial " + s.trial_id);
+    plan.trials.push_back(s);
+  };
+  for (int p : placements)
+    for (std::uint64_t s : seeds) add(p, s, root.Child("seeds"), "seeds");
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    add(entries[i].placement, entries[i].seed, root.Child("trials").At(i),
+        "trials[" + std::to_string(i) + "]");
+  if (plan.trials.empty())
+    config::detail::Fail(root, "trials", "the plan has no trials (give placements + seeds or trials)");
+  out.push_back(std::move(plan));
+  stack.pop_back();
+}
+
+}  // namespace
+
+const std::vector<std::string>& ScenarioNames() {
+  static const std::vector<std::string> kNames = {"bowl", "two_spheres", "terrain_flat",
+                                                  "terrain_curved"};
+  return kNames;
+}
+
+std::string MakeTrialId(const std::string& plan_name, int placement, std::uint64_t seed) {
+  return plan_name + "-p" + std::to_string(placement) + "-s" + std::to_string(seed);
+}
+
+std::vector<Plan> LoadPlanFile(const std::string& path) {
+  if (!fs::exists(path)) throw std::invalid_argument(path + ": plan file does not exist");
+  std::vector<Plan> out;
+  std::vector<fs::path> stack;
+  LoadRecursive(fs::path(path), {}, stack, out);
+  std::set<std::string> names;
+  for (const auto& p : out)
+    if (!names.insert(p.name).second)
+      throw std::invalid_argument(p.file + ": plan name '" + p.name +
+                                  "' appears twice in " + path + " (names must be unique)");
+  return out;
+}
+
+std::vector<Plan> LoadPlans(const std::vector<std::string>& paths) {
+  std::vector<Plan> all;
+  std::set<std::string> names;
+  for (const auto& path : paths)
+    for (auto& p : LoadPlanFile(path)) {
+      if (!names.insert(p.name).second)
+        throw std::invalid_argument(p.file + ": plan name '" + p.name +
+                                    "' is used by two plans of this run (names must be unique)");
+      all.push_back(std::move(p));
+    }
+  return all;
+}
+
+std::vector<PlannedTrial> ExpandTrials(const std::vector<Plan>& plans) {
+  std::vector<PlannedTrial> out;
+  for (const auto& p : plans)
+    for (const auto& s : p.trials) out.push_back({s, p.trial});
+  return out;
+}
+
+}  // namespace ctcr::experiments

@@ -1,0 +1,124 @@
+#include "experiments/progress_display.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace ctcr::experiments {
+
+namespace {
+// A terminal redraw more often than this only costs time.
+constexpr auto kMinRedraw = std::chrono::milliseconds(100);
+constexpr int kBarWidth = 24;
+
+std::string Percent(double fraction) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%5.1f%%", 100.0 * fraction);
+  return buf;
+}
+}  // namespace
+
+ProgressStyle DetectProgressStyle(int fd) {
+  const char* term = std::getenv("TERM");
+  if (::isatty(fd) && !(term && std::strcmp(term, "dumb") == 0)) return ProgressStyle::kBars;
+  return ProgressStyle::kLines;
+}
+
+ProgressDisplay::ProgressDisplay(std::ostream& out, ProgressStyle style, int total)
+    : out_(out), style_(style), total_(total) {}
+
+ProgressDisplay::~ProgressDisplay() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (style_ == ProgressStyle::kBars) ClearBarsLocked();
+  out_.flush();
+}
+
+std::string ProgressDisplay::Bar(double fraction, int width) {
+  int n = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * width + 0.5);
+  return "[" + std::string(n, '#') + std::string(width - n, '.') + "]";
+}
+
+void ProgressDisplay::ClearBarsLocked() {
+  for (int i = 0; i < drawn_lines_; ++i) out_ << "\x1b[1A\r\x1b[2K";
+  drawn_lines_ = 0;
+}
+
+void ProgressDisplay::RedrawLocked(bool force) {
+  auto now = std::chrono::steady_clock::now();
+  if (!force && now - last_draw_ < kMinRedraw) return;
+  last_draw_ = now;
+  ClearBarsLocked();
+  for (const auto& s : slots_) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%-24s %s %s removed  t=%7.2f s  %s", s.id.c_str(),
+                  Bar(s.last.removed_fraction, kBarWidth).c_str(),
+                  Percent(s.last.removed_fraction).c_str(), s.last.sim_time_s,
+                  s.last.state.c_str());
+    out_ << buf << "\n";
+    ++drawn_lines_;
+  }
+  out_ << "trials " << done_ << "/" << total_ << " done\n";
+  ++drawn_lines_;
+  out_.flush();
+}
+
+void ProgressDisplay::Start(const std::string& trial_id) {
+  if (style_ == ProgressStyle::kQuiet) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  slots_.push_back({trial_id, {}, 0.0});
+  if (style_ == ProgressStyle::kLines) {
+    out_ << "[" << trial_id << "] start\n";
+    out_.flush();
+  } else {
+    RedrawLocked(true);
+  }
+}
+
+void ProgressDisplay::Update(const std::string& trial_id, const Progress& p) {
+  if (style_ == ProgressStyle::kQuiet) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = std::find_if(slots_.begin(), slots_.end(),
+                         [&](const Slot& s) { return s.id == trial_id; });
+  if (it == slots_.end()) return;
+  bool state_changed = p.state != it->last.state;
+  it->last = p;
+  if (style_ == ProgressStyle::kLines) {
+    if (state_changed || p.sim_time_s - it->last_line_t_s >= kLineEverySimS) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "[%s] t=%.2f s state=%s removed=%s", trial_id.c_str(),
+                    p.sim_time_s, p.state.c_str(), Percent(p.removed_fraction).c_str());
+      out_ << buf << "\n";
+      out_.flush();
+      it->last_line_t_s = p.sim_time_s;
+    }
+  } else {
+    RedrawLocked(false);
+  }
+}
+
+void ProgressDisplay::Finish(const std::string& trial_id, const std::string& summary) {
+  if (style_ == ProgressStyle::kQuiet) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  slots_.erase(std::remove_if(slots_.begin(), slots_.end(),
+                              [&](const Slot& s) { return s.id == trial_id; }),
+               slots_.end());
+  ++done_;
+  if (style_ == ProgressStyle::kBars) ClearBarsLocked();
+  out_ << "[" << trial_id << "] " << summary << "  (" << done_ << "/" << total_ << ")\n";
+  if (style_ == ProgressStyle::kBars) RedrawLocked(true);
+  out_.flush();
+}
+
+void ProgressDisplay::Note(const std::string& line) {
+  if (style_ == ProgressStyle::kQuiet) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  if (style_ == ProgressStyle::kBars) ClearBarsLocked();
+  out_ << line << "\n";
+  if (style_ == ProgressStyle::kBars && !slots_.empty()) RedrawLocked(true);
+  out_.flush();
+}
+
+}  // namespace ctcr::experiments

@@ -1,0 +1,257 @@
+#include "experiments/record_io.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace ctcr::experiments {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kFormat = "ctcr-suction-trial-record/1";
+
+// Walks a Serialize list into JSON (one overload per field kind of tools/config).
+class JsonConfigWriter {
+ public:
+  explicit JsonConfigWriter(json* j) : j_(j) {}
+  template <class T>
+    requires(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
+  void operator()(const char* key, T& v, double, double, const char*) {
+    (*j_)[key] = v;
+  }
+  void operator()(const char* key, bool& v, const char*) { (*j_)[key] = v; }
+  void operator()(const char* key, std::string& v, const char*) { (*j_)[key] = v; }
+  void Choice(const char* key, std::string& v, std::initializer_list<const char*>, const char*) {
+    (*j_)[key] = v;
+  }
+  template <class S>
+    requires requires(S& s, JsonConfigWriter& w) { s.Serialize(w); }
+  void operator()(const char* key, S& s, const char*) {
+    json sub = json::object();
+    JsonConfigWriter w(&sub);
+    s.Serialize(w);
+    (*j_)[key] = sub;
+  }
+  template <class S>
+    requires requires(S& s, JsonConfigWriter& w) { s.Serialize(w); }
+  void operator()(const char* key, std::vector<S>& v, const char*) {
+    json arr = json::array();
+    for (auto& s : v) {
+      json sub = json::object();
+      JsonConfigWriter w(&sub);
+      s.Serialize(w);
+      arr.push_back(sub);
+    }
+    (*j_)[key] = arr;
+  }
+  template <class C>
+    requires requires(C c) { c.begin(); c.size(); typename C::value_type; } &&
+             std::is_arithmetic_v<typename C::value_type>
+  void operator()(const char* key, C& v, double, double, const char*) {
+    json arr = json::array();
+    for (auto x : v) arr.push_back(x);
+    (*j_)[key] = arr;
+  }
+
+ private:
+  json* j_;
+};
+
+// JSON has no NaN/inf: nlohmann writes null, we read null back as NaN.
+double Num(const json& j, const char* key) {
+  auto it = j.find(key);
+  if (it == j.end() || it->is_null()) return std::numeric_limits<double>::quiet_NaN();
+  return it->get<double>();
+}
+
+}  // namespace
+
+std::string ConfigToJson(const TrialConfig& config) {
+  json j = json::object();
+  TrialConfig copy = config;
+  JsonConfigWriter w(&j);
+  copy.Serialize(w);
+  return j.dump();
+}
+
+std::string RecordToJson(const TrialRecord& r, const std::string& config_json, double wall_s) {
+  json j;
+  j["format"] = kFormat;
+  j["spec"] = {{"plan_name", r.spec.plan_name},
+               {"scenario", r.spec.scenario},
+               {"placement", r.spec.placement},
+               {"seed", r.spec.seed},
+               {"trial_id", r.spec.trial_id}};
+  j["config"] = config_json.empty() ? json::object() : json::parse(config_json);
+  j["status"] = r.status;
+  j["reason"] = r.reason;
+  j["liquid_particles"] = r.liquid_particles;
+  j["liquid_mL"] = r.liquid_mL;
+  j["removed_percent"] = r.removed_percent;
+  j["execution_time_s"] = r.execution_time_s;
+  j["actions"] = r.actions;
+  j["homing_count"] = r.homing_count;
+  j["ik_table_fallbacks"] = r.ik_table_fallbacks;
+  j["max_penetration_m"] = r.max_penetration_m;
+  j["controller_rate_hz"] = r.controller_rate_hz;
+  j["state_durations_s"] = json::object();
+  for (const auto& [k, v] : r.state_durations_s) j["state_durations_s"][k] = v;
+  json col = json::array();
+  for (const auto& c : r.collisions)
+    col.push_back({{"t_start_s", c.t_start_s},
+                   {"t_end_s", c.t_end_s},
+                   {"max_depth_m", c.max_depth_m},
+                   {"tube", c.tube},
+                   {"controller_state", c.controller_state}});
+  j["collisions"] = col;
+  json tl = json::array();
+  for (const auto& s : r.timeline)
+    tl.push_back({{"t_s", s.t_s},
+                  {"state", s.state},
+                  {"removed_fraction", s.removed_fraction},
+                  {"p_W_tip_m", {s.p_W_tip_m[0], s.p_W_tip_m[1], s.p_W_tip_m[2]}},
+                  {"min_clearance_m", s.min_clearance_m}});
+  j["timeline"] = tl;
+  j["wall_s"] = wall_s;
+  return j.dump(1) + "\n";
+}
+
+StoredRecord RecordFromJson(const std::string& text, const std::string& source) {
+  StoredRecord out;
+  out.path = source;
+  try {
+    json j = json::parse(text);
+    if (j.value("format", "") != kFormat)
+      throw std::invalid_argument("not a " + std::string(kFormat) + " file");
+    TrialRecord& r = out.record;
+    const json& s = j.at("spec");
+    r.spec.plan_name = s.at("plan_name").get<std::string>();
+    r.spec.scenario = s.at("scenario").get<std::string>();
+    r.spec.placement = s.at("placement").get<int>();
+    r.spec.seed = s.at("seed").get<std::uint64_t>();
+    r.spec.trial_id = s.at("trial_id").get<std::string>();
+    out.config_json = j.at("config").dump();
+    r.status = j.at("status").get<std::string>();
+    r.reason = j.at("reason").get<std::string>();
+    r.liquid_particles = j.at("liquid_particles").get<int>();
+    r.liquid_mL = Num(j, "liquid_mL");
+    r.removed_percent = Num(j, "removed_percent");
+    r.execution_time_s = Num(j, "execution_time_s");
+    r.actions = j.at("actions").get<int>();
+    r.homing_count = j.at("homing_count").get<int>();
+    r.ik_table_fallbacks = j.at("ik_table_fallbacks").get<int>();
+    r.max_penetration_m = Num(j, "max_penetration_m");
+    r.controller_rate_hz = Num(j, "controller_rate_hz");
+    for (const auto& [k, v] : j.at("state_durations_s").items())
+      r.state_durations_s[k] = v.is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                           : v.get<double>();
+    for (const auto& c : j.at("collisions")) {
+      CollisionEvent e;
+      e.t_start_s = Num(c, "t_start_s");
+      e.t_end_s = Num(c, "t_end_s");
+      e.max_depth_m = Num(c, "max_depth_m");
+      e.tube = c.at("tube").get<std::string>();
+      e.controller_state = c.at("controller_state").get<std::string>();
+      r.collisions.push_back(e);
+    }
+    for (const auto& t : j.at("timeline")) {
+      TimelineSample s2;
+      s2.t_s = Num(t, "t_s");
+      s2.state = t.at("state").get<std::string>();
+      s2.removed_fraction = Num(t, "removed_fraction");
+      const json& p = t.at("p_W_tip_m");
+      for (int k = 0; k < 3; ++k)
+        s2.p_W_tip_m[k] = p.at(k).is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                            : p.at(k).get<double>();
+      s2.min_clearance_m = Num(t, "min_clearance_m");
+      r.timeline.push_back(s2);
+    }
+    out.wall_s = Num(j, "wall_s");
+  } catch (const json::exception& e) {
+    throw std::invalid_argument(source + ": not a trial record: " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(source + ": " + e.what());
+  }
+  return out;
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& text) {
+  static std::atomic<unsigned long> counter{0};
+  fs::path target(path);
+  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  std::ostringstream tmp_name;
+  tmp_name << path << ".tmp." << ::getpid() << "." << counter++;
+  const std::string tmp = tmp_name.str();
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write " + tmp);
+  std::size_t done = 0;
+  while (done < text.size()) {
+    ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0) {
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw std::runtime_error("write failed: " + tmp);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  // fsync so that a rename after a crash never points at an empty file.
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("flush failed: " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  }
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string RecordPath(const std::string& run_dir, const std::string& trial_id) {
+  return (fs::path(run_dir) / "trials" / (trial_id + ".json")).string();
+}
+
+std::vector<StoredRecord> LoadRecords(const std::string& run_dir,
+                                      std::vector<std::string>* unreadable) {
+  std::vector<StoredRecord> out;
+  fs::path dir = fs::path(run_dir) / "trials";
+  if (!fs::is_directory(dir)) return out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (!e.is_regular_file() || e.path().extension() != ".json") continue;
+    try {
+      out.push_back(RecordFromJson(ReadFile(e.path().string()), e.path().string()));
+    } catch (const std::exception& ex) {
+      if (unreadable) unreadable->push_back(ex.what());
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const StoredRecord& a, const StoredRecord& b) {
+    const TrialSpec& x = a.record.spec;
+    const TrialSpec& y = b.record.spec;
+    if (x.plan_name != y.plan_name) return x.plan_name < y.plan_name;
+    if (x.placement != y.placement) return x.placement < y.placement;
+    return x.seed < y.seed;
+  });
+  return out;
+}
+
+}  // namespace ctcr::experiments

@@ -1,0 +1,46 @@
+#pragma once
+// Trial records on disk: trials/<trial_id>.json is the source of truth of a
+// run directory; every table is regenerated from the records.
+
+#include <string>
+#include <vector>
+
+#include "experiments/trial.h"
+#include "experiments/trial_config.h"
+
+namespace ctcr::experiments {
+
+/// A record as stored, with what the runner adds around it.
+struct StoredRecord {
+  TrialRecord record;
+  std::string config_json;  ///< the TrialConfig it ran with, as compact JSON
+  double wall_s = 0.0;      ///< s of wall time the trial took (measurement, not a result)
+  std::string path;         ///< file it was read from
+};
+
+/// TrialConfig as compact JSON (walks its Serialize list; keys as in YAML).
+std::string ConfigToJson(const TrialConfig& config);
+
+/// The record file's text (pretty JSON, SI keys, stable order).
+std::string RecordToJson(const TrialRecord& record, const std::string& config_json, double wall_s);
+
+/// @throws std::invalid_argument if `text` is not a record (names `source`).
+StoredRecord RecordFromJson(const std::string& text, const std::string& source);
+
+/// Writes `text` to `path` atomically: a unique temp file in the same folder,
+/// flushed, then renamed over `path`. A reader sees the old or the new file.
+/// @throws std::runtime_error on an I/O error.
+void WriteFileAtomic(const std::string& path, const std::string& text);
+
+/// Reads a whole file. @throws std::runtime_error if it cannot.
+std::string ReadFile(const std::string& path);
+
+/// <dir>/trials/<trial_id>.json
+std::string RecordPath(const std::string& run_dir, const std::string& trial_id);
+
+/// Reads every trials/*.json of `run_dir`; files that do not parse are listed
+/// in `unreadable` (when non-null) and skipped. Sorted by (plan, placement, seed).
+std::vector<StoredRecord> LoadRecords(const std::string& run_dir,
+                                      std::vector<std::string>* unreadable = nullptr);
+
+}  // namespace ctcr::experiments

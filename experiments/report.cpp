@@ -1,0 +1,174 @@
+#include "experiments/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include "experiments/paper_table2.h"
+#include "experiments/results.h"
+
+namespace ctcr::experiments {
+
+namespace {
+
+constexpr double kMmPerM = 1000.0;
+
+std::string F(const char* fmt, double a) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, a);
+  return buf;
+}
+
+std::string Pm(const Stat& s, const char* fmt) {
+  if (s.n == 0) return "-";
+  return F(fmt, s.mean) + " +- " + F(fmt, s.std);
+}
+
+std::string Pad(const std::string& s, std::size_t w) {
+  return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' ');
+}
+
+const PaperRow* FindPaper(const std::string& scenario) {
+  for (const auto& p : PaperTable2())
+    if (p.scenario == scenario) return &p;
+  return nullptr;
+}
+
+std::string Label(const std::string& scenario) {
+  const PaperRow* p = FindPaper(scenario);
+  return p ? p->label : scenario;
+}
+
+struct Agg {
+  int events = 0;
+  double contact_s = 0.0;
+  double worst_mm = 0.0;
+  void Add(const CollisionEvent& c) {
+    ++events;
+    contact_s += c.t_end_s - c.t_start_s;
+    worst_mm = std::max(worst_mm, c.max_depth_m * kMmPerM);
+  }
+};
+
+std::string AggTable(const std::string& title, const std::map<std::string, Agg>& m) {
+  std::ostringstream o;
+  o << title << "\n  " << Pad("", 18) << Pad("events", 8) << Pad("contact s", 11)
+    << "worst depth mm\n";
+  if (m.empty()) o << "  (no contact events)\n";
+  for (const auto& [k, a] : m)
+    o << "  " << Pad(k, 18) << Pad(std::to_string(a.events), 8) << Pad(F("%.3f", a.contact_s), 11)
+      << F("%.3f", a.worst_mm) << "\n";
+  return o.str();
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  double pos = q * (v.size() - 1);
+  std::size_t i = static_cast<std::size_t>(pos);
+  double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+}  // namespace
+
+std::string FormatTable2(const std::vector<StoredRecord>& records) {
+  std::ostringstream o;
+  o << "Table II (simulation): ours vs the paper\n"
+    << "  paper: " << PaperCitation() << "\n"
+    << "  ours: mean +- sample std over trials that ended (finished or timeout); "
+       "failed trials are counted only\n\n";
+  const std::size_t w0 = 16, w1 = 8, w2 = 20, w3 = 8, w4 = 16, w5 = 14;
+  o << Pad("scenario", w0) << Pad("ended", w1) << Pad("liquid particles", w2 * 2)
+    << Pad("removed %", w3 * 2) << Pad("time (s)", w4 * 2) << "ctrl rate (Hz)\n";
+  o << Pad("", w0) << Pad("/all", w1) << Pad("ours", w2) << Pad("paper", w2) << Pad("ours", w3)
+    << Pad("paper", w3) << Pad("ours", w4) << Pad("paper", w4) << Pad("ours", w5) << "paper\n";
+  for (const auto& s : Summarize(records)) {
+    const PaperRow* p = FindPaper(s.scenario);
+    o << Pad(Label(s.scenario), w0)
+      << Pad(std::to_string(s.finished + s.timeouts) + "/" + std::to_string(s.trials), w1)
+      << Pad(Pm(s.liquid_particles, "%.0f"), w2)
+      << Pad(p ? F("%.0f", p->particles_mean) + " +- " + F("%.0f", p->particles_std) : "-", w2)
+      << Pad(s.removed_percent.n ? F("%.2f", s.removed_percent.mean) : "-", w3)
+      << Pad(p ? F("%.2f", p->removed_percent) : "-", w3)
+      << Pad(Pm(s.execution_time_s, "%.1f"), w4)
+      << Pad(p ? F("%.1f", p->time_mean_s) + " +- " + F("%.1f", p->time_std_s) : "-", w4)
+      << Pad(Pm(s.controller_rate_hz, "%.1f"), w5)
+      << F("%.0f", kPaperControllerRateLoHz) << "-" << F("%.0f", kPaperControllerRateHiHz) << "\n";
+  }
+  o << "\nFurther measures (ours)\n"
+    << Pad("scenario", w0) << Pad("liquid mL", 18) << Pad("actions", 16) << Pad("homing", 14)
+    << Pad("IK fallbacks", 14) << Pad("collisions", 14) << Pad("max pen. mm", 16)
+    << "timeouts/failed\n";
+  for (const auto& s : Summarize(records))
+    o << Pad(Label(s.scenario), w0) << Pad(Pm(s.liquid_mL, "%.3f"), 18)
+      << Pad(Pm(s.actions, "%.1f"), 16) << Pad(Pm(s.homing_count, "%.1f"), 14)
+      << Pad(Pm(s.ik_table_fallbacks, "%.1f"), 14) << Pad(Pm(s.collision_events, "%.1f"), 14)
+      << Pad(Pm(s.max_penetration_mm, "%.3f"), 16) << s.timeouts << "/" << s.failed << "\n";
+
+  std::map<std::string, int> reasons;
+  for (const auto& r : records)
+    if (r.record.status == "failed") ++reasons[r.record.reason];
+  if (!reasons.empty()) {
+    o << "\nFailed trials by reason\n";
+    for (const auto& [reason, n] : reasons) o << "  " << n << " x " << reason << "\n";
+  }
+  return o.str();
+}
+
+std::string FormatCollisionAnalysis(const std::vector<StoredRecord>& records) {
+  std::ostringstream o;
+  std::map<std::string, Agg> by_scenario, by_state, by_tube;
+  std::map<std::string, std::vector<double>> clearance_mm;
+  for (const auto& sr : records) {
+    const std::string label = Label(sr.record.spec.scenario);
+    by_scenario[label];  // a scenario without contacts still shows a row
+    for (const auto& c : sr.record.collisions) {
+      by_scenario[label].Add(c);
+      by_state[c.controller_state].Add(c);
+      by_tube[c.tube].Add(c);
+    }
+    for (const auto& s : sr.record.timeline)
+      if (!std::isnan(s.min_clearance_m)) clearance_mm[label].push_back(s.min_clearance_m * kMmPerM);
+  }
+  o << "Collision analysis (tube body vs phantom; every contact episode of every trial)\n";
+  o << AggTable("per scenario", by_scenario) << AggTable("per controller state", by_state)
+    << AggTable("per tube", by_tube);
+
+  o << "clearance distribution (timeline samples at decision times, mm)\n  "
+    << Pad("", 18) << Pad("samples", 9) << Pad("min", 9) << Pad("p5", 9) << Pad("p50", 9)
+    << Pad("p95", 9);
+  constexpr std::size_t kBins = std::size(kClearanceBinEdgesMm);
+  std::vector<std::string> bin_names;
+  bin_names.push_back("<" + F("%g", kClearanceBinEdgesMm[0]));
+  for (std::size_t b = 1; b < kBins; ++b)
+    bin_names.push_back(F("%g", kClearanceBinEdgesMm[b - 1]) + "-" + F("%g", kClearanceBinEdgesMm[b]));
+  bin_names.push_back(">=" + F("%g", kClearanceBinEdgesMm[kBins - 1]));
+  for (const auto& n : bin_names) o << Pad(n, 9);
+  o << "(fraction of samples per bin)\n";
+  if (clearance_mm.empty()) o << "  (no timeline samples)\n";
+  for (const auto& [label, v] : clearance_mm) {
+    std::vector<int> counts(kBins + 1, 0);
+    for (double c : v) {
+      std::size_t b = 0;
+      while (b < kBins && c >= kClearanceBinEdgesMm[b]) ++b;
+      ++counts[b];
+    }
+    o << "  " << Pad(label, 18) << Pad(std::to_string(v.size()), 9)
+      << Pad(F("%.2f", Quantile(v, 0.0)), 9) << Pad(F("%.2f", Quantile(v, 0.05)), 9)
+      << Pad(F("%.2f", Quantile(v, 0.5)), 9) << Pad(F("%.2f", Quantile(v, 0.95)), 9);
+    for (int c : counts) o << Pad(F("%.3f", v.empty() ? 0.0 : double(c) / v.size()), 9);
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string FormatReport(const std::vector<StoredRecord>& records) {
+  std::ostringstream o;
+  o << FormatTable2(records) << "\n" << FormatCollisionAnalysis(records);
+  return o.str();
+}
+
+}  // namespace ctcr::experiments

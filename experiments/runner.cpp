@@ -1,0 +1,167 @@
+#include "experiments/runner.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "experiments/record_io.h"
+#include "experiments/results.h"
+
+namespace ctcr::experiments {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool KnownStatus(const std::string& s) {
+  return s == "finished" || s == "timeout" || s == "failed";
+}
+
+std::string Summary(const TrialRecord& r, double wall_s) {
+  char buf[256];
+  if (r.status == "failed")
+    std::snprintf(buf, sizeof buf, "failed: %s (wall %.1f s)", r.reason.c_str(), wall_s);
+  else
+    std::snprintf(buf, sizeof buf, "%s: removed %.2f%% in %.2f s sim, %d actions (wall %.1f s)",
+                  r.status.c_str(), r.removed_percent, r.execution_time_s, r.actions, wall_s);
+  return buf;
+}
+
+bool SameSpec(const TrialSpec& a, const TrialSpec& b) {
+  return a.plan_name == b.plan_name && a.scenario == b.scenario && a.placement == b.placement &&
+         a.seed == b.seed && a.trial_id == b.trial_id;
+}
+
+}  // namespace
+
+std::string FramesDir(const std::string& run_dir, const std::string& trial_id) {
+  return (fs::path(run_dir) / "frames" / trial_id).string();
+}
+
+RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& trial_fn,
+                    const RunRequest& request, ProgressDisplay& display) {
+  if (request.out_dir.empty()) throw std::invalid_argument("--out: a run directory is required");
+  if (request.jobs < 1)
+    throw std::invalid_argument("--jobs: value " + std::to_string(request.jobs) +
+                                " is out of range [1, inf)");
+  auto t0 = std::chrono::steady_clock::now();
+  RunResult result;
+
+  // Decide what runs before anything runs, so a wrong --out fails at once.
+  std::vector<const PlannedTrial*> todo;
+  std::vector<std::string> existing;
+  for (const auto& t : trials) {
+    std::string path = RecordPath(request.out_dir, t.spec.trial_id);
+    if (!fs::exists(path)) {
+      todo.push_back(&t);
+      continue;
+    }
+    if (!request.resume) {
+      existing.push_back(t.spec.trial_id);
+      continue;
+    }
+    StoredRecord old;
+    try {
+      old = RecordFromJson(ReadFile(path), path);
+    } catch (const std::exception& e) {
+      display.Note(std::string("unreadable record, running again: ") + e.what());
+      todo.push_back(&t);
+      continue;
+    }
+    if (!SameSpec(old.record.spec, t.spec))
+      throw std::invalid_argument(path + ": record is of another trial spec than the plan's " +
+                                  t.spec.trial_id + "; use another --out");
+    if (old.config_json != ConfigToJson(t.config))
+      throw std::invalid_argument(path + ": record was made with a different trial: config than "
+                                  "the plan's now; use another --out (or delete the record)");
+    if (old.record.status == "failed" && request.retry_failed) {
+      todo.push_back(&t);
+    } else {
+      result.skipped_ids.push_back(t.spec.trial_id);
+      display.Note("[" + t.spec.trial_id + "] skipped: record exists (" + old.record.status + ")");
+    }
+  }
+  if (!existing.empty())
+    throw std::invalid_argument(request.out_dir + " already holds records of " +
+                                std::to_string(existing.size()) + " selected trial(s), e.g. " +
+                                existing.front() + "; pass --resume or use another --out");
+  fs::create_directories(fs::path(request.out_dir) / "trials");
+
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mu;  // result, first_error, table regeneration
+  std::exception_ptr first_error;
+
+  auto worker = [&]() {
+    while (!stop) {
+      std::size_t i = next++;
+      if (i >= todo.size()) return;
+      const PlannedTrial& t = *todo[i];
+      TrialConfig config = t.config;
+      bool frames_honoured = ApplyFrameOptions(
+          config, request.save_frames, FramesDir(request.out_dir, t.spec.trial_id));
+      if (request.save_frames && !frames_honoured)
+        display.Note("[" + t.spec.trial_id + "] --frames: TrialConfig has no save_frames yet");
+      display.Start(t.spec.trial_id);
+      auto w0 = std::chrono::steady_clock::now();
+      TrialRecord rec;
+      try {
+        rec = trial_fn(config, t.spec,
+                       [&](const Progress& p) { display.Update(t.spec.trial_id, p); });
+        if (!KnownStatus(rec.status)) {
+          std::string bad = rec.status;
+          rec.status = "failed";
+          rec.reason = "trial returned unknown status '" + bad + "'" +
+                       (rec.reason.empty() ? "" : ": " + rec.reason);
+        }
+      } catch (const std::exception& e) {
+        rec = TrialRecord{};
+        rec.status = "failed";
+        rec.reason = std::string("exception: ") + e.what();
+      } catch (...) {
+        rec = TrialRecord{};
+        rec.status = "failed";
+        rec.reason = "exception of unknown type";
+      }
+      rec.spec = t.spec;  // the record always names the trial it was asked for
+      double wall_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      try {
+        // Timeline first: the record is the completion marker.
+        WriteFileAtomic(TimelinePath(request.out_dir, t.spec.trial_id), TimelineCsv(rec));
+        WriteFileAtomic(RecordPath(request.out_dir, t.spec.trial_id),
+                        RecordToJson(rec, ConfigToJson(t.config), wall_s));
+        std::lock_guard<std::mutex> lock(mu);
+        result.ran_ids.push_back(t.spec.trial_id);
+        if (rec.status == "failed") ++result.failed;
+        RegenerateTables(request.out_dir);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!first_error) first_error = std::current_exception();
+        stop = true;
+      }
+      display.Finish(t.spec.trial_id, Summary(rec, wall_s));
+    }
+  };
+
+  int n_threads = static_cast<int>(std::min<std::size_t>(request.jobs, todo.size()));
+  if (n_threads <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int k = 0; k < n_threads; ++k) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+  }
+  if (first_error) std::rethrow_exception(first_error);
+  RegenerateTables(request.out_dir);
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace ctcr::experiments

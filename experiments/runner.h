@@ -1,0 +1,67 @@
+#pragma once
+// Runs a batch of trials into a run directory: parallel workers, atomic
+// records, resume, and a failed trial that does not stop the batch.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "experiments/plan.h"
+#include "experiments/progress_display.h"
+#include "experiments/trial.h"
+#include "experiments/trial_config.h"
+
+namespace ctcr::experiments {
+
+/// One closed-loop trial (RunTrial in the program, a fake in tests).
+using TrialFn =
+    std::function<TrialRecord(const TrialConfig&, const TrialSpec&, const ProgressFn&)>;
+
+struct RunRequest {
+  std::string out_dir;
+  int jobs = 1;               ///< worker threads; records do not depend on it
+  bool resume = false;        ///< skip trials whose record exists
+  bool retry_failed = false;  ///< with resume: run again trials recorded as failed
+  bool save_frames = false;   ///< --frames (see ApplyFrameOptions)
+};
+
+struct RunResult {
+  std::vector<std::string> ran_ids;      ///< in completion order
+  std::vector<std::string> skipped_ids;  ///< had a record (resume)
+  int failed = 0;                        ///< of those that ran
+  double wall_s = 0.0;
+};
+
+/// Runs `trials` (in order, `jobs` at a time). Before anything runs it checks
+/// the directory: without resume, an existing record of a selected trial is an
+/// error (results are never overwritten); with resume, a record made with a
+/// different TrialConfig or spec is an error. After each trial its timeline
+/// CSV and then its record are written atomically, and the tables regenerated.
+/// An exception from `trial_fn` becomes a failed record with its message.
+/// @throws std::invalid_argument for the checks above; std::runtime_error on I/O.
+RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& trial_fn,
+                    const RunRequest& request, ProgressDisplay& display);
+
+/// Passes `run --frames` through to a config that has `bool save_frames` and
+/// `std::string frames_dir` (TrialConfig does): save_frames becomes true and
+/// an empty frames_dir becomes `frames_dir`. Returns false for a config
+/// without those fields.
+template <class C>
+bool ApplyFrameOptions(C& config, bool save_frames, const std::string& frames_dir) {
+  if constexpr (requires {
+                  config.save_frames = true;
+                  config.frames_dir = std::string();
+                }) {
+    // The flag adds to what the plan says; a plan's own frames_dir wins.
+    config.save_frames = config.save_frames || save_frames;
+    if (config.save_frames && config.frames_dir.empty()) config.frames_dir = frames_dir;
+    return true;
+  } else {
+    return false;
+  }
+}
+
+/// <out>/frames/<trial_id>
+std::string FramesDir(const std::string& run_dir, const std::string& trial_id);
+
+}  // namespace ctcr::experiments

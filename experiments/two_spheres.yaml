@@ -1,0 +1,9 @@
+# Two Spheres: two separate cavities, two regions; rotated 0, 45, 90, 180 deg about the vertical
+# (paper.md, "Trials"). 8 trials: every placement x 2 seeds, as in Table II.
+# Placement k is the scenario's k-th placement as scenes/ defines it.
+name: two_spheres
+scenario: two_spheres
+placements: [0, 1, 2, 3]
+seeds: [1, 2]
+trial:
+  sim_time_cap_s: 120   # s; the paper's slowest trials stay well below this

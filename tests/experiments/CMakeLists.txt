@@ -1,0 +1,28 @@
+# Tests of experiments/: plans, selection, records, tables, runner, report,
+# CLI (all with a deterministic fake trial, no simulation), and the notebook
+# exporter run by Debian's python3 on a small results directory.
+add_library(ctcr_experiments_fake STATIC fake_trial.cpp)
+target_link_libraries(ctcr_experiments_fake PUBLIC ctcr::experiments_core)
+target_compile_definitions(ctcr_experiments_fake PUBLIC
+  CTCR_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+foreach(unit plan selection record_io results runner report cli)
+  add_project_test(test_${unit} SOURCES test_${unit}.cpp
+    LIBS ctcr_experiments_fake nlohmann_json::nlohmann_json LABELS unit TIMEOUT 120)
+endforeach()
+
+# A results directory made by the real CLI with the fake trial, then the
+# notebook written and executed to HTML from it.
+add_executable(make_fake_results make_fake_results.cpp)
+target_link_libraries(make_fake_results PRIVATE ctcr_experiments_fake)
+set(_nb_dir ${CMAKE_CURRENT_BINARY_DIR}/notebook_results)
+add_test(NAME experiments_fake_results
+  COMMAND ${CMAKE_COMMAND} -E env CTCR_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+          $<TARGET_FILE:make_fake_results> ${_nb_dir})
+set_tests_properties(experiments_fake_results PROPERTIES LABELS e2e TIMEOUT 60
+  FIXTURES_SETUP fake_results)
+add_test(NAME test_export_notebook
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_export_notebook.py
+          ${PROJECT_SOURCE_DIR}/notebooks_export/export_notebook.py ${_nb_dir})
+set_tests_properties(test_export_notebook PROPERTIES LABELS e2e TIMEOUT 240
+  FIXTURES_REQUIRED fake_results)

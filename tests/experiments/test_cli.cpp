@@ -1,0 +1,113 @@
+// The ctcr-suction command line driven with the fake trial.
+#include "experiments/cli.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "experiments/record_io.h"
+#include "tests/experiments/fake_trial.h"
+#include "tests/experiments/test_support.h"
+
+namespace ctcr::experiments {
+namespace {
+
+using testing::SourceDir;
+using testing::TempDir;
+
+struct Cli {
+  testing::FakeTrialCounter calls;
+  std::ostringstream out, err;
+  int Run(std::vector<std::string> args) {
+    out.str("");
+    err.str("");
+    args.insert(args.begin(), "ctcr-suction");
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    CliHooks hooks;
+    hooks.trial = [this](const TrialConfig& c, const TrialSpec& s, const ProgressFn& p) {
+      return testing::FakeTrial(c, s, p, &calls);
+    };
+    hooks.dataset = [](const TrialConfig&, const TrialSpec&, const DatasetRequest& r,
+                       const ProgressFn&) {
+      DatasetResult d;
+      d.status = std::filesystem::is_directory(r.out_dir) ? "finished" : "failed";
+      d.frames = 3;
+      return d;
+    };
+    return RunCli(static_cast<int>(argv.size()), argv.data(), hooks, out, err);
+  }
+};
+
+std::string Plan(const std::string& n) { return SourceDir() + "/experiments/" + n; }
+
+TEST(Cli, RunSelectionAndShardsThenReport) {
+  TempDir d;
+  Cli cli;
+  ASSERT_EQ(cli.Run({"run", Plan("table2.yaml"), "--out", d.path(), "--trials", "bowl-*,8-9",
+                     "--shard", "0/2", "--progress", "lines"}),
+            0)
+      << cli.err.str();
+  EXPECT_EQ(cli.calls.calls, 5);  // 10 selected, every other one
+  EXPECT_NE(cli.err.str().find("[bowl-p0-s1] start"), std::string::npos) << cli.err.str();
+  ASSERT_EQ(cli.Run({"run", Plan("table2.yaml"), "--out", d.path(), "--trials", "bowl-*,8-9",
+                     "--shard", "1/2", "--progress", "quiet"}),
+            0)
+      << cli.err.str();
+  EXPECT_EQ(cli.calls.calls, 10);
+  EXPECT_EQ(LoadRecords(d.path()).size(), 10u);
+  EXPECT_TRUE(std::filesystem::exists(d / "run.json"));
+  EXPECT_TRUE(std::filesystem::exists(d / "report.txt"));
+  EXPECT_NE(cli.out.str().find("Two Spheres"), std::string::npos) << "table covers both shards";
+
+  ASSERT_EQ(cli.Run({"report", d.path()}), 0);
+  EXPECT_NE(cli.out.str().find("99.84"), std::string::npos);
+  EXPECT_NE(cli.out.str().find("per controller state"), std::string::npos);
+}
+
+TEST(Cli, RerunWithoutResumeIsRefusedAndResumeRunsNothing) {
+  TempDir d;
+  Cli cli;
+  ASSERT_EQ(cli.Run({"run", Plan("bowl.yaml"), "--out", d.path(), "--jobs", "2",
+                     "--progress", "quiet"}), 0);
+  EXPECT_EQ(cli.Run({"run", Plan("bowl.yaml"), "--out", d.path(), "--progress", "quiet"}), 2);
+  EXPECT_NE(cli.err.str().find("--resume"), std::string::npos) << cli.err.str();
+  EXPECT_EQ(cli.Run({"run", Plan("bowl.yaml"), "--out", d.path(), "--resume",
+                     "--progress", "quiet"}), 0);
+  EXPECT_EQ(cli.calls.calls, 8);
+}
+
+TEST(Cli, BadPlanExitsWithTheConfigMessage) {
+  TempDir d;
+  testing::WriteText(d / "bad.yaml", "scenario: bowl\nplacements: [0]\nseeds: [1]\n"
+                                     "trial: {sim_time_cap_s: -3}\n");
+  Cli cli;
+  EXPECT_EQ(cli.Run({"run", d / "bad.yaml", "--out", d / "out"}), 2);
+  EXPECT_NE(cli.err.str().find("bad.yaml:4: key 'trial.sim_time_cap_s'"), std::string::npos)
+      << cli.err.str();
+  EXPECT_EQ(cli.calls.calls, 0);
+}
+
+TEST(Cli, ListShowsIndicesForTrials) {
+  Cli cli;
+  ASSERT_EQ(cli.Run({"list", Plan("table2.yaml"), "--trials", "8"}), 0);
+  EXPECT_EQ(cli.out.str(), "8\ttwo_spheres-p0-s1\ttwo_spheres\tplacement 0\tseed 1\n");
+}
+
+TEST(Cli, DatasetCallsTheHookPerTrialWithItsFolder) {
+  TempDir d;
+  Cli cli;
+  EXPECT_EQ(cli.Run({"dataset", Plan("bowl.yaml"), "--out", d.path(), "--trials", "0-2"}), 0)
+      << cli.err.str();
+  EXPECT_TRUE(std::filesystem::is_directory(d / "bowl-p1-s1"));
+}
+
+TEST(Cli, DescribeListsTrialKeys) {
+  Cli cli;
+  ASSERT_EQ(cli.Run({"describe"}), 0);
+  EXPECT_NE(cli.out.str().find("trial.sim_time_cap_s"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ctcr::experiments

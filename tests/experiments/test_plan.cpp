@@ -1,0 +1,182 @@
+// Plan files: the shipped plans load as the paper's trials, and bad keys or
+// values are rejected naming the file, the key and the allowed range.
+#include "experiments/plan.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "tests/experiments/test_support.h"
+
+namespace ctcr::experiments {
+namespace {
+
+using testing::SourceDir;
+using testing::TempDir;
+using testing::WriteText;
+
+// Paper: 8 trials per scenario = 4 placements x 2 seeds.
+constexpr int kPaperTrialsPerScenario = 8;
+constexpr int kPaperPlacements = 4;
+
+std::string Plan(const std::string& name) { return SourceDir() + "/experiments/" + name; }
+
+std::string ErrorOf(const std::string& path) {
+  try {
+    LoadPlanFile(path);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Plan, EachScenarioPlanHoldsThePapersEightTrials) {
+  for (const std::string s : {"bowl", "two_spheres", "terrain_flat", "terrain_curved"}) {
+    auto plans = LoadPlanFile(Plan(s + ".yaml"));
+    ASSERT_EQ(plans.size(), 1u) << s;
+    EXPECT_EQ(plans[0].scenario, s);
+    EXPECT_EQ(plans[0].name, s);
+    ASSERT_EQ(plans[0].trials.size(), static_cast<std::size_t>(kPaperTrialsPerScenario)) << s;
+    std::set<int> placements;
+    std::set<std::string> ids;
+    for (const auto& t : plans[0].trials) {
+      placements.insert(t.placement);
+      ids.insert(t.trial_id);
+      EXPECT_EQ(t.scenario, s);
+    }
+    EXPECT_EQ(placements.size(), static_cast<std::size_t>(kPaperPlacements)) << s;
+    EXPECT_EQ(ids.size(), plans[0].trials.size()) << "trial ids must be unique in " << s;
+    EXPECT_EQ(plans[0].trials[0].trial_id, s + "-p0-s1");
+  }
+}
+
+TEST(Plan, Table2IncludesAllFourScenarios) {
+  auto plans = LoadPlanFile(Plan("table2.yaml"));
+  ASSERT_EQ(plans.size(), 4u);
+  std::set<std::string> scenarios;
+  for (const auto& p : plans) scenarios.insert(p.scenario);
+  EXPECT_EQ(scenarios, (std::set<std::string>{"bowl", "two_spheres", "terrain_flat",
+                                              "terrain_curved"}));
+  EXPECT_EQ(ExpandTrials(plans).size(), 4u * kPaperTrialsPerScenario);
+}
+
+TEST(Plan, QuickTable2OverridesEveryIncludedPlanAndKeepsTheRest) {
+  auto plans = LoadPlanFile(Plan("table2_quick.yaml"));
+  auto full = LoadPlanFile(Plan("table2.yaml"));
+  ASSERT_EQ(plans.size(), full.size());
+  for (std::size_t i = 0; i < plans.size(); ++i) {
+    EXPECT_EQ(plans[i].trial.sim_time_cap_s, 90.0);
+    EXPECT_EQ(plans[i].trials.size(), full[i].trials.size());
+    EXPECT_NE(full[i].trial.sim_time_cap_s, 90.0) << "the override must not come from the leaf";
+  }
+}
+
+TEST(Plan, UnknownTopLevelKeyNamesFileKeyAndAllowedKeys) {
+  TempDir d;
+  WriteText(d / "p.yaml", "scenario: bowl\nplacements: [0]\nseeds: [1]\ntrails: []\n");
+  std::string e = ErrorOf(d / "p.yaml");
+  EXPECT_NE(e.find(d / "p.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find(":4"), std::string::npos) << "line of the bad key: " << e;
+  EXPECT_NE(e.find("'trails'"), std::string::npos) << e;
+  EXPECT_NE(e.find("placements"), std::string::npos) << "allowed keys listed: " << e;
+}
+
+TEST(Plan, UnknownTrialKeyIsRejectedWithItsPath) {
+  TempDir d;
+  WriteText(d / "p.yaml",
+            "scenario: bowl\nplacements: [0]\nseeds: [1]\ntrial:\n  sim_time_cap: 10\n");
+  std::string e = ErrorOf(d / "p.yaml");
+  EXPECT_NE(e.find(d / "p.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("'trial.sim_time_cap'"), std::string::npos) << e;
+  EXPECT_NE(e.find("sim_time_cap_s"), std::string::npos) << "allowed keys listed: " << e;
+}
+
+TEST(Plan, OutOfRangeValueNamesFileKeyValueAndRange) {
+  TempDir d;
+  WriteText(d / "p.yaml",
+            "scenario: bowl\nplacements: [0]\nseeds: [1]\ntrial:\n  sim_time_cap_s: 0.5\n");
+  std::string e = ErrorOf(d / "p.yaml");
+  EXPECT_NE(e.find(d / "p.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("'trial.sim_time_cap_s'"), std::string::npos) << e;
+  EXPECT_NE(e.find("0.5"), std::string::npos) << e;
+  EXPECT_NE(e.find("[1, 3600]"), std::string::npos) << e;
+}
+
+TEST(Plan, PlacementOutsideThePapersFourIsRejected) {
+  TempDir d;
+  WriteText(d / "p.yaml", "scenario: bowl\ntrials:\n  - {placement: 4, seed: 1}\n");
+  std::string e = ErrorOf(d / "p.yaml");
+  EXPECT_NE(e.find("'trials[0].placement'"), std::string::npos) << e;
+  EXPECT_NE(e.find("[0, 3]"), std::string::npos) << e;
+}
+
+TEST(Plan, UnknownScenarioListsTheChoices) {
+  TempDir d;
+  WriteText(d / "p.yaml", "scenario: cup\nplacements: [0]\nseeds: [1]\n");
+  std::string e = ErrorOf(d / "p.yaml");
+  EXPECT_NE(e.find("'scenario'"), std::string::npos) << e;
+  EXPECT_NE(e.find("'cup'"), std::string::npos) << e;
+  EXPECT_NE(e.find("terrain_curved"), std::string::npos) << e;
+}
+
+TEST(Plan, BadOverrideInAnIncludingFileNamesThatFile) {
+  TempDir d;
+  WriteText(d / "leaf.yaml", "scenario: bowl\nplacements: [0]\nseeds: [1]\n");
+  WriteText(d / "top.yaml", "include: [leaf.yaml]\ntrial:\n  sim_time_cap_s: 4000\n");
+  std::string e = ErrorOf(d / "top.yaml");
+  EXPECT_NE(e.find(d / "top.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("'trial.sim_time_cap_s'"), std::string::npos) << e;
+  EXPECT_NE(e.find("[1, 3600]"), std::string::npos) << e;
+}
+
+TEST(Plan, IncludeOverridesApplyOutermostLast) {
+  TempDir d;
+  WriteText(d / "sub/leaf.yaml",
+            "scenario: bowl\nplacements: [0]\nseeds: [1]\n"
+            "trial: {sim_time_cap_s: 10}\n");
+  WriteText(d / "sub/mid.yaml", "include: [leaf.yaml]\ntrial: {sim_time_cap_s: 20}\n");
+  WriteText(d / "top.yaml", "include: [sub/mid.yaml]\ntrial: {sim_time_cap_s: 30}\n");
+  auto plans = LoadPlanFile(d / "top.yaml");
+  ASSERT_EQ(plans.size(), 1u);
+  EXPECT_EQ(plans[0].trial.sim_time_cap_s, 30.0);
+  auto mid = LoadPlanFile(d / "sub/mid.yaml");
+  EXPECT_EQ(mid[0].trial.sim_time_cap_s, 20.0);
+  WriteText(d / "plain.yaml", "include: [sub/leaf.yaml]\n");
+  EXPECT_EQ(LoadPlanFile(d / "plain.yaml")[0].trial.sim_time_cap_s, 10.0)
+      << "without overrides the leaf's value stays";
+}
+
+TEST(Plan, ExplicitTrialsAndCrossProductCombineAndDuplicatesAreRejected) {
+  TempDir d;
+  WriteText(d / "p.yaml",
+            "name: x\nscenario: bowl\nplacements: [0, 1]\nseeds: [5]\n"
+            "trials:\n  - {placement: 2, seed: 9}\n");
+  auto plans = LoadPlanFile(d / "p.yaml");
+  ASSERT_EQ(plans[0].trials.size(), 3u);
+  EXPECT_EQ(plans[0].trials[2].trial_id, "x-p2-s9");
+  WriteText(d / "dup.yaml",
+            "scenario: bowl\nplacements: [0]\nseeds: [5]\ntrials:\n  - {placement: 0, seed: 5}\n");
+  EXPECT_NE(ErrorOf(d / "dup.yaml").find("duplicate trial dup-p0-s5"), std::string::npos);
+}
+
+TEST(Plan, IncludeCycleMissingFileAndMixedKindsAreRejected) {
+  TempDir d;
+  WriteText(d / "a.yaml", "include: [b.yaml]\n");
+  WriteText(d / "b.yaml", "include: [a.yaml]\n");
+  EXPECT_NE(ErrorOf(d / "a.yaml").find("include cycle"), std::string::npos);
+  WriteText(d / "m.yaml", "include: [nope.yaml]\n");
+  EXPECT_NE(ErrorOf(d / "m.yaml").find("does not exist"), std::string::npos);
+  WriteText(d / "mix.yaml", "include: [m.yaml]\nscenario: bowl\n");
+  EXPECT_NE(ErrorOf(d / "mix.yaml").find("'scenario'"), std::string::npos);
+  WriteText(d / "half.yaml", "scenario: bowl\nplacements: [0]\n");
+  EXPECT_NE(ErrorOf(d / "half.yaml").find("placements and seeds go together"), std::string::npos);
+  WriteText(d / "none.yaml", "scenario: bowl\n");
+  EXPECT_NE(ErrorOf(d / "none.yaml").find("no trials"), std::string::npos);
+}
+
+TEST(Plan, TheSamePlanTwiceInOneRunIsRejected) {
+  EXPECT_THROW(LoadPlans({Plan("bowl.yaml"), Plan("table2.yaml")}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ctcr::experiments

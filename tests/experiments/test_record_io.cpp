@@ -1,0 +1,88 @@
+// Records on disk: exact round trip, atomic writes, tolerant loading.
+#include "experiments/record_io.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "tests/experiments/fake_trial.h"
+#include "tests/experiments/test_support.h"
+
+namespace ctcr::experiments {
+namespace {
+
+using testing::TempDir;
+using testing::WriteText;
+
+TrialRecord Sample() {
+  TrialSpec spec{"bowl", "bowl", 2, 123456789012345ull, "bowl-p2-s123456789012345"};
+  TrialRecord r = testing::FakeTrial(TrialConfig{}, spec, nullptr);
+  r.reason = "quote \" and, comma\nnewline";
+  r.timeline.back().min_clearance_m = std::nan("");  // no clearance measured
+  return r;
+}
+
+TEST(RecordIo, RoundTripIsExactIncludingNaN) {
+  TrialRecord r = Sample();
+  std::string text = RecordToJson(r, ConfigToJson(TrialConfig{}), 1.25);
+  StoredRecord back = RecordFromJson(text, "mem");
+  EXPECT_EQ(RecordToJson(back.record, back.config_json, back.wall_s), text)
+      << "write -> read -> write must reproduce the file byte for byte";
+  EXPECT_EQ(back.record.spec.seed, 123456789012345ull);
+  EXPECT_EQ(back.record.timeline.size(), r.timeline.size());
+  EXPECT_EQ(back.record.timeline[3].removed_fraction, r.timeline[3].removed_fraction);
+  EXPECT_TRUE(std::isnan(back.record.timeline.back().min_clearance_m));
+  EXPECT_EQ(back.record.reason, r.reason);
+  EXPECT_EQ(back.wall_s, 1.25);
+}
+
+TEST(RecordIo, ConfigJsonHoldsEveryTrialConfigKey) {
+  TrialConfig c;
+  c.sim_time_cap_s = 42.5;
+  std::string j = ConfigToJson(c);
+  EXPECT_NE(j.find("\"sim_time_cap_s\":42.5"), std::string::npos) << j;
+  EXPECT_NE(ConfigToJson(TrialConfig{}), j);
+}
+
+TEST(RecordIo, NotARecordIsRejectedNamingTheSource) {
+  try {
+    RecordFromJson("{\"format\": \"x\"}", "trials/a.json");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("trials/a.json"), std::string::npos);
+  }
+  EXPECT_THROW(RecordFromJson("{\"format\": \"ctcr-suc", "b"), std::invalid_argument);
+}
+
+TEST(RecordIo, AtomicWriteReplacesAndLeavesNoTempFile) {
+  TempDir d;
+  std::string p = d / "x/y.json";
+  WriteFileAtomic(p, "one");
+  WriteFileAtomic(p, "two");
+  EXPECT_EQ(ReadFile(p), "two");
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(d / "x")) (void)e, ++files;
+  EXPECT_EQ(files, 1);
+}
+
+TEST(RecordIo, LoadRecordsSkipsTempAndBrokenFilesAndSortsBySpec) {
+  TempDir d;
+  TrialRecord a = Sample();
+  TrialRecord b = Sample();
+  b.spec.placement = 0;
+  b.spec.trial_id = "bowl-p0-s1";
+  WriteFileAtomic(RecordPath(d.path(), a.spec.trial_id), RecordToJson(a, "{}", 0));
+  WriteFileAtomic(RecordPath(d.path(), b.spec.trial_id), RecordToJson(b, "{}", 0));
+  WriteText(d / "trials/c.json", "{\"format\": \"ctcr-suction-trial-record/1\", \"spec\"");
+  WriteText(d / "trials/d.json.tmp.1.0", "partial");
+  std::vector<std::string> bad;
+  auto recs = LoadRecords(d.path(), &bad);
+  ASSERT_EQ(recs.size(), 2u);
+  EXPECT_EQ(recs[0].record.spec.trial_id, "bowl-p0-s1");
+  ASSERT_EQ(bad.size(), 1u);
+  EXPECT_NE(bad[0].find("c.json"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ctcr::experiments

@@ -1,0 +1,58 @@
+// The report: Table II beside the paper's numbers, collision analysis.
+#include "experiments/report.h"
+
+#include <gtest/gtest.h>
+
+#include "experiments/results.h"
+
+namespace ctcr::experiments {
+namespace {
+
+StoredRecord Rec(const std::string& scenario, int placement, double removed, double time_s) {
+  StoredRecord s;
+  s.record.spec = {scenario, scenario, placement, 1, scenario + "-p" + std::to_string(placement)};
+  s.record.status = "finished";
+  s.record.removed_percent = removed;
+  s.record.execution_time_s = time_s;
+  s.record.liquid_particles = 40000;
+  s.record.controller_rate_hz = 5.0;
+  return s;
+}
+
+TEST(Report, Table2ShowsOursBesideThePapers) {
+  std::string t = FormatTable2({Rec("bowl", 0, 99.0, 20.0), Rec("bowl", 1, 98.0, 30.0)});
+  EXPECT_NE(t.find("Bowl"), std::string::npos) << t;
+  EXPECT_NE(t.find("46166 +- 4698"), std::string::npos) << "paper particles: " << t;
+  EXPECT_NE(t.find("99.84"), std::string::npos) << "paper removed %: " << t;
+  EXPECT_NE(t.find("27.7 +- 6.8"), std::string::npos) << "paper time: " << t;
+  EXPECT_NE(t.find("98.50"), std::string::npos) << "our mean removed %: " << t;
+  EXPECT_NE(t.find("25.0 +- 7.1"), std::string::npos) << "our time, sample std: " << t;
+  EXPECT_NE(t.find("2/2"), std::string::npos) << t;
+  EXPECT_EQ(t.find("Two Spheres"), std::string::npos) << "no row without records";
+}
+
+TEST(Report, CollisionAnalysisAggregatesPerScenarioStateAndTube) {
+  StoredRecord a = Rec("bowl", 0, 99, 20);
+  a.record.collisions = {{1.0, 1.5, 0.0002, "outer", "Homing"},
+                         {3.0, 3.25, 0.0007, "middle", "Suction Liquid"},
+                         {4.0, 4.5, 0.0001, "outer", "Homing"}};
+  for (int i = 0; i < 20; ++i) {
+    TimelineSample s;
+    s.min_clearance_m = (i - 2) * 0.0005;  // -1.0 .. 8.5 mm in 0.5 mm steps
+    a.record.timeline.push_back(s);
+  }
+  std::string t = FormatCollisionAnalysis({a});
+  // Homing: 2 events, 1.0 s in contact, worst 0.2 mm.
+  EXPECT_NE(t.find("Homing            2       1.000      0.200"), std::string::npos) << t;
+  EXPECT_NE(t.find("outer             2       1.000      0.200"), std::string::npos) << t;
+  EXPECT_NE(t.find("Bowl              3       1.250      0.700"), std::string::npos) << t;
+  // 2 of 20 samples penetrate (-1.0, -0.5 mm); one each in [0, 0.5) and [0.5, 1).
+  // Linear-interpolated quantiles: p5 = -0.525, p50 = 3.75, p95 = 8.025 mm.
+  EXPECT_NE(t.find("Bowl              20       -1.00    -0.52    3.75     8.03     0.100    "
+                   "0.050    0.050    0.100    0.300    0.400"),
+            std::string::npos)
+      << t;
+}
+
+}  // namespace
+}  // namespace ctcr::experiments

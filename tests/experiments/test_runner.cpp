@@ -1,0 +1,228 @@
+// The runner: deterministic records whatever --jobs, resume after a kill that
+// loses nothing and repeats nothing, failed trials recorded without stopping.
+#include "experiments/runner.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "experiments/record_io.h"
+#include "tests/experiments/fake_trial.h"
+#include "tests/experiments/test_support.h"
+
+namespace ctcr::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::FakeTrial;
+using testing::FakeTrialCounter;
+using testing::SourceDir;
+using testing::TempDir;
+
+// Exit status the child uses to say "I was killed mid-trial".
+constexpr int kKilledExit = 77;
+
+std::vector<PlannedTrial> BowlTrials() {
+  return ExpandTrials(LoadPlanFile(SourceDir() + "/experiments/bowl.yaml"));
+}
+
+RunResult RunBatch(const std::vector<PlannedTrial>& trials, const TrialFn& fn, const std::string& out,
+              int jobs, bool resume = false, bool retry_failed = false) {
+  std::ostringstream sink;
+  ProgressDisplay display(sink, ProgressStyle::kQuiet, static_cast<int>(trials.size()));
+  RunRequest req;
+  req.out_dir = out;
+  req.jobs = jobs;
+  req.resume = resume;
+  req.retry_failed = retry_failed;
+  return RunTrials(trials, fn, req, display);
+}
+
+TrialFn Counting(FakeTrialCounter* c) {
+  return [c](const TrialConfig& cfg, const TrialSpec& s, const ProgressFn& p) {
+    return FakeTrial(cfg, s, p, c);
+  };
+}
+
+// Every file of a run directory, records without their wall-time measurement.
+std::map<std::string, std::string> Snapshot(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    std::string rel = fs::relative(e.path(), dir).string();
+    std::string text = ReadFile(e.path().string());
+    if (rel.rfind("trials/", 0) == 0 && e.path().extension() == ".json") {
+      auto j = nlohmann::json::parse(text);
+      j.erase("wall_s");
+      text = j.dump(1);
+    }
+    out[rel] = text;
+  }
+  return out;
+}
+
+TEST(Runner, RecordsAndTablesAreIdenticalAcrossRunsAndJobs) {
+  auto trials = BowlTrials();
+  TempDir a, b, c;
+  FakeTrialCounter n;
+  RunBatch(trials, Counting(&n), a.path(), 1);
+  RunBatch(trials, Counting(&n), b.path(), 1);
+  RunBatch(trials, Counting(&n), c.path(), 2);
+  EXPECT_EQ(n.calls, 3 * 8);
+  auto sa = Snapshot(a.path());
+  EXPECT_EQ(sa.count("trials.csv"), 1u);
+  EXPECT_EQ(sa.count("summary.json"), 1u);
+  EXPECT_EQ(sa.count("collisions.csv"), 1u);
+  EXPECT_EQ(sa.count("trials/bowl-p3-s2.timeline.csv"), 1u);
+  EXPECT_EQ(sa.size(), 3u + 2u * 8u) << "3 tables + record and timeline per trial, no temp files";
+  EXPECT_EQ(sa, Snapshot(b.path())) << "two runs of the same plan differ";
+  EXPECT_EQ(sa, Snapshot(c.path())) << "--jobs 2 differs from --jobs 1";
+}
+
+TEST(Runner, KilledRunResumedLosesNothingAndRepeatsNothing) {
+  auto trials = BowlTrials();
+  TempDir ref, out;
+  RunBatch(trials, Counting(nullptr), ref.path(), 1);
+
+  constexpr int kDieOnCall = 4;  // the child dies inside its 4th trial
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    int calls = 0;
+    TrialFn dying = [&](const TrialConfig& cfg, const TrialSpec& s, const ProgressFn& p) {
+      if (++calls == kDieOnCall) {
+        p({1.0, "Suction Liquid", 0.2});
+        _exit(kKilledExit);  // no unwinding, no flush: as abrupt as a kill
+      }
+      return FakeTrial(cfg, s, p);
+    };
+    try {
+      RunBatch(trials, dying, out.path(), 1);
+    } catch (...) {
+    }
+    _exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), kKilledExit);
+  std::size_t done_before = LoadRecords(out.path()).size();
+  EXPECT_EQ(done_before, static_cast<std::size_t>(kDieOnCall - 1));
+
+  FakeTrialCounter n;
+  RunResult r = RunBatch(trials, Counting(&n), out.path(), 2, /*resume=*/true);
+  EXPECT_EQ(n.calls, static_cast<int>(trials.size() - done_before)) << "resume repeated a trial";
+  EXPECT_EQ(r.skipped_ids.size(), done_before);
+  EXPECT_EQ(Snapshot(out.path()), Snapshot(ref.path())) << "resumed run lost or changed something";
+
+  FakeTrialCounter again;
+  RunBatch(trials, Counting(&again), out.path(), 1, /*resume=*/true);
+  EXPECT_EQ(again.calls, 0) << "a finished run resumed must run nothing";
+}
+
+TEST(Runner, ExistingRecordsAreNeverOverwrittenWithoutResume) {
+  auto trials = BowlTrials();
+  TempDir out;
+  RunBatch(trials, Counting(nullptr), out.path(), 1);
+  FakeTrialCounter n;
+  EXPECT_THROW(RunBatch(trials, Counting(&n), out.path(), 1), std::invalid_argument);
+  EXPECT_EQ(n.calls, 0);
+}
+
+TEST(Runner, ResumeRefusesRecordsMadeWithAnotherConfig) {
+  auto trials = BowlTrials();
+  TempDir out;
+  RunBatch(trials, Counting(nullptr), out.path(), 1);
+  for (auto& t : trials) t.config.sim_time_cap_s += 1.0;
+  FakeTrialCounter n;
+  EXPECT_THROW(RunBatch(trials, Counting(&n), out.path(), 1, true), std::invalid_argument);
+  EXPECT_EQ(n.calls, 0);
+}
+
+TEST(Runner, FailedTrialIsRecordedAndTheBatchGoesOn) {
+  auto trials = BowlTrials();
+  TempDir out;
+  FakeTrialCounter n;
+  TrialFn flaky = [&](const TrialConfig& cfg, const TrialSpec& s, const ProgressFn& p) {
+    if (s.trial_id == "bowl-p1-s2") throw std::runtime_error("solver diverged");
+    return FakeTrial(cfg, s, p, &n);
+  };
+  RunResult r = RunBatch(trials, flaky, out.path(), 2);
+  EXPECT_EQ(r.ran_ids.size(), 8u);
+  EXPECT_EQ(r.failed, 1);
+  EXPECT_EQ(n.calls, 7);
+  StoredRecord f = RecordFromJson(ReadFile(RecordPath(out.path(), "bowl-p1-s2")), "f");
+  EXPECT_EQ(f.record.status, "failed");
+  EXPECT_EQ(f.record.reason, "exception: solver diverged");
+  EXPECT_EQ(f.record.spec.trial_id, "bowl-p1-s2");
+  std::string csv = ReadFile(out / "trials.csv");
+  EXPECT_NE(csv.find(",failed,exception: solver diverged\n"), std::string::npos) << csv;
+
+  // Resume skips the failed trial; --retry-failed runs only it.
+  FakeTrialCounter m;
+  RunBatch(trials, Counting(&m), out.path(), 1, true);
+  EXPECT_EQ(m.calls, 0);
+  RunBatch(trials, Counting(&m), out.path(), 1, true, /*retry_failed=*/true);
+  EXPECT_EQ(m.calls, 1);
+  EXPECT_EQ(RecordFromJson(ReadFile(RecordPath(out.path(), "bowl-p1-s2")), "f").record.status,
+            "finished");
+}
+
+TEST(Runner, UnreadableRecordIsRunAgainOnResume) {
+  auto trials = BowlTrials();
+  TempDir out;
+  RunBatch(trials, Counting(nullptr), out.path(), 1);
+  testing::WriteText(RecordPath(out.path(), "bowl-p2-s1"), "{ truncated");
+  FakeTrialCounter n;
+  RunBatch(trials, Counting(&n), out.path(), 1, true);
+  EXPECT_EQ(n.calls, 1);
+  EXPECT_EQ(LoadRecords(out.path()).size(), 8u);
+}
+
+TEST(Runner, UnknownStatusFromTheTrialBecomesFailed) {
+  auto trials = BowlTrials();
+  trials.resize(1);
+  TempDir out;
+  RunBatch(trials, [](const TrialConfig&, const TrialSpec& s, const ProgressFn&) {
+        TrialRecord r;
+        r.spec = s;
+        r.status = "done";
+        return r;
+      }, out.path(), 1);
+  auto recs = LoadRecords(out.path());
+  ASSERT_EQ(recs.size(), 1u);
+  EXPECT_EQ(recs[0].record.status, "failed");
+  EXPECT_NE(recs[0].record.reason.find("'done'"), std::string::npos);
+}
+
+struct WithFrames {
+  bool save_frames = false;
+  std::string frames_dir;
+};
+
+TEST(Runner, FramesFlagReachesAConfigThatHasTheFields) {
+  WithFrames w;
+  EXPECT_TRUE(ApplyFrameOptions(w, true, "/out/frames/t"));
+  EXPECT_TRUE(w.save_frames);
+  EXPECT_EQ(w.frames_dir, "/out/frames/t");
+  WithFrames plan_set{true, "/mine"};
+  ApplyFrameOptions(plan_set, false, "/out/frames/t");
+  EXPECT_TRUE(plan_set.save_frames) << "a plan's save_frames stays without --frames";
+  EXPECT_EQ(plan_set.frames_dir, "/mine");
+  WithFrames off;
+  ApplyFrameOptions(off, false, "/out/frames/t");
+  EXPECT_FALSE(off.save_frames);
+  EXPECT_TRUE(off.frames_dir.empty());
+  struct NoFrames {
+    int x = 0;
+  } n;
+  EXPECT_FALSE(ApplyFrameOptions(n, true, "/x"));
+}
+
+}  // namespace
+}  // namespace ctcr::experiments

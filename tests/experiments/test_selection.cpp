@@ -1,0 +1,69 @@
+// --trials and --shard: which trials a run executes.
+#include "experiments/selection.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+namespace ctcr::experiments {
+namespace {
+
+std::vector<PlannedTrial> Trials() {
+  std::vector<PlannedTrial> v;
+  for (const std::string plan : {"bowl", "two_spheres"})
+    for (int p = 0; p < 4; ++p)
+      for (std::uint64_t s = 1; s <= 2; ++s) {
+        PlannedTrial t;
+        t.spec = {plan, plan, p, s, MakeTrialId(plan, p, s)};
+        v.push_back(t);
+      }
+  return v;
+}
+
+std::vector<std::string> Ids(const std::vector<PlannedTrial>& v) {
+  std::vector<std::string> out;
+  for (const auto& t : v) out.push_back(t.spec.trial_id);
+  return out;
+}
+
+TEST(Selection, EmptySelectsAll) { EXPECT_EQ(SelectTrials(Trials(), "").size(), 16u); }
+
+TEST(Selection, IndicesRangesIdsAndPatternsKeepPlanOrder) {
+  auto v = Ids(SelectTrials(Trials(), "9, 0-1,bowl-p3-s2,two_spheres-p3-*"));
+  EXPECT_EQ(v, (std::vector<std::string>{"bowl-p0-s1", "bowl-p0-s2", "bowl-p3-s2",
+                                         "two_spheres-p0-s2", "two_spheres-p3-s1",
+                                         "two_spheres-p3-s2"}));
+}
+
+TEST(Selection, BadSelectionsSayWhy) {
+  try {
+    SelectTrials(Trials(), "16");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("[0, 15]"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(SelectTrials(Trials(), "cup-*"), std::invalid_argument);
+  EXPECT_THROW(SelectTrials(Trials(), "5-2"), std::invalid_argument);
+}
+
+TEST(Selection, ShardsPartitionTheTrialsExactlyOnce) {
+  auto all = Trials();
+  constexpr int kShards = 3;
+  std::map<std::string, int> seen;
+  for (int k = 0; k < kShards; ++k)
+    for (const auto& id : Ids(ApplyShard(all, ParseShard(std::to_string(k) + "/3")))) ++seen[id];
+  ASSERT_EQ(seen.size(), all.size());
+  for (const auto& [id, n] : seen) EXPECT_EQ(n, 1) << id;
+  EXPECT_EQ(ApplyShard(all, ParseShard("0/3")).size(), 6u);  // 16 = 6 + 5 + 5
+}
+
+TEST(Selection, ShardSyntaxIsChecked) {
+  EXPECT_THROW(ParseShard("3/3"), std::invalid_argument);
+  EXPECT_THROW(ParseShard("1"), std::invalid_argument);
+  EXPECT_THROW(ParseShard("0/0"), std::invalid_argument);
+  EXPECT_THROW(ParseShard("-1/2"), std::invalid_argument);
+  EXPECT_EQ(ParseShard("2/5").index, 2);
+}
+
+}  // namespace
+}  // namespace ctcr::experiments
