@@ -1,0 +1,75 @@
+#include "controller/blood_segmentation.h"
+
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "controller/camera_geometry.h"
+#include "controller/detail/mask_ops.h"
+
+namespace ctcr::controller {
+
+namespace {
+// Enough depth samples for a stable median of a large region, few enough to be cheap.
+constexpr int kRegionDepthSamples = 4000;
+}  // namespace
+
+ImageMask RedRatioMask(const Frame& frame, double red_ratio_threshold, int min_rgb_sum) {
+  ImageMask m = ImageMask::Zeros(frame.width, frame.height);
+  // r / (r+g+b) > t  <=>  r * 2^16 > round(t * 2^16) * (r+g+b): integer-exact
+  // up to the threshold's 2^-16 quantisation, and branch-free per pixel.
+  const int t = static_cast<int>(std::lround(red_ratio_threshold * 65536.0));
+  const std::uint8_t* p = frame.rgb.data();
+  const std::size_t n = m.data.size();
+  for (std::size_t i = 0; i < n; ++i, p += 3) {
+    const int sum = p[0] + p[1] + p[2];
+    m.data[i] = static_cast<std::uint8_t>((sum >= min_rgb_sum) &
+                                          (static_cast<long long>(p[0]) * 65536 >
+                                           static_cast<long long>(t) * sum));
+  }
+  return m;
+}
+
+BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
+                            const BloodSegmentationConfig& config) {
+  BloodDetection out;
+  ImageMask raw = RedRatioMask(frame, config.red_ratio_threshold, config.min_rgb_sum);
+  cv::Mat mask = detail::MaskView(raw);
+  detail::OpenClose(mask, config.open_radius_px, config.close_radius_px);
+
+  cv::Mat labels;
+  const std::vector<detail::Component> regions =
+      detail::Components(mask, config.min_region_px, &labels);
+  detail::PaintComponents(labels, regions, &out.liquid);
+  out.region_count = static_cast<int>(regions.size());
+  for (const auto& r : regions) out.liquid_px += r.area_px;
+  out.liquid_fraction =
+      static_cast<double>(out.liquid_px) / (static_cast<double>(frame.width) * frame.height);
+  if (regions.empty()) return out;
+
+  const detail::Component& target = regions.front();
+  out.found = true;
+  out.target_area_px = target.area_px;
+  out.centroid_px = {target.centroid_px.x, target.centroid_px.y};
+  const cv::Point t = config.target_point == "innermost"
+                          ? detail::InnermostPixelOf(labels, target)
+                          : detail::NearestPixelOf(labels, target, target.centroid_px);
+  out.target_px = {t.x, t.y};
+
+  // Local median first (the surface is tilted in view, so the region median
+  // is off by the tilt); the whole region's median when the window is a hole.
+  // Only the region's own pixels count, so a tube in front of the pool does not.
+  const int w = config.depth_window_px;
+  const cv::Rect whole(0, 0, frame.width, frame.height);
+  double z = detail::MedianDepthOf(labels, target, frame, (2 * w + 1) * (2 * w + 1),
+                                   cv::Rect(t.x - w, t.y - w, 2 * w + 1, 2 * w + 1));
+  if (z <= 0.0) z = detail::MedianDepthOf(labels, target, frame, kRegionDepthSamples, whole);
+  if (z > 0.0) {
+    out.has_depth = true;
+    out.target_depth_m = z;
+    out.p_B_target = UnprojectToBase(calib, t.x, t.y, z);
+  }
+  return out;
+}
+
+}  // namespace ctcr::controller

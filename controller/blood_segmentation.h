@@ -1,0 +1,67 @@
+#pragma once
+// Blood (liquid) by colour: red ratio r / (r + g + b) above a threshold, a
+// morphological clean-up, connected regions, the largest one as the target,
+// its centre from the mask lifted to 3-D with depth and calibration.
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "controller/frame.h"
+#include "controller/image_mask.h"
+
+namespace ctcr::controller {
+
+struct BloodSegmentationConfig {
+  /// Default 0.55: the renderer's liquid sits at red ratio >= 0.7 even in shade
+  /// and under its highlights' edges, the white phantom at ~0.33 whatever the
+  /// lighting, and the yellow marker (r ~ g, b low) at ~0.5, so 0.55 keeps a
+  /// margin of >= 0.05 to the nearest non-liquid colour (see README.md).
+  double red_ratio_threshold = 0.55;
+  int min_rgb_sum = 45;        ///< darker pixels have no reliable colour ratio
+  int open_radius_px = 1;      ///< removes isolated speckles
+  int close_radius_px = 2;     ///< fills specular holes inside the pool
+  int min_region_px = 40;      ///< smaller regions are noise (or not worth sucking)
+  std::string target_point = "centroid";
+  int depth_window_px = 4;     ///< half-size of the window whose median depth lifts the target
+  double max_liquid_fraction = 0.6;  ///< more of the image "liquid" than this is implausible
+
+  template <class A>
+  void Serialize(A& a) {
+    a("red_ratio_threshold", red_ratio_threshold, 0.34, 1.0,
+      "A pixel is liquid when r / (r + g + b) exceeds this");
+    a("min_rgb_sum", min_rgb_sum, 0, 765, "Pixels with r + g + b below this are never liquid");
+    a("open_radius_px", open_radius_px, 0, 10, "Morphological opening radius (speckle removal)");
+    a("close_radius_px", close_radius_px, 0, 10, "Morphological closing radius (hole filling)");
+    a("min_region_px", min_region_px, 1, 100000, "Smallest connected liquid region kept");
+    a.Choice("target_point", target_point, {"centroid", "innermost"},
+             "Target pixel: region centroid (snapped into the region) or its innermost pixel");
+    a("depth_window_px", depth_window_px, 0, 50,
+      "Half-size of the depth window around the target pixel");
+    a("max_liquid_fraction", max_liquid_fraction, 0.01, 1.0,
+      "Image fraction above which a liquid detection is treated as bad input");
+  }
+};
+
+struct BloodDetection {
+  ImageMask liquid;          ///< every kept liquid region (cleaned)
+  int liquid_px = 0;         ///< pixels in `liquid`
+  double liquid_fraction = 0.0;  ///< liquid_px / image pixels
+  int region_count = 0;      ///< kept regions
+  bool found = false;        ///< a target region exists
+  int target_area_px = 0;
+  Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();  ///< centroid of the target region
+  Eigen::Vector2d target_px = Eigen::Vector2d::Zero();    ///< target pixel (inside the region)
+  bool has_depth = false;    ///< false when the region is a depth hole
+  double target_depth_m = 0.0;
+  Eigen::Vector3d p_B_target = Eigen::Vector3d::Zero();   ///< liquid surface point in B, m
+};
+
+/// Red-ratio mask before clean-up (for tests and threshold studies).
+ImageMask RedRatioMask(const Frame& frame, double red_ratio_threshold, int min_rgb_sum);
+
+/// The full blood pipeline on one frame. The frame must pass CheckFrame().
+BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
+                            const BloodSegmentationConfig& config);
+
+}  // namespace ctcr::controller

@@ -1,0 +1,255 @@
+#include "controller/decision_unit.h"
+
+#include <cstdio>
+
+namespace ctcr::controller {
+
+namespace {
+
+std::string Mm(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f mm", m * 1e3);
+  return buf;
+}
+
+DecisionOutput Hold(const DecisionMemory& m, std::string reason) {
+  return {m.state, Command{}, std::move(reason)};
+}
+
+DecisionOutput Step(DecisionMemory& m, const Eigen::Vector3d& dir_B, double step_m,
+                    std::string reason) {
+  ++m.actions;
+  m.home_commanded = false;
+  return {m.state, Command{CommandKind::kStep, dir_B.normalized(), step_m}, std::move(reason)};
+}
+
+DecisionOutput GoHome(DecisionMemory& m, std::string reason) {
+  // Repeating the same go-home target is not a new action.
+  if (!m.home_commanded) ++m.actions;
+  m.home_commanded = true;
+  return {m.state, Command{CommandKind::kGoHome, Eigen::Vector3d::Zero(), 0.0}, std::move(reason)};
+}
+
+void ResetForHoming(DecisionMemory& m) {
+  m.state = ControlState::kHoming;
+  ++m.homing_count;
+  m.confirm_count = 0;
+  m.move_steps = 0;
+  m.lost_marker_streak = 0;
+  m.have_target = false;
+}
+
+/// Enters Homing; the first command lifts the tip out of the liquid when asked.
+DecisionOutput EnterHoming(const DecisionConfig& c, const Observation& o, DecisionMemory& m,
+                           bool lift, const std::string& why) {
+  ResetForHoming(m);
+  if (lift && c.homing_lift_mm > 0.0)
+    return Step(m, -o.down_B, c.homing_lift_mm * 1e-3, why + "; lifting " +
+                                                            Mm(c.homing_lift_mm * 1e-3) +
+                                                            " before going home");
+  return GoHome(m, why + "; going home");
+}
+
+DecisionOutput MoveTowardTarget(const DecisionConfig& c, const Observation& o, DecisionMemory& m,
+                                std::string prefix) {
+  const Eigen::Vector3d p_B_approach = m.p_B_target - o.down_B * (c.hover_height_mm * 1e-3);
+  const Eigen::Vector3d delta = p_B_approach - o.p_B_tip;
+  const double dist = delta.norm();
+  if (dist <= c.arrive_tolerance_mm * 1e-3) {
+    m.state = ControlState::kSuctionLiquid;
+    m.move_steps = 0;
+    m.lost_marker_streak = 0;
+    return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
+                prefix + "above the liquid target (" + Mm(dist) + " off): descending");
+  }
+  if (++m.move_steps > c.max_move_steps)
+    return EnterHoming(c, o, m, false,
+                       "target not reached in " + std::to_string(c.max_move_steps) +
+                           " steps (" + Mm(dist) + " left): unreachable");
+  return Step(m, delta, std::min(c.move_step_mm * 1e-3, dist),
+              prefix + "moving to the liquid, " + Mm(dist) + " to the approach point");
+}
+
+DecisionOutput Homing(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
+  if (!o.at_home) return GoHome(m, "returning home");
+  if (o.liquid_found && o.target_has_depth) {
+    m.state = ControlState::kMoveToLiquid;
+    m.confirm_count = 0;
+    m.move_steps = 0;
+    m.have_target = true;
+    m.p_B_target = o.p_B_target;
+    return MoveTowardTarget(c, o, m, "liquid seen from home; ");
+  }
+  if (o.liquid_found) {
+    m.confirm_count = 0;
+    return Hold(m, "liquid seen from home but its depth is a hole: waiting for depth");
+  }
+  ++m.confirm_count;
+  if (m.confirm_count >= c.confirm_frames) {
+    m.state = ControlState::kFinishSuction;
+    return Hold(m, "no liquid in " + std::to_string(m.confirm_count) +
+                       " fresh frames at home: suction finished");
+  }
+  return Hold(m, "no liquid at home, confirming (" + std::to_string(m.confirm_count) + "/" +
+                     std::to_string(c.confirm_frames) + ")");
+}
+
+DecisionOutput MoveToLiquid(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
+  if (!o.liquid_found) return EnterHoming(c, o, m, false, "liquid no longer visible");
+  std::string prefix;
+  if (o.target_has_depth) {
+    if (m.have_target) {
+      const double moved = (o.p_B_target - m.p_B_target).norm();
+      if (moved > c.replan_distance_mm * 1e-3) {
+        ++m.replans;
+        m.move_steps = 0;
+        prefix = "re-planned (liquid moved " + Mm(moved) + "); ";
+      }
+    }
+    m.have_target = true;
+    m.p_B_target = o.p_B_target;
+  } else if (m.have_target) {
+    prefix = "target depth is a hole, keeping the previous target; ";
+  } else {
+    return Hold(m, "liquid target has no depth: waiting");
+  }
+  return MoveTowardTarget(c, o, m, prefix);
+}
+
+DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
+  if (o.liquid_px_around_tip < c.min_liquid_px_around_tip) {
+    const std::string why = "only " + std::to_string(o.liquid_px_around_tip) +
+                            " liquid px around the tip: local region done";
+    if (!c.rehome_between_regions && o.liquid_found && o.target_has_depth) {
+      m.state = ControlState::kMoveToLiquid;
+      m.have_target = true;
+      m.p_B_target = o.p_B_target;
+      m.move_steps = 0;
+      return Step(m, -o.down_B, c.homing_lift_mm * 1e-3,
+                  why + "; lifting, then to the next region");
+    }
+    return EnterHoming(c, o, m, true, why);
+  }
+  if (o.green_visible) {
+    m.lost_marker_streak = 0;
+    const Eigen::Vector3d& p_B_surface = o.local_surface_found ? o.p_B_local_surface : m.p_B_target;
+    const double below_m =
+        o.local_surface_found || m.have_target ? o.down_B.dot(o.p_B_tip - p_B_surface) : 0.0;
+    if (below_m >= c.max_depth_below_surface_mm * 1e-3)
+      return Hold(m, "green ring visible but the tip is " + Mm(below_m) +
+                         " below the surface (limit): holding and sucking");
+    return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
+                "green ring visible with liquid around the tip: moving down");
+  }
+  if (o.yellow_visible) {
+    m.lost_marker_streak = 0;
+    return Hold(m, "only the yellow ring visible: at depth, holding and sucking");
+  }
+  if (++m.lost_marker_streak > c.max_lost_marker_frames)
+    return EnterHoming(c, o, m, true,
+                       "no ring visible for " + std::to_string(m.lost_marker_streak) + " frames");
+  return Step(m, -o.down_B, c.suction_up_step_mm * 1e-3,
+              "yellow ring not visible: too deep, moving up");
+}
+
+}  // namespace
+
+DecisionOutput Decide(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
+  if (m.state == ControlState::kFinishSuction) return Hold(m, "suction finished");
+
+  if (o.frame_status != FrameStatus::kFresh) {
+    const bool missing =
+        o.frame_status == FrameStatus::kMissing || o.frame_status == FrameStatus::kStale;
+    if (missing) {
+      ++m.missing_streak;
+    } else {
+      ++m.bad_streak;
+      m.confirm_count = 0;  // a bad frame breaks the run of confirming frames
+    }
+    const std::string what = std::string(ToString(o.frame_status)) + " frame" +
+                             (o.frame_problem.empty() ? "" : " (" + o.frame_problem + ")");
+    if (m.state == ControlState::kHoming) {
+      // Going home needs no vision.
+      if (!o.at_home) return GoHome(m, what + "; homing continues");
+      return Hold(m, what + ": holding");
+    }
+    if (missing && m.missing_streak > c.max_missing_frames)
+      return EnterHoming(c, o, m, m.state == ControlState::kSuctionLiquid,
+                         std::to_string(m.missing_streak) + " frames missing or stale");
+    if (!missing && m.bad_streak > c.max_bad_frames)
+      return EnterHoming(c, o, m, m.state == ControlState::kSuctionLiquid,
+                         std::to_string(m.bad_streak) + " bad frames in a row");
+    return Hold(m, what + ": holding");
+  }
+
+  m.missing_streak = 0;
+  m.bad_streak = 0;
+  if (!o.motion_done) {
+    if (++m.wait_streak <= c.max_wait_frames)
+      return Hold(m, "waiting for the previous motion to finish");
+    ++m.motion_timeouts;  // counted warning: the plant did not reach the target
+  }
+  m.wait_streak = 0;
+
+  switch (m.state) {
+    case ControlState::kHoming: return Homing(c, o, m);
+    case ControlState::kMoveToLiquid: return MoveToLiquid(c, o, m);
+    case ControlState::kSuctionLiquid: return Suction(c, o, m);
+    case ControlState::kFinishSuction: break;
+  }
+  return Hold(m, "suction finished");
+}
+
+std::string NoteCommandFailure(const DecisionConfig& c, DecisionMemory& m) {
+  ++m.command_failure_streak;
+  if (m.command_failure_streak > c.max_command_failures && m.state != ControlState::kHoming &&
+      m.state != ControlState::kFinishSuction) {
+    // No lift: the lift is an IK command too, and IK just kept failing.
+    ResetForHoming(m);
+    m.command_failure_streak = 0;
+    return std::to_string(c.max_command_failures + 1) +
+           " commands failed in IK in a row: homing (next command goes home)";
+  }
+  return "IK could not reach the commanded step: holding";
+}
+
+void NoteCommandSuccess(DecisionMemory& m) { m.command_failure_streak = 0; }
+
+const char* ToString(ControlState s) {
+  switch (s) {
+    case ControlState::kHoming: return "homing";
+    case ControlState::kMoveToLiquid: return "move_to_liquid";
+    case ControlState::kSuctionLiquid: return "suction_liquid";
+    case ControlState::kFinishSuction: return "finish_suction";
+  }
+  return "unknown";
+}
+
+std::optional<ControlState> ControlStateFromString(std::string_view name) {
+  for (ControlState s : {ControlState::kHoming, ControlState::kMoveToLiquid,
+                         ControlState::kSuctionLiquid, ControlState::kFinishSuction})
+    if (name == ToString(s)) return s;
+  return std::nullopt;
+}
+
+const char* ToString(FrameStatus s) {
+  switch (s) {
+    case FrameStatus::kFresh: return "fresh";
+    case FrameStatus::kMissing: return "missing";
+    case FrameStatus::kStale: return "stale";
+    case FrameStatus::kInvalid: return "invalid";
+    case FrameStatus::kImplausible: return "implausible";
+  }
+  return "unknown";
+}
+
+const char* ToString(CommandKind k) {
+  switch (k) {
+    case CommandKind::kHold: return "hold";
+    case CommandKind::kStep: return "step";
+    case CommandKind::kGoHome: return "go_home";
+  }
+  return "unknown";
+}
+
+}  // namespace ctcr::controller

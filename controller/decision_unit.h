@@ -1,0 +1,136 @@
+#pragma once
+// The four-state decision unit and its marker-depth logic. It sees no image:
+// it decides from an Observation (what the vision found, summarised), so any
+// segmenter, simulated or learned, drives it unchanged.
+//
+//   Homing --(at home, liquid seen)--> Move to Liquid --(above target)--> Suction Liquid
+//   Suction: green ring visible + liquid around tip: move down;
+//            only yellow visible: at depth, hold and suck;
+//            yellow not visible: too deep, move up;
+//            too few liquid pixels around the tip: region done -> Homing.
+//   Homing --(at home, no liquid in N fresh frames)--> Finish Suction (final).
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "controller/decision.h"
+
+namespace ctcr::controller {
+
+struct DecisionConfig {
+  double move_step_mm = 2.0;            ///< Move to Liquid
+  double suction_down_step_mm = 0.5;    ///< Suction Liquid, going down
+  double suction_up_step_mm = 0.5;      ///< Suction Liquid, too deep
+  double homing_lift_mm = 3.0;          ///< Homing: lift along "up" before the joint move home
+  double hover_height_mm = 3.0;         ///< approach point above the liquid surface
+  double arrive_tolerance_mm = 1.0;     ///< tip within this of the approach point: arrived
+  double replan_distance_mm = 1.5;      ///< target moved more than this: re-planned
+  int min_liquid_px_around_tip = 12;    ///< fewer: the local region is done
+  /// Deeper than this below the local surface with the green ring still in view,
+  /// the pool is shallower than the ring (or the tip is on the floor): hold.
+  double max_depth_below_surface_mm = 2.5;
+  int confirm_frames = 5;               ///< fresh no-liquid frames at home before Finish Suction
+  int max_missing_frames = 15;          ///< consecutive missing/stale frames tolerated away from home
+  int max_bad_frames = 10;              ///< consecutive invalid/implausible frames tolerated away from home
+  int max_lost_marker_frames = 6;       ///< consecutive frames without rings tolerated in Suction
+  int max_command_failures = 5;         ///< consecutive IK failures tolerated before homing
+  int max_move_steps = 80;              ///< Move to Liquid steps before the target counts as unreachable
+  int max_wait_frames = 90;             ///< fresh frames to wait for a motion before acting anyway
+  bool rehome_between_regions = true;   ///< paper: home after each region; false: go straight on
+
+  template <class A>
+  void Serialize(A& a) {
+    a("move_step_mm", move_step_mm, 0.01, 50.0, "Step length in Move to Liquid (mm)");
+    a("suction_down_step_mm", suction_down_step_mm, 0.01, 20.0,
+      "Downward step in Suction Liquid while the green ring is visible (mm)");
+    a("suction_up_step_mm", suction_up_step_mm, 0.01, 20.0,
+      "Upward step in Suction Liquid when no ring is visible (mm)");
+    a("homing_lift_mm", homing_lift_mm, 0.0, 50.0,
+      "Lift before the joint-space move home, leaving the liquid (mm, 0 = none)");
+    a("hover_height_mm", hover_height_mm, 0.0, 50.0,
+      "Height of the approach point above the liquid surface (mm)");
+    a("arrive_tolerance_mm", arrive_tolerance_mm, 0.01, 20.0,
+      "Distance to the approach point at which the tip has arrived (mm)");
+    a("replan_distance_mm", replan_distance_mm, 0.01, 100.0,
+      "Target displacement that counts as the liquid having moved (mm)");
+    a("min_liquid_px_around_tip", min_liquid_px_around_tip, 0, 1000000,
+      "Liquid pixels around the tip below which the local region is done");
+    a("max_depth_below_surface_mm", max_depth_below_surface_mm, 0.0, 50.0,
+      "Deepest the tip is sent below the local liquid surface (mm)");
+    a("confirm_frames", confirm_frames, 1, 10000,
+      "Fresh frames without liquid, at home, before Finish Suction");
+    a("max_missing_frames", max_missing_frames, 0, 100000,
+      "Consecutive missing or stale frames tolerated before homing");
+    a("max_bad_frames", max_bad_frames, 0, 100000,
+      "Consecutive invalid or implausible frames tolerated before homing");
+    a("max_lost_marker_frames", max_lost_marker_frames, 0, 100000,
+      "Consecutive Suction frames with no ring visible before homing");
+    a("max_command_failures", max_command_failures, 0, 100000,
+      "Consecutive failed IK commands before homing");
+    a("max_move_steps", max_move_steps, 1, 100000,
+      "Move to Liquid steps before the target is given up as unreachable");
+    a("max_wait_frames", max_wait_frames, 0, 100000,
+      "Fresh frames to wait for the previous motion to finish before acting anyway");
+    a("rehome_between_regions", rehome_between_regions,
+      "Go home after each region (paper); false: lift and go straight to the next region");
+  }
+};
+
+/// What the decision unit is told about one Step call.
+struct Observation {
+  FrameStatus frame_status = FrameStatus::kMissing;
+  std::string frame_problem;
+  bool motion_done = true;   ///< the joints reached the previous targets
+  bool at_home = false;      ///< the joints are at the home joints
+  // Liquid (from the fresh frame).
+  bool liquid_found = false;
+  bool target_has_depth = false;
+  Eigen::Vector3d p_B_target = Eigen::Vector3d::Zero();  ///< m
+  // Tip.
+  bool green_visible = false;
+  bool yellow_visible = false;
+  Eigen::Vector3d p_B_tip = Eigen::Vector3d::Zero();  ///< best estimate, m
+  int liquid_px_around_tip = 0;
+  bool local_surface_found = false;  ///< liquid around the tip has depth
+  Eigen::Vector3d p_B_local_surface = Eigen::Vector3d::Zero();  ///< liquid surface at the tip, m
+  Eigen::Vector3d down_B = Eigen::Vector3d::UnitZ();  ///< unit "down" (into the liquid) in B
+};
+
+/// The changing part of the decision unit.
+struct DecisionMemory {
+  ControlState state = ControlState::kHoming;
+  bool have_target = false;
+  Eigen::Vector3d p_B_target = Eigen::Vector3d::Zero();  ///< current target surface point, m
+  int confirm_count = 0;       ///< fresh no-liquid frames at home
+  int missing_streak = 0;
+  int bad_streak = 0;
+  int lost_marker_streak = 0;
+  int command_failure_streak = 0;
+  int wait_streak = 0;
+  int move_steps = 0;
+  bool home_commanded = false; ///< the last motion command was go-home
+  // Counters for the trial record (never reset).
+  int actions = 0;             ///< kStep and kGoHome commands issued
+  int homing_count = 0;        ///< entries into Homing after the start
+  int replans = 0;
+  int motion_timeouts = 0;
+};
+
+struct DecisionOutput {
+  ControlState state = ControlState::kHoming;  ///< after the decision
+  Command command;
+  std::string reason;
+};
+
+/// One decision. Deterministic: the same config, observation and memory
+/// always give the same output and memory.
+DecisionOutput Decide(const DecisionConfig& config, const Observation& obs, DecisionMemory& memory);
+
+/// Tells the unit that the command it issued could not be turned into joint
+/// targets (IK failed); may send it home. Returns the reason to report.
+std::string NoteCommandFailure(const DecisionConfig& config, DecisionMemory& memory);
+/// Tells the unit that its command became joint targets.
+void NoteCommandSuccess(DecisionMemory& memory);
+
+}  // namespace ctcr::controller
