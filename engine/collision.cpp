@@ -3,6 +3,7 @@
 #include <fcl/fcl.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -16,6 +17,9 @@ using Bvh = fcl::BVHModel<fcl::OBBRSSd>;
 // Shortest capsule FCL is given as a capsule; shorter ones become spheres (a
 // zero-length FCL capsule degenerates inside GJK).
 constexpr double kMinCapsuleLength = 1e-9;  // m
+// Floor on the SDF sampling step along an axis, so a zero radius cannot ask
+// for unbounded samples.
+constexpr double kMinAxisStep = 1e-6;  // m
 
 // Pose of an FCL capsule (axis = local z, centred) spanning a..b.
 fcl::Transform3d CapsulePose(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -26,11 +30,57 @@ fcl::Transform3d CapsulePose(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
   return X;
 }
 
-double ArcLengthAt(const TubeCapsule& c, const Eigen::Vector3d& p_W) {
-  const Eigen::Vector3d ab = c.p_W_b - c.p_W_a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((p_W - c.p_W_a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return c.s0_m + t * (c.s1_m - c.s0_m);
+// Least SDF along the segment a..b (frame P): dense samples, then a
+// golden-section search between the best sample's neighbours.
+struct AxisMinimum {
+  double t = 0.0;    // in [0, 1]
+  double sdf = 0.0;  // m
+};
+AxisMinimum MinimiseAlongAxis(const PhantomSdf& sdf, const Eigen::Vector3d& a,
+                              const Eigen::Vector3d& b, double step_m) {
+  const double len = (b - a).norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(len / step_m)));
+  auto f = [&](double t) { return sdf(a + t * (b - a)); };
+  AxisMinimum best{0.0, f(0.0)};
+  int best_k = 0;
+  for (int k = 1; k <= n; ++k) {
+    const double t = static_cast<double>(k) / n;
+    const double v = f(t);
+    if (v < best.sdf) best = {t, v}, best_k = k;
+  }
+  if (n == 1 && len == 0.0) return best;
+  double lo = std::max(0, best_k - 1) / static_cast<double>(n);
+  double hi = std::min(n, best_k + 1) / static_cast<double>(n);
+  constexpr double kInvPhi = 0.6180339887498949;
+  constexpr int kIterations = 40;  // bracket shrinks by 0.618^40 ~ 4e-9
+  double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
+  double f1 = f(x1), f2 = f(x2);
+  for (int i = 0; i < kIterations; ++i) {
+    if (f1 < f2) {
+      hi = x2, x2 = x1, f2 = f1;
+      x1 = hi - kInvPhi * (hi - lo), f1 = f(x1);
+    } else {
+      lo = x1, x1 = x2, f1 = f2;
+      x2 = lo + kInvPhi * (hi - lo), f2 = f(x2);
+    }
+  }
+  const double t = 0.5 * (lo + hi);
+  const double v = f(t);
+  if (v < best.sdf) best = {t, v};
+  return best;
+}
+
+// Unit SDF gradient by central differences (1 um: below every feature).
+Eigen::Vector3d SdfGradient(const PhantomSdf& sdf, const Eigen::Vector3d& p) {
+  constexpr double kStep = 1e-6;  // m
+  Eigen::Vector3d g;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    e[i] = kStep;
+    g[i] = (sdf(p + e) - sdf(p - e)) / (2.0 * kStep);
+  }
+  const double n = g.norm();
+  return n > 0.0 ? Eigen::Vector3d(g / n) : Eigen::Vector3d::UnitZ();
 }
 
 }  // namespace
@@ -49,9 +99,15 @@ struct PhantomCollider::Impl {
   std::unique_ptr<fcl::CollisionObjectd> object;
 };
 
-PhantomCollider::PhantomCollider(const scenes::TriangleMesh& mesh_P) : impl_(new Impl) {
+PhantomCollider::PhantomCollider(const scenes::Phantom& phantom, double mesh_cell_m)
+    : PhantomCollider(phantom.Mesh(mesh_cell_m),
+                      [phantom](const Eigen::Vector3d& p_P) { return phantom.SignedDistance(p_P); }) {}
+
+PhantomCollider::PhantomCollider(const scenes::TriangleMesh& mesh_P, PhantomSdf sdf_P)
+    : impl_(new Impl), sdf_P_(std::move(sdf_P)) {
   if (mesh_P.triangles.empty() || mesh_P.vertices.empty())
     throw std::invalid_argument("PhantomCollider: the phantom mesh is empty");
+  if (!sdf_P_) throw std::invalid_argument("PhantomCollider: the phantom SDF is missing");
   std::vector<fcl::Vector3d> vertices(mesh_P.vertices.begin(), mesh_P.vertices.end());
   std::vector<fcl::Triangle> triangles;
   triangles.reserve(mesh_P.triangles.size());
@@ -80,6 +136,7 @@ void PhantomCollider::SetPose(const Eigen::Isometry3d& X_W_phantom) {
 CollisionResult PhantomCollider::Check(const std::vector<TubeCapsule>& body,
                                        const CollisionRequest& request) const {
   CollisionResult result;
+  const Eigen::Isometry3d X_P_W = X_W_phantom_.inverse();
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> shapes;
   shapes.reserve(body.size());
   for (std::size_t i = 0; i < body.size(); ++i) {
@@ -97,24 +154,22 @@ CollisionResult PhantomCollider::Check(const std::vector<TubeCapsule>& body,
     fcl::CollisionObjectd& shape = *shapes.back();
     shape.computeAABB();
 
-    fcl::CollisionRequestd creq(static_cast<std::size_t>(std::max(1, request.max_contacts_per_capsule)),
-                                /*enable_contact=*/true);
+    // Contact flag from the mesh (what every other consumer sees), or from the
+    // SDF when the whole axis sits in the solid and touches no triangle.
+    fcl::CollisionRequestd creq(1, /*enable_contact=*/false);
     fcl::CollisionResultd cres;
     fcl::collide(impl_->object.get(), &shape, creq, cres);
-    if (!cres.isCollision()) continue;
+    const Eigen::Vector3d p_P_a = X_P_W * c.p_W_a, p_P_b = X_P_W * c.p_W_b;
+    const double step = std::max(request.axis_sample_radii * c.radius_m, kMinAxisStep);
+    const AxisMinimum m = MinimiseAlongAxis(sdf_P_, p_P_a, p_P_b, step);
+    if (!cres.isCollision() && m.sdf >= 0.0) continue;
     CapsuleContact contact;
     contact.capsule_index = static_cast<int>(i);
     contact.tube = c.tube;
-    contact.penetration_m = -1.0;
-    for (std::size_t k = 0; k < cres.numContacts(); ++k) {
-      const fcl::Contactd& ct = cres.getContact(k);
-      if (ct.penetration_depth > contact.penetration_m) {
-        contact.penetration_m = ct.penetration_depth;
-        contact.p_W_contact = ct.pos;
-      }
-    }
-    contact.penetration_m = std::max(0.0, contact.penetration_m);
-    contact.s_m = ArcLengthAt(c, contact.p_W_contact);
+    contact.penetration_m = std::max(0.0, c.radius_m - m.sdf);
+    const Eigen::Vector3d p_P_axis = p_P_a + m.t * (p_P_b - p_P_a);
+    contact.p_W_contact = X_W_phantom_ * (p_P_axis - m.sdf * SdfGradient(sdf_P_, p_P_axis));
+    contact.s_m = c.s0_m + m.t * (c.s1_m - c.s0_m);
     result.contacts.push_back(contact);
     if (!result.in_contact || contact.penetration_m > result.deepest.penetration_m)
       result.deepest = contact;

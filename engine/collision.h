@@ -5,17 +5,29 @@
 //
 // Per check: in contact or not, penetration depth, contact point, arc length
 // and tube of the deepest contact, and the minimum clearance when not in
-// contact. Clearance uses FCL's distance only: FCL 0.7's nearest points for
-// shape-versus-mesh come back in the wrong order/frame, so they are not used.
+// contact.
+//
+// Who computes what, and why:
+//  - contact or not: FCL capsule-versus-mesh collision (the same mesh Bullet
+//    and the renderer use), or the phantom's SDF saying the capsule axis lies
+//    inside the solid (a capsule wholly embedded touches no triangle);
+//  - depth, contact point, s: from the phantom's exact SDF along the capsule
+//    axis (depth = r - min SDF). FCL's per-triangle EPA depth measures how far
+//    a thin triangle must move to leave the capsule, not the depth into the
+//    solid: for a 0.5 mm press into the top face it reported 2.5-4 mm;
+//  - clearance: FCL distance only. FCL 0.7's nearest points for
+//    shape-versus-mesh come back in the wrong order/frame, so they are unused.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "scenes/phantom.h"
 #include "scenes/triangle_mesh.h"
 
 namespace ctcr::engine {
@@ -36,17 +48,23 @@ struct TubeCapsule {
 };
 
 struct CollisionRequest {
-  bool compute_clearance = true;   ///< run distance queries when no capsule touches
-  int max_contacts_per_capsule = 64;  ///< FCL contacts gathered per capsule
+  bool compute_clearance = true;  ///< run FCL distance queries when no capsule touches
+  /// Sampling step of the SDF along a capsule axis, as a fraction of its radius,
+  /// before a golden-section refinement around the best sample.
+  double axis_sample_radii = 0.25;
 };
+
+/// Signed distance of the phantom in its own frame P, m (negative in the solid).
+using PhantomSdf = std::function<double(const Eigen::Vector3d& p_P)>;
 
 /// One capsule in contact.
 struct CapsuleContact {
   int capsule_index = -1;
   CollisionTube tube = CollisionTube::kOuter;
-  double penetration_m = 0.0;                         ///< m, >= 0
-  Eigen::Vector3d p_W_contact = Eigen::Vector3d::Zero();  ///< m, FCL contact point
-  double s_m = 0.0;  ///< m, arc length of the contact point projected onto the capsule axis
+  double penetration_m = 0.0;  ///< m, >= 0: radius minus the least SDF on the axis
+  /// m, phantom surface point nearest the deepest axis point (world frame)
+  Eigen::Vector3d p_W_contact = Eigen::Vector3d::Zero();
+  double s_m = 0.0;  ///< m, arc length of the deepest axis point
 };
 
 struct CollisionResult {
@@ -65,9 +83,13 @@ struct CollisionResult {
 /// with SetPose each step.
 class PhantomCollider {
  public:
-  /// `mesh_P`: the phantom surface in its own frame P, m.
-  /// @throws std::invalid_argument if the mesh is empty.
-  explicit PhantomCollider(const scenes::TriangleMesh& mesh_P);
+  /// `mesh_P`: the phantom surface in its own frame P, m; `sdf_P` its signed
+  /// distance in the same frame (a test may hand-build both).
+  /// @throws std::invalid_argument if the mesh is empty or sdf_P is null.
+  PhantomCollider(const scenes::TriangleMesh& mesh_P, PhantomSdf sdf_P);
+  /// From a phantom: its Mesh(mesh_cell_m) and its SignedDistance (the
+  /// phantom is copied, so it need not outlive the collider).
+  PhantomCollider(const scenes::Phantom& phantom, double mesh_cell_m);
   ~PhantomCollider();
   PhantomCollider(PhantomCollider&&) noexcept;
   PhantomCollider& operator=(PhantomCollider&&) noexcept;
@@ -86,6 +108,7 @@ class PhantomCollider {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  PhantomSdf sdf_P_;
   Eigen::Isometry3d X_W_phantom_ = Eigen::Isometry3d::Identity();
 };
 

@@ -81,8 +81,8 @@ std::string PhantomSpec::Check() const {
 }
 
 double Phantom::Primitive::Distance(const Eigen::Vector3d& p) const {
-  if (shape == "sphere") return (p - c).norm() - r;
-  if (shape == "capsule") {
+  if (shape == Shape::kSphere) return (p - c).norm() - r;
+  if (shape == Shape::kCapsule) {
     const Eigen::Vector3d ab = b - a;
     const double len2 = ab.squaredNorm();
     const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
@@ -104,7 +104,9 @@ Phantom::Phantom(const PhantomSpec& spec) : spec_(spec), size_m_(spec.cube_size_
   if (!err.empty()) throw std::invalid_argument("PhantomSpec: " + err);
   for (const CavitySpec& cs : spec.cavities) {
     Primitive p;
-    p.shape = cs.shape;
+    p.shape = cs.shape == "sphere"    ? Primitive::Shape::kSphere
+              : cs.shape == "capsule" ? Primitive::Shape::kCapsule
+                                      : Primitive::Shape::kRoundedBox;
     p.c = Mm(cs.center_mm);
     p.a = Mm(cs.a_mm);
     p.b = Mm(cs.b_mm);

@@ -103,7 +103,7 @@ class Phantom {
 
  private:
   struct Primitive {
-    std::string shape;
+    enum class Shape { kSphere, kCapsule, kRoundedBox } shape = Shape::kSphere;
     Eigen::Vector3d c = Eigen::Vector3d::Zero();  // m: centre (sphere, box)
     Eigen::Vector3d a = Eigen::Vector3d::Zero();  // m: capsule ends
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
