@@ -74,7 +74,9 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
   p.mesh_P = p.phantom.Mesh(kMeshCellM);
   p.render_mesh = ToRenderMesh(p.mesh_P);
   p.bullet = std::make_unique<PhantomBody>(p.mesh_P, X_W_P0, config.phantom_motion, config.dt_s);
-  p.collider = std::make_unique<PhantomCollider>(p.mesh_P);
+  const scenes::Phantom* sdf_owner = &p.phantom;
+  p.collider = std::make_unique<PhantomCollider>(
+      p.mesh_P, [sdf_owner](const Eigen::Vector3d& x) { return sdf_owner->SignedDistance(x); });
   p.collider->SetPose(p.bullet->X_W_P());
 
   // Fluid: the phantom's exact SDF baked once; liquid seeded in the cavity.
