@@ -19,11 +19,14 @@ Eigen::Matrix<double, 6, 1> TipDelta(const detail::IvpResult& a, const detail::I
   return d;
 }
 
-// Forward-difference steps: truncation ~h*f'' stays below 1e-5 relative and
-// round-off ~eps/h below 1e-9. Betas step backward so beta_outer = 0 stays valid.
+// Joint columns by central differences: near coinciding tube ends the second
+// derivative of the tip reaches ~10 per m while the column itself is ~1e-3, so a
+// forward difference would be off by 1e-4 relative. h = 1e-6 keeps h^2 f''' and
+// round-off (eps * 0.1 m / h) near 1e-10. The torsion columns are smooth:
+// forward differences. Betas stay within 1 um of valid joints.
 constexpr double kStepAlphaRad = 1e-6;
-constexpr double kStepBetaM = -1e-6;
-constexpr double kStepUzPerM = 1e-6;
+constexpr double kStepBetaM = 1e-6;
+constexpr double kStepUzPerM = 1e-7;
 
 }  // namespace
 
@@ -47,18 +50,23 @@ JacobianResult ComputeTipJacobian(const CtcrModel& model, const Joints& q, FkSta
   Eigen::Matrix3d dr_du;
   detail::Layout Lj;
   detail::IvpResult rj;
+  detail::IvpResult rm;
   for (int j = 0; j < 6; ++j) {
     const double h = j < 3 ? kStepAlphaRad : kStepBetaM;
-    Joints qj = q;
-    qj[j] += h;
-    const detail::Layout* L = &L0;
-    if (j >= 3) {
-      detail::MakeLayout(model, qj, &L0, &Lj);
-      L = &Lj;
+    Joints qp = q, qm = q;
+    qp[j] += h;
+    qm[j] -= h;
+    if (j < 3) {
+      detail::Integrate(model, L0, qp, uz0, &rj, nullptr);
+      detail::Integrate(model, L0, qm, uz0, &rm, nullptr);
+    } else {
+      detail::MakeLayout(model, qp, &L0, &Lj);
+      detail::Integrate(model, Lj, qp, uz0, &rj, nullptr);
+      detail::MakeLayout(model, qm, &L0, &Lj);
+      detail::Integrate(model, Lj, qm, uz0, &rm, nullptr);
     }
-    detail::Integrate(model, *L, qj, uz0, &rj, nullptr);
-    dT_dq.col(j) = TipDelta(sr.ivp, rj) / h;
-    dr_dq.col(j) = (rj.residual - sr.ivp.residual) / h;
+    dT_dq.col(j) = TipDelta(rm, rj) / (2 * h);
+    dr_dq.col(j) = (rj.residual - rm.residual) / (2 * h);
   }
   for (int k = 0; k < 3; ++k) {
     Eigen::Vector3d u = uz0;
@@ -67,7 +75,7 @@ JacobianResult ComputeTipJacobian(const CtcrModel& model, const Joints& q, FkSta
     dT_du.col(k) = TipDelta(sr.ivp, rj) / kStepUzPerM;
     dr_du.col(k) = (rj.residual - sr.ivp.residual) / kStepUzPerM;
   }
-  st->integrations += 9;
+  st->integrations += 15;
   const Eigen::PartialPivLU<Eigen::Matrix3d> lu(dr_du);
   // Implicit function theorem: the base torsions move so the distal ends stay torque free.
   out.J_B = dT_dq - dT_du * lu.solve(dr_dq);

@@ -1,7 +1,7 @@
 #pragma once
 // 6x6 tip Jacobian by finite differences of the model, reusing the shooting
 // sensitivities: J = dtip/dq - dtip/du0 (dres/du0)^-1 dres/dq, all from one
-// set of forward-perturbed integrations at the converged base torsions.
+// set of perturbed integrations at the converged base torsions (15 IVPs).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

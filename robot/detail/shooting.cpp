@@ -1,5 +1,6 @@
 #include "robot/detail/shooting.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -150,6 +151,9 @@ void Integrate(const CtcrModel& model, const Layout& layout, const Joints& q,
   out->R_tip.col(0) = c * R.col(0) + s * R.col(1);
   out->R_tip.col(1) = -s * R.col(0) + c * R.col(1);
   out->R_tip.col(2) = R.col(2);
+  // RK4 leaves ~1e-7 of non-orthonormality after a 25 mm step; its variation
+  // with q would leak into finite-difference angular velocities.
+  out->R_tip = Eigen::Quaterniond(out->R_tip).normalized().toRotationMatrix();
 }
 
 ShootingResult SolveShooting(const CtcrModel& model, const Layout& layout, const Joints& q,

@@ -1,0 +1,99 @@
+#include "robot/joint_limits.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace ctcr::robot {
+namespace {
+
+TEST(JointLimits, HomeAndReferenceJointsAreValid) {
+  const CtcrModel model;
+  EXPECT_TRUE(IsValid(model, model.Home()));
+  Eigen::Matrix<double, 6, 1> v;
+  v << 0.5, -1, 2, -57, -40, -20;
+  EXPECT_TRUE(IsValid(model, JointsFromRadMm(v)));
+}
+
+TEST(JointLimits, EachConstraintIsEnforced) {
+  const CtcrModel model;
+  const Joints home = model.Home();
+  auto with = [&](int j, double v) {
+    Joints q = home;
+    q[j] = v;
+    return q;
+  };
+  EXPECT_FALSE(IsValid(model, with(5, 0.001)));     // beta_outer > 0
+  EXPECT_FALSE(IsValid(model, with(4, 0.0005)));    // beta_middle > beta_outer
+  EXPECT_FALSE(IsValid(model, with(3, -0.0199)));   // beta_inner > beta_middle
+  EXPECT_FALSE(IsValid(model, with(4, -0.045)));    // end_middle 37 mm < end_outer 42 mm
+  EXPECT_FALSE(IsValid(model, with(3, -0.080)));    // end_inner 59 mm < end_middle 62 mm
+  EXPECT_FALSE(IsValid(model, with(0, 7.0)));       // alpha above alpha_max
+  EXPECT_FALSE(IsValid(model, with(2, std::nan(""))));
+  TubeSet t;
+  t.inner.stroke_mm = t.middle.stroke_mm = t.outer.stroke_mm = 30.0;  // strokes nest
+  t.home_beta_mm = {-30.0, -20.0, 0.0};
+  EXPECT_FALSE(IsValid(CtcrModel(t), with(3, -0.031)));  // beyond the inner stroke
+}
+
+TEST(JointLimits, ProjectionIsValidAndIdentityOnValidJoints) {
+  const CtcrModel model;
+  JointSampler sampler(model);
+  std::mt19937_64 rng(1);
+  for (int k = 0; k < 1000; ++k) {
+    const Joints q = sampler.Sample(rng);
+    EXPECT_EQ(ProjectToLimits(model, q), q);
+    Joints wild;
+    for (int j = 0; j < 6; ++j) wild[j] = (UniformUnit(rng) - 0.5) * (j < 3 ? 40.0 : 0.4);
+    const Joints p = ProjectToLimits(model, wild);
+    EXPECT_TRUE(IsValid(model, p)) << wild.transpose();
+    EXPECT_EQ(ProjectToLimits(model, p), p);  // idempotent
+  }
+  Joints nan = model.Home();
+  nan[4] = std::nan("");
+  EXPECT_TRUE(IsValid(model, ProjectToLimits(model, nan)));
+}
+
+TEST(JointLimits, SamplerIsValidDeterministicAndUniform) {
+  const CtcrModel model;
+  JointSampler sampler(model);
+  std::mt19937_64 a(42), b(42);
+  constexpr int kN = 20000;
+  // Box coordinates t = (beta_o, beta_m - beta_o, beta_i - beta_m) are uniform
+  // on [lo, 0]: mean lo/2, std |lo|/sqrt(12); test the mean to 5 sigma of its estimate.
+  const double lo[3] = {-model.tube(2).length_m, model.tube(2).length_m - model.tube(1).length_m,
+                        model.tube(1).length_m - model.tube(0).length_m};
+  double mean_t[3] = {0, 0, 0}, mean_alpha = 0.0;
+  for (int k = 0; k < kN; ++k) {
+    const Joints q = sampler.Sample(a);
+    ASSERT_EQ(q, sampler.Sample(b));
+    ASSERT_TRUE(IsValid(model, q));
+    mean_t[0] += q[5] / kN;
+    mean_t[1] += (q[4] - q[5]) / kN;
+    mean_t[2] += (q[3] - q[4]) / kN;
+    mean_alpha += q[0] / kN;
+  }
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(mean_t[i], lo[i] / 2, 5 * std::abs(lo[i]) / std::sqrt(12.0 * kN));
+  const double span = model.alpha_max_rad() - model.alpha_min_rad();
+  EXPECT_NEAR(mean_alpha, 0.5 * (model.alpha_min_rad() + model.alpha_max_rad()), 5 * span / std::sqrt(12.0 * kN));
+}
+
+TEST(JointLimits, SamplerRespectsShortStrokes) {
+  TubeSet t;
+  t.inner.stroke_mm = 60.0;
+  t.middle.stroke_mm = 30.0;
+  t.outer.stroke_mm = 10.0;
+  t.home_beta_mm = {-30.0, -20.0, 0.0};
+  const CtcrModel model(t);
+  JointSampler sampler(model);
+  std::mt19937_64 rng(9);
+  for (int k = 0; k < 2000; ++k) {
+    const Joints q = sampler.Sample(rng);
+    ASSERT_TRUE(IsValid(model, q));
+    EXPECT_GE(q[5], -0.010 - 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace ctcr::robot
