@@ -109,8 +109,11 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
 
   // report
   std::string report_dir;
+  bool report_no_write = false;
   auto* report = app.add_subcommand("report", "Table II vs the paper and the collision analysis");
   report->add_option("dir", report_dir, "Run directory")->required()->check(CLI::ExistingDirectory);
+  report->add_flag("--no-write", report_no_write,
+                   "Do not regenerate the tables and report.txt (read-only directory)");
 
   // dataset
   Selection ds_sel;
@@ -182,7 +185,14 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
       std::vector<std::string> unreadable;
       auto records = LoadRecords(report_dir, &unreadable);
       for (const auto& u : unreadable) err << "warning: skipped " << u << "\n";
-      out << FormatReport(records);
+      std::string text = FormatReport(records);
+      if (!report_no_write) {
+        // Shards of one run directory each wrote tables of what they saw;
+        // the records are the truth, so bring every table up to date.
+        RegenerateTables(report_dir);
+        WriteFileAtomic((fs::path(report_dir) / "report.txt").string(), text);
+      }
+      out << text;
       return 0;
     }
     if (*dataset) {

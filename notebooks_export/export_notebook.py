@@ -249,6 +249,7 @@ def execute_to_html(notebook: Path, timeout_s: int) -> int:
     for k in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV", "PYENV_VERSION"):
         env.pop(k, None)
     env["PYTHONNOUSERSITE"] = "1"
+    env["PYDEVD_DISABLE_FILE_VALIDATION"] = "1"  # ipykernel's frozen-modules notice
     env["CTCR_RESULTS_DIR"] = str(notebook.parent.resolve())
     with tempfile.TemporaryDirectory(prefix="ctcr-nb-") as tmp:
         # Private runtime/config dirs: HOME may be shared or read-only.

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 
@@ -61,9 +62,12 @@ TEST(Cli, RunSelectionAndShardsThenReport) {
   EXPECT_TRUE(std::filesystem::exists(d / "report.txt"));
   EXPECT_NE(cli.out.str().find("Two Spheres"), std::string::npos) << "table covers both shards";
 
+  std::filesystem::remove(d / "trials.csv");
   ASSERT_EQ(cli.Run({"report", d.path()}), 0);
   EXPECT_NE(cli.out.str().find("99.84"), std::string::npos);
   EXPECT_NE(cli.out.str().find("per controller state"), std::string::npos);
+  std::string csv = ReadFile(d / "trials.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 11) << "report regenerates the tables";
 }
 
 TEST(Cli, RerunWithoutResumeIsRefusedAndResumeRunsNothing) {
