@@ -1,8 +1,8 @@
 # ctcr::engine -- the world: Bullet bodies, fluid, robot body, FCL collision,
 # suction coupling, OSMesa renderer. Sources are every .cpp under engine/
-# except tools/ (each part lives in its own small files; see README.md).
+# except tools/ and bench/ (each part lives in its own small files; see README.md).
 file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER ENGINE_SOURCES EXCLUDE REGEX "/tools/")
+list(FILTER ENGINE_SOURCES EXCLUDE REGEX "/(tools|bench)/")
 if(ENGINE_SOURCES)
   add_library(ctcr_engine STATIC ${ENGINE_SOURCES})
   target_include_directories(ctcr_engine PUBLIC ${PROJECT_SOURCE_DIR})
