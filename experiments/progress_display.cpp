@@ -1,5 +1,6 @@
 #include "experiments/progress_display.h"
 
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -28,7 +29,13 @@ ProgressStyle DetectProgressStyle(int fd) {
 }
 
 ProgressDisplay::ProgressDisplay(std::ostream& out, ProgressStyle style, int total)
-    : out_(out), style_(style), total_(total) {}
+    : out_(out), style_(style), total_(total) {
+  // A wrapped bar line would break the cursor-up redraw: clip to the width.
+  winsize ws{};
+  if (style_ == ProgressStyle::kBars && ::ioctl(STDERR_FILENO, TIOCGWINSZ, &ws) == 0 &&
+      ws.ws_col > 20)
+    width_ = ws.ws_col - 1;
+}
 
 ProgressDisplay::~ProgressDisplay() {
   std::lock_guard<std::mutex> lock(mu_);
@@ -57,7 +64,7 @@ void ProgressDisplay::RedrawLocked(bool force) {
                   Bar(s.last.removed_fraction, kBarWidth).c_str(),
                   Percent(s.last.removed_fraction).c_str(), s.last.sim_time_s,
                   s.last.state.c_str());
-    out_ << buf << "\n";
+    out_ << std::string(buf).substr(0, width_) << "\n";
     ++drawn_lines_;
   }
   out_ << "trials " << done_ << "/" << total_ << " done\n";

@@ -53,6 +53,7 @@ class ProgressDisplay {
   int done_ = 0;
   std::vector<Slot> slots_;  // running trials in start order
   int drawn_lines_ = 0;
+  std::size_t width_ = 200;  // columns a bar line may use
   std::chrono::steady_clock::time_point last_draw_{};
   std::mutex mu_;
 };
