@@ -18,10 +18,10 @@ struct BloodSegmentationConfig {
   /// lighting, and the yellow marker (r ~ g, b low) at ~0.5, so 0.55 keeps a
   /// margin of >= 0.05 to the nearest non-liquid colour (see README.md).
   double red_ratio_threshold = 0.55;
-  int min_rgb_sum = 45;        ///< darker pixels have no reliable colour ratio
+  int min_rgb_sum = 20;        ///< darker pixels have no reliable colour ratio (ambient-lit liquid sums ~35)
   int open_radius_px = 1;      ///< removes isolated speckles
   int close_radius_px = 2;     ///< fills specular holes inside the pool
-  int min_region_px = 40;      ///< smaller regions are noise (or not worth sucking)
+  int min_region_px = 15;      ///< smaller regions are noise (~1 mm^2 at the paper camera)
   std::string target_point = "centroid";
   int depth_window_px = 4;     ///< half-size of the window whose median depth lifts the target
   double max_liquid_fraction = 0.6;  ///< more of the image "liquid" than this is implausible

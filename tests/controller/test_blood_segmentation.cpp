@@ -1,0 +1,153 @@
+// Blood segmentation on painted frames with known masks and known geometry.
+#include "controller/blood_segmentation.h"
+
+#include <gtest/gtest.h>
+
+#include "controller/camera_geometry.h"
+#include "synthetic_frames.h"
+
+namespace ctcr::controller {
+namespace {
+
+using testing::LiquidDisc;
+using testing::Paint;
+using testing::SyntheticScene;
+
+// Discs are painted pixel-exactly and cleaned with radius-1 morphology, which
+// only touches the outline's corner pixels: IoU well above the paper-level 0.9.
+constexpr double kMinDiscIoU = 0.97;
+// The surface point is lifted from a pixel centre: half a pixel (~0.12 mm at
+// 0.116 m with f = 480 px) of lateral error, depth exact.
+constexpr double kLiftTol_m = 0.2e-3;
+
+TEST(BloodSegmentation, RedRatioSeparatesRendererColours) {
+  BloodSegmentationConfig c;
+  auto ratio = [](const std::uint8_t* p) { return p[0] / double(p[0] + p[1] + p[2]); };
+  // Liquid, even in deep shade (x0.3) and with a white highlight of 20% of
+  // its brightness on top, stays above the threshold; the others stay below.
+  EXPECT_GT(ratio(testing::kLiquidRgb), c.red_ratio_threshold);
+  const std::uint8_t shaded[3] = {38, 2, 2};
+  EXPECT_GT(ratio(shaded), c.red_ratio_threshold);
+  const std::uint8_t highlight[3] = {154, 31, 34};
+  EXPECT_GT(ratio(highlight), c.red_ratio_threshold);
+  for (const std::uint8_t* other : {testing::kPhantomRgb, testing::kTubeRgb, testing::kGreenRgb,
+                                    testing::kYellowRgb})
+    EXPECT_LT(ratio(other), c.red_ratio_threshold - 0.04);
+}
+
+TEST(BloodSegmentation, DiscMatchesGroundTruthAndLiftsTo3D) {
+  SyntheticScene s;
+  s.liquid.push_back(LiquidDisc{0.002, 0.095, 0.004, 0.016, true});
+  const auto f = Paint(s, 0.0);
+  const BloodDetection b = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{});
+  ASSERT_TRUE(b.found);
+  EXPECT_EQ(b.region_count, 1);
+  EXPECT_GE(IntersectionOverUnion(b.liquid, f.liquid), kMinDiscIoU);
+  ASSERT_TRUE(b.has_depth);
+  EXPECT_NEAR(b.p_B_target.x(), 0.016, 1e-6) << "surface depth is exact";
+  EXPECT_NEAR(b.p_B_target.y(), 0.002, kLiftTol_m);
+  EXPECT_NEAR(b.p_B_target.z(), 0.095, kLiftTol_m);
+}
+
+TEST(BloodSegmentation, LargestRegionIsTheTarget) {
+  SyntheticScene s;
+  s.liquid.push_back(LiquidDisc{-0.008, 0.100, 0.002, 0.016, true});
+  s.liquid.push_back(LiquidDisc{0.006, 0.085, 0.004, 0.018, true});
+  const auto f = Paint(s, 0.0);
+  const BloodDetection b = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{});
+  ASSERT_TRUE(b.found);
+  EXPECT_EQ(b.region_count, 2);
+  EXPECT_NEAR(b.p_B_target.x(), 0.018, 1e-6);
+  EXPECT_NEAR(b.p_B_target.y(), 0.006, kLiftTol_m);
+  EXPECT_NEAR(b.p_B_target.z(), 0.085, kLiftTol_m);
+  EXPECT_GE(IntersectionOverUnion(b.liquid, f.liquid), kMinDiscIoU);
+}
+
+TEST(BloodSegmentation, SpecklesAndTinyRegionsAreDropped) {
+  SyntheticScene s;
+  auto f = Paint(s, 0.0);
+  // Isolated red pixels (noise) on the phantom.
+  for (int k = 0; k < 50; ++k) {
+    const std::size_t i = static_cast<std::size_t>(37 + 10 * k) * 540 + 11 * k + 3;
+    std::copy(testing::kLiquidRgb, testing::kLiquidRgb + 3, f.frame.rgb.begin() + 3 * i);
+  }
+  const BloodDetection b = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{});
+  EXPECT_FALSE(b.found);
+  EXPECT_EQ(b.liquid_px, 0);
+}
+
+TEST(BloodSegmentation, EmptyFrameHasNoLiquid) {
+  SyntheticScene s;
+  const auto f = Paint(s, 0.0);
+  const BloodDetection b = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{});
+  EXPECT_FALSE(b.found);
+  EXPECT_EQ(b.liquid_fraction, 0.0);
+}
+
+TEST(BloodSegmentation, AllRedFrameReportsFullCoverage) {
+  SyntheticScene s;
+  auto f = Paint(s, 0.0);
+  for (std::size_t i = 0; i < f.frame.rgb.size(); i += 3)
+    std::copy(testing::kLiquidRgb, testing::kLiquidRgb + 3, f.frame.rgb.begin() + i);
+  const BloodSegmentationConfig c;
+  const BloodDetection b = SegmentBlood(f.frame, s.calib, c);
+  EXPECT_GT(b.liquid_fraction, c.max_liquid_fraction);  // the controller calls this implausible
+}
+
+TEST(BloodSegmentation, DepthHoleAtTargetFallsBackToRegionMedian) {
+  SyntheticScene s;
+  s.liquid.push_back(LiquidDisc{0.0, 0.095, 0.004, 0.016, true});
+  auto f = Paint(s, 0.0);
+  // Knock out the depth in a 21x21 window around the disc's centre pixel.
+  const auto px = *ProjectFromBase(s.calib, Eigen::Vector3d(0.016, 0.0, 0.095));
+  for (int v = int(px.y()) - 10; v <= int(px.y()) + 10; ++v)
+    for (int u = int(px.x()) - 10; u <= int(px.x()) + 10; ++u) f.frame.depth_m[v * 540 + u] = 0.0f;
+  const BloodDetection b = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{});
+  ASSERT_TRUE(b.has_depth);
+  EXPECT_NEAR(b.p_B_target.x(), 0.016, 1e-6);
+}
+
+TEST(BloodSegmentation, RegionWithoutAnyDepthIsFlagged) {
+  SyntheticScene s;
+  s.liquid.push_back(LiquidDisc{0.0, 0.095, 0.004, 0.016, false});
+  const auto f = Paint(s, 0.0);
+  const BloodDetection b = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{});
+  EXPECT_TRUE(b.found);
+  EXPECT_FALSE(b.has_depth);
+}
+
+TEST(BloodSegmentation, TargetPixelLiesInsideANonConvexRegion) {
+  // A ring of liquid: its centroid is in the hole, the target must not be.
+  SyntheticScene s;
+  auto f = Paint(s, 0.0);
+  const auto c = *ProjectFromBase(s.calib, Eigen::Vector3d(0.016, 0.0, 0.095));
+  for (int v = 0; v < 540; ++v)
+    for (int u = 0; u < 540; ++u) {
+      const double r = std::hypot(u - c.x(), v - c.y());
+      if (r >= 12 && r <= 20) {
+        std::copy(testing::kLiquidRgb, testing::kLiquidRgb + 3, f.frame.rgb.begin() + 3 * (v * 540 + u));
+      }
+    }
+  for (const char* mode : {"centroid", "innermost"}) {
+    BloodSegmentationConfig cfg;
+    cfg.target_point = mode;
+    const BloodDetection b = SegmentBlood(f.frame, s.calib, cfg);
+    ASSERT_TRUE(b.found) << mode;
+    EXPECT_NEAR(b.centroid_px.x(), c.x(), 0.5) << mode;
+    EXPECT_TRUE(b.liquid.at(int(b.target_px.x()), int(b.target_px.y()))) << mode;
+  }
+}
+
+TEST(BloodSegmentation, ThresholdIsConfigurable) {
+  SyntheticScene s;
+  s.liquid.push_back(LiquidDisc{0.0, 0.095, 0.004, 0.016, true});
+  const auto f = Paint(s, 0.0);
+  BloodSegmentationConfig c;
+  c.red_ratio_threshold = 0.99;  // above the liquid's ratio (0.92)
+  EXPECT_FALSE(SegmentBlood(f.frame, s.calib, c).found);
+  c.red_ratio_threshold = 0.34;  // just above white: the phantom (0.346) counts as liquid
+  EXPECT_GT(SegmentBlood(f.frame, s.calib, c).liquid_fraction, 0.9);
+}
+
+}  // namespace
+}  // namespace ctcr::controller

@@ -1,0 +1,402 @@
+// Every transition of the decision unit, driven by scripted observations.
+#include "controller/decision_unit.h"
+
+#include <gtest/gtest.h>
+
+namespace ctcr::controller {
+namespace {
+
+// Directions are unit vectors built from doubles; 1e-12 is round-off only.
+constexpr double kDirTol = 1e-12;
+
+Observation AtHome() {
+  Observation o;
+  o.frame_status = FrameStatus::kFresh;
+  o.at_home = true;
+  o.p_B_tip = Eigen::Vector3d(0.0125, 0.0, 0.097);
+  o.down_B = Eigen::Vector3d::UnitX();
+  return o;
+}
+
+Observation WithLiquid(Observation o, Eigen::Vector3d p_B_target) {
+  o.liquid_found = true;
+  o.target_has_depth = true;
+  o.p_B_target = p_B_target;
+  return o;
+}
+
+/// Tip in the liquid with `around` liquid pixels and the given ring visibility.
+Observation InLiquid(bool green, bool yellow, int around = 200) {
+  Observation o = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  o.at_home = false;
+  o.p_B_tip = Eigen::Vector3d(0.0162, 0.0, 0.095);
+  o.green_visible = green;
+  o.yellow_visible = yellow;
+  o.liquid_px_around_tip = around;
+  o.local_surface_found = true;
+  o.p_B_local_surface = Eigen::Vector3d(0.016, 0.0, 0.095);
+  return o;
+}
+
+DecisionMemory InState(ControlState s) {
+  DecisionMemory m;
+  m.state = s;
+  if (s == ControlState::kSuctionLiquid || s == ControlState::kMoveToLiquid) {
+    m.have_target = true;
+    m.p_B_target = Eigen::Vector3d(0.016, 0.0, 0.095);
+  }
+  return m;
+}
+
+TEST(DecisionUnit, StateNamesRoundTrip) {
+  for (ControlState s : {ControlState::kHoming, ControlState::kMoveToLiquid,
+                         ControlState::kSuctionLiquid, ControlState::kFinishSuction}) {
+    ASSERT_TRUE(ControlStateFromString(ToString(s)).has_value());
+    EXPECT_EQ(*ControlStateFromString(ToString(s)), s);
+  }
+  EXPECT_FALSE(ControlStateFromString("Homing").has_value());
+  EXPECT_STREQ(ToString(ControlState::kMoveToLiquid), "move_to_liquid");
+}
+
+TEST(DecisionUnit, HomingGoesHomeUntilThere) {
+  DecisionConfig c;
+  DecisionMemory m;
+  Observation o = AtHome();
+  o.at_home = false;
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.state, ControlState::kHoming);
+  EXPECT_EQ(out.command.kind, CommandKind::kGoHome);
+  // Repeating go-home is one action, not many.
+  Decide(c, o, m);
+  EXPECT_EQ(m.actions, 1);
+}
+
+TEST(DecisionUnit, HomingToMoveToLiquidWhenLiquidSeen) {
+  DecisionConfig c;
+  DecisionMemory m;
+  const Eigen::Vector3d p_B_target(0.016, 0.0, 0.085);
+  const DecisionOutput out = Decide(c, WithLiquid(AtHome(), p_B_target), m);
+  EXPECT_EQ(out.state, ControlState::kMoveToLiquid);
+  ASSERT_EQ(out.command.kind, CommandKind::kStep);
+  EXPECT_NEAR(out.command.step_m, c.move_step_mm * 1e-3, 1e-15);
+  // Toward the approach point hover_height above the target.
+  const Eigen::Vector3d approach = p_B_target - Eigen::Vector3d::UnitX() * c.hover_height_mm * 1e-3;
+  const Eigen::Vector3d expect = (approach - AtHome().p_B_tip).normalized();
+  EXPECT_NEAR((out.command.direction_B - expect).norm(), 0.0, kDirTol);
+}
+
+TEST(DecisionUnit, LiquidWithDepthHoleAtHomeHolds) {
+  DecisionConfig c;
+  DecisionMemory m;
+  Observation o = WithLiquid(AtHome(), Eigen::Vector3d::Zero());
+  o.target_has_depth = false;
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.state, ControlState::kHoming);
+  EXPECT_EQ(out.command.kind, CommandKind::kHold);
+  EXPECT_EQ(m.confirm_count, 0) << "a depthless liquid region is still liquid";
+}
+
+TEST(DecisionUnit, FinishOnlyAfterConfirmFramesAtHome) {
+  DecisionConfig c;
+  c.confirm_frames = 4;
+  DecisionMemory m;
+  for (int i = 0; i < c.confirm_frames - 1; ++i) {
+    EXPECT_EQ(Decide(c, AtHome(), m).state, ControlState::kHoming) << i;
+    // Missing and stale frames do not count toward the confirmation.
+    Observation missing = AtHome();
+    missing.frame_status = FrameStatus::kMissing;
+    EXPECT_EQ(Decide(c, missing, m).state, ControlState::kHoming);
+    missing.frame_status = FrameStatus::kStale;
+    EXPECT_EQ(Decide(c, missing, m).state, ControlState::kHoming);
+  }
+  const DecisionOutput out = Decide(c, AtHome(), m);
+  EXPECT_EQ(out.state, ControlState::kFinishSuction);
+  EXPECT_EQ(out.command.kind, CommandKind::kHold);
+  // Final: liquid appearing later changes nothing.
+  EXPECT_EQ(Decide(c, WithLiquid(AtHome(), {0.016, 0, 0.09}), m).state,
+            ControlState::kFinishSuction);
+}
+
+TEST(DecisionUnit, ImplausibleFrameResetsConfirmation) {
+  DecisionConfig c;
+  c.confirm_frames = 3;
+  DecisionMemory m;
+  Decide(c, AtHome(), m);
+  Decide(c, AtHome(), m);
+  Observation bad = AtHome();
+  bad.frame_status = FrameStatus::kImplausible;
+  Decide(c, bad, m);
+  EXPECT_EQ(Decide(c, AtHome(), m).state, ControlState::kHoming);
+  EXPECT_EQ(Decide(c, AtHome(), m).state, ControlState::kHoming);
+  EXPECT_EQ(Decide(c, AtHome(), m).state, ControlState::kFinishSuction);
+}
+
+TEST(DecisionUnit, LiquidAtHomeResetsConfirmation) {
+  DecisionConfig c;
+  c.confirm_frames = 2;
+  DecisionMemory m;
+  Decide(c, AtHome(), m);
+  EXPECT_EQ(Decide(c, WithLiquid(AtHome(), {0.016, 0, 0.09}), m).state,
+            ControlState::kMoveToLiquid);
+  EXPECT_EQ(m.confirm_count, 0);
+}
+
+TEST(DecisionUnit, MoveToLiquidArrivesAndStartsSuction) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  Observation o = WithLiquid(AtHome(), m.p_B_target);
+  o.at_home = false;
+  // Tip at the approach point (within tolerance).
+  o.p_B_tip = m.p_B_target - o.down_B * c.hover_height_mm * 1e-3 +
+              Eigen::Vector3d(0, 0, 0.5 * c.arrive_tolerance_mm * 1e-3);
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.state, ControlState::kSuctionLiquid);
+  ASSERT_EQ(out.command.kind, CommandKind::kStep);
+  EXPECT_NEAR((out.command.direction_B - o.down_B).norm(), 0.0, kDirTol);
+  EXPECT_NEAR(out.command.step_m, c.suction_down_step_mm * 1e-3, 1e-15);
+}
+
+TEST(DecisionUnit, MoveToLiquidStepIsClippedToRemainingDistance) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  Observation o = WithLiquid(AtHome(), m.p_B_target);
+  const Eigen::Vector3d approach = m.p_B_target - o.down_B * c.hover_height_mm * 1e-3;
+  const double left_m = 1.5 * c.arrive_tolerance_mm * 1e-3;  // above tolerance, below a step
+  o.p_B_tip = approach + Eigen::Vector3d(0, left_m, 0);
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.state, ControlState::kMoveToLiquid);
+  EXPECT_NEAR(out.command.step_m, left_m, 1e-15);
+}
+
+TEST(DecisionUnit, MoveToLiquidReplansWhenLiquidMoves) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  const Eigen::Vector3d moved =
+      m.p_B_target + Eigen::Vector3d(0, 0, 2.0 * c.replan_distance_mm * 1e-3);
+  Observation o = WithLiquid(AtHome(), moved);
+  o.at_home = false;
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(m.replans, 1);
+  EXPECT_NE(out.reason.find("re-planned"), std::string::npos) << out.reason;
+  EXPECT_EQ(m.p_B_target, moved);
+  // A displacement below the threshold is not a re-plan.
+  Observation o2 = WithLiquid(AtHome(), moved + Eigen::Vector3d(0, 0, 0.5 * c.replan_distance_mm * 1e-3));
+  Decide(c, o2, m);
+  EXPECT_EQ(m.replans, 1);
+}
+
+TEST(DecisionUnit, MoveToLiquidKeepsTargetThroughDepthHole) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  const Eigen::Vector3d kept = m.p_B_target;
+  Observation o = WithLiquid(AtHome(), Eigen::Vector3d(1, 1, 1));
+  o.target_has_depth = false;
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.state, ControlState::kMoveToLiquid);
+  EXPECT_EQ(m.p_B_target, kept);
+  EXPECT_EQ(out.command.kind, CommandKind::kStep);
+}
+
+TEST(DecisionUnit, MoveToLiquidHomesWhenLiquidGone) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  Observation o = AtHome();
+  o.at_home = false;
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.state, ControlState::kHoming);
+  EXPECT_EQ(out.command.kind, CommandKind::kGoHome);
+  EXPECT_EQ(m.homing_count, 1);
+}
+
+TEST(DecisionUnit, MoveToLiquidGivesUpUnreachableTarget) {
+  DecisionConfig c;
+  c.max_move_steps = 3;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  Observation o = WithLiquid(AtHome(), m.p_B_target);
+  o.at_home = false;
+  o.p_B_tip = m.p_B_target + Eigen::Vector3d(0, 0.01, 0);  // never gets closer
+  for (int i = 0; i < c.max_move_steps; ++i)
+    EXPECT_EQ(Decide(c, o, m).state, ControlState::kMoveToLiquid);
+  EXPECT_EQ(Decide(c, o, m).state, ControlState::kHoming);
+}
+
+TEST(DecisionUnit, SuctionGreenVisibleMovesDown) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  Observation o = InLiquid(true, true);
+  o.p_B_tip = o.p_B_local_surface - o.down_B * 1e-3;  // above the surface
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.state, ControlState::kSuctionLiquid);
+  ASSERT_EQ(out.command.kind, CommandKind::kStep);
+  EXPECT_NEAR((out.command.direction_B - o.down_B).norm(), 0.0, kDirTol);
+  EXPECT_NEAR(out.command.step_m, c.suction_down_step_mm * 1e-3, 1e-15);
+}
+
+TEST(DecisionUnit, SuctionOnlyYellowHoldsAndSucks) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  const DecisionOutput out = Decide(c, InLiquid(false, true), m);
+  EXPECT_EQ(out.state, ControlState::kSuctionLiquid);
+  EXPECT_EQ(out.command.kind, CommandKind::kHold);
+}
+
+TEST(DecisionUnit, SuctionNoYellowMovesUpThenHomesWhenLost) {
+  DecisionConfig c;
+  c.max_lost_marker_frames = 2;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  for (int i = 0; i < c.max_lost_marker_frames; ++i) {
+    const DecisionOutput out = Decide(c, InLiquid(false, false), m);
+    EXPECT_EQ(out.state, ControlState::kSuctionLiquid);
+    ASSERT_EQ(out.command.kind, CommandKind::kStep);
+    EXPECT_NEAR((out.command.direction_B + InLiquid(false, false).down_B).norm(), 0.0, kDirTol);
+    EXPECT_NEAR(out.command.step_m, c.suction_up_step_mm * 1e-3, 1e-15);
+  }
+  const DecisionOutput out = Decide(c, InLiquid(false, false), m);
+  EXPECT_EQ(out.state, ControlState::kHoming);
+  // Leaving the liquid first: a lift against "down".
+  ASSERT_EQ(out.command.kind, CommandKind::kStep);
+  EXPECT_LT(out.command.direction_B.dot(InLiquid(false, false).down_B), 0.0);
+}
+
+TEST(DecisionUnit, RingSeenAgainResetsLostCount) {
+  DecisionConfig c;
+  c.max_lost_marker_frames = 1;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  Decide(c, InLiquid(false, false), m);
+  Decide(c, InLiquid(false, true), m);
+  EXPECT_EQ(Decide(c, InLiquid(false, false), m).state, ControlState::kSuctionLiquid);
+}
+
+TEST(DecisionUnit, SuctionDepthLimitHolds) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  Observation o = InLiquid(true, true);
+  o.p_B_tip = o.p_B_local_surface + o.down_B * (c.max_depth_below_surface_mm + 0.1) * 1e-3;
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.command.kind, CommandKind::kHold);
+  EXPECT_NE(out.reason.find("limit"), std::string::npos) << out.reason;
+}
+
+TEST(DecisionUnit, LocalRegionDoneGoesHomeLiftingFirst) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  Observation o = InLiquid(false, true, c.min_liquid_px_around_tip - 1);
+  DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.state, ControlState::kHoming);
+  ASSERT_EQ(out.command.kind, CommandKind::kStep);
+  EXPECT_NEAR((out.command.direction_B + o.down_B).norm(), 0.0, kDirTol);
+  EXPECT_NEAR(out.command.step_m, c.homing_lift_mm * 1e-3, 1e-15);
+  EXPECT_EQ(m.homing_count, 1);
+  // Next decision: the joint move home.
+  o.liquid_px_around_tip = 0;
+  out = Decide(c, o, m);
+  EXPECT_EQ(out.command.kind, CommandKind::kGoHome);
+}
+
+TEST(DecisionUnit, LocalRegionDoneGoesStraightOnWithoutRehoming) {
+  DecisionConfig c;
+  c.rehome_between_regions = false;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  Observation o = InLiquid(false, true, 0);
+  o.p_B_target = Eigen::Vector3d(0.016, 0.0, 0.080);  // another region
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.state, ControlState::kMoveToLiquid);
+  EXPECT_EQ(m.p_B_target, o.p_B_target);
+  EXPECT_EQ(m.homing_count, 0);
+}
+
+TEST(DecisionUnit, WaitsForMotionThenActsAnyway) {
+  DecisionConfig c;
+  c.max_wait_frames = 2;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  Observation o = InLiquid(false, false);
+  o.motion_done = false;
+  for (int i = 0; i < c.max_wait_frames; ++i) {
+    const DecisionOutput out = Decide(c, o, m);
+    EXPECT_EQ(out.command.kind, CommandKind::kHold);
+  }
+  EXPECT_EQ(Decide(c, o, m).command.kind, CommandKind::kStep);
+  EXPECT_EQ(m.motion_timeouts, 1);
+}
+
+TEST(DecisionUnit, MissingFramesHoldThenHomeAwayFromHome) {
+  DecisionConfig c;
+  c.max_missing_frames = 3;
+  for (ControlState s : {ControlState::kMoveToLiquid, ControlState::kSuctionLiquid}) {
+    DecisionMemory m = InState(s);
+    Observation o = InLiquid(true, true);
+    o.frame_status = FrameStatus::kMissing;
+    for (int i = 0; i < c.max_missing_frames; ++i) {
+      const DecisionOutput out = Decide(c, o, m);
+      EXPECT_EQ(out.state, s);
+      EXPECT_EQ(out.command.kind, CommandKind::kHold);
+    }
+    const DecisionOutput out = Decide(c, o, m);
+    EXPECT_EQ(out.state, ControlState::kHoming) << ToString(s);
+    EXPECT_NE(out.command.kind, CommandKind::kHold);
+  }
+}
+
+TEST(DecisionUnit, BadFramesHoldThenHome) {
+  DecisionConfig c;
+  c.max_bad_frames = 2;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  Observation o = InLiquid(true, true);
+  o.frame_status = FrameStatus::kInvalid;
+  EXPECT_EQ(Decide(c, o, m).command.kind, CommandKind::kHold);
+  o.frame_status = FrameStatus::kImplausible;
+  EXPECT_EQ(Decide(c, o, m).command.kind, CommandKind::kHold);
+  EXPECT_EQ(Decide(c, o, m).state, ControlState::kHoming);
+}
+
+TEST(DecisionUnit, FreshFrameResetsMissingStreak) {
+  DecisionConfig c;
+  c.max_missing_frames = 1;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  Observation missing = InLiquid(false, true);
+  missing.frame_status = FrameStatus::kMissing;
+  Decide(c, missing, m);
+  Decide(c, InLiquid(false, true), m);
+  EXPECT_EQ(Decide(c, missing, m).state, ControlState::kSuctionLiquid);
+}
+
+TEST(DecisionUnit, HomingWithoutFramesStillGoesHome) {
+  DecisionConfig c;
+  DecisionMemory m;
+  Observation o = AtHome();
+  o.at_home = false;
+  o.frame_status = FrameStatus::kMissing;
+  EXPECT_EQ(Decide(c, o, m).command.kind, CommandKind::kGoHome);
+  o.at_home = true;
+  EXPECT_EQ(Decide(c, o, m).command.kind, CommandKind::kHold);
+}
+
+TEST(DecisionUnit, CommandFailuresSendHome) {
+  DecisionConfig c;
+  c.max_command_failures = 2;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  NoteCommandFailure(c, m);
+  NoteCommandFailure(c, m);
+  EXPECT_EQ(m.state, ControlState::kMoveToLiquid);
+  NoteCommandSuccess(m);
+  NoteCommandFailure(c, m);
+  NoteCommandFailure(c, m);
+  EXPECT_EQ(m.state, ControlState::kMoveToLiquid);
+  const std::string why = NoteCommandFailure(c, m);
+  EXPECT_EQ(m.state, ControlState::kHoming);
+  EXPECT_NE(why.find("homing"), std::string::npos) << why;
+}
+
+TEST(DecisionUnit, DeterministicForSameInput) {
+  DecisionConfig c;
+  DecisionMemory a = InState(ControlState::kSuctionLiquid), b = a;
+  const Observation o = InLiquid(true, false);
+  const DecisionOutput x = Decide(c, o, a), y = Decide(c, o, b);
+  EXPECT_EQ(x.state, y.state);
+  EXPECT_EQ(x.command.direction_B, y.command.direction_B);
+  EXPECT_EQ(x.command.step_m, y.command.step_m);
+  EXPECT_EQ(x.reason, y.reason);
+}
+
+}  // namespace
+}  // namespace ctcr::controller
