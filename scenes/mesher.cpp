@@ -119,6 +119,8 @@ TriangleMesh MeshFromSdf(const SdfFunction& sdf, const Eigen::Vector3d& lo,
   const double h = kGradStepCells * cell_m;
   for (Eigen::Vector3d& p : mesh.vertices) {
     for (int s = 0; s < projection_steps; ++s) {
+      // Central differences: one-sided ones straddle the SDF's kinks (rims,
+      // cube edges) and left vertices 0.1 mm off the surface there.
       const double d = sdf(p);
       Eigen::Vector3d g;
       for (int a = 0; a < 3; ++a) {

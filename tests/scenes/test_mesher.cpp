@@ -30,7 +30,7 @@ TEST(Mesher, SphereIsClosedAndItsVolumeConverges) {
 
 TEST(Mesher, ProjectionPutsVerticesOnTheSurface) {
   // Three Newton steps on an exact SDF: residual far below a micrometre of
-  // the unit sphere (the steps converge quadratically).
+  // the unit sphere (the steps converge quadratically from ~1e-3).
   constexpr double kOnSurface = 1e-9;
   const TriangleMesh m = MeshFromSdf(Sphere, {-1, -1, -1}, {1, 1, 1}, 0.1);
   double worst = 0.0;

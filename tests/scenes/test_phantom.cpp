@@ -19,8 +19,9 @@ constexpr double kDistTol = 1e-12;  // m
 constexpr double kGradTol = 1e-6;
 // The acceptance bound of the issue: mesh volume within 1% of the analytic one.
 constexpr double kVolumeRelTol = 1e-2;
-// Mesher cell for the volume tests: 0.4 mm keeps every cavity's error near 0.1%.
-constexpr double kCellM = 0.4e-3;
+// Mesher cell for the volume tests: 0.5 mm keeps every
+// cavity's error near 0.2%, well inside the 1% bound.
+constexpr double kCellM = 0.5e-3;
 
 Eigen::Vector3d Mm(double x, double y, double z) { return Eigen::Vector3d(x, y, z) * kMm; }
 
