@@ -1,0 +1,537 @@
+#include "engine/render/renderer.h"
+
+#include "engine/render/gl_context.h"
+#include "engine/render/sensor_noise.h"
+#include "engine/render/shaders.h"
+#include "engine/render/tube_mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+namespace ctcr::engine::render {
+namespace {
+
+using detail::GlFunctions;
+using Mat4f = Eigen::Matrix<float, 4, 4, Eigen::ColMajor>;
+
+constexpr double kMmToM = 1e-3;
+
+std::string ValidateConfig(const RenderConfig& c) {
+  if (std::string err = c.Check(); !err.empty()) return err;
+  if (c.tube_sides < 3) return "tube_sides = " + std::to_string(c.tube_sides) + " must be >= 3";
+  if (!(c.liquid_radius_scale > 0.0)) return "liquid_radius_scale must be > 0";
+  return "";
+}
+
+/// Clip coordinates of a camera-frame point (OpenCV) such that image pixel
+/// (u, v) lands on window pixel (u, v) (row v counted from the first row
+/// glReadPixels returns).
+Mat4f ClipFromCamera(const CameraIntrinsics& k, double n, double f) {
+  Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
+  P(0, 0) = 2.0 * k.fx / k.width;
+  P(0, 2) = 2.0 * (k.cx + 0.5) / k.width - 1.0;
+  P(1, 1) = 2.0 * k.fy / k.height;
+  P(1, 2) = 2.0 * (k.cy + 0.5) / k.height - 1.0;
+  P(2, 2) = (f + n) / (f - n);
+  P(2, 3) = -2.0 * f * n / (f - n);
+  P(3, 2) = 1.0;
+  return P.cast<float>();
+}
+
+Mat4f ToGl(const Eigen::Isometry3d& X) { return X.matrix().cast<float>(); }
+
+void Rgb(const GlFunctions& gl, GLint loc, const std::array<double, 3>& c) {
+  gl.glUniform3f(loc, static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]));
+}
+
+struct GpuMesh {
+  GLuint vao = 0, vbo = 0, ebo = 0;
+  GLsizei index_count = 0;
+  bool has_normals = false;
+  std::shared_ptr<const TriMesh> keep;  // holds the key alive, so no pointer reuse
+  bool used = false;
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+  RenderConfig config;
+  detail::GlContext ctx;
+  GLuint prog_surface = 0, prog_impostor = 0, prog_smooth = 0, prog_composite = 0;
+  GLuint vao_empty = 0, vao_impostor = 0, vbo_corners = 0, vbo_centres = 0;
+  GLuint vao_tube = 0, vbo_tube = 0, ebo_tube = 0;
+  int width = 0, height = 0;
+  GLint max_size = 0;
+  // Framebuffers: scene (solids), liquid (impostors), smoothing ping-pong, final.
+  GLuint fbo_scene = 0, fbo_liquid = 0, fbo_smooth[2] = {0, 0}, fbo_final = 0;
+  GLuint tex_scene_rgb = 0, tex_scene_z = 0, tex_scene_label = 0, tex_scene_depth = 0;
+  GLuint tex_liquid_z = 0, tex_liquid_depth = 0, tex_smooth[2] = {0, 0};
+  GLuint tex_final_rgb = 0, tex_final_z = 0, tex_final_label = 0;
+  std::map<const TriMesh*, GpuMesh> meshes;
+  detail::TubeMesh tube_mesh;  // reused buffer
+
+  explicit Impl(const RenderConfig& c) : config(c) {
+    const GlFunctions& gl = ctx.gl();
+    prog_surface = detail::BuildProgram(gl, "surface", detail::kSurfaceVs, detail::kSurfaceFs);
+    prog_impostor = detail::BuildProgram(gl, "impostor", detail::kImpostorVs, detail::kImpostorFs);
+    prog_smooth = detail::BuildProgram(gl, "smooth", detail::kFullscreenVs, detail::kSmoothFs);
+    prog_composite =
+        detail::BuildProgram(gl, "composite", detail::kFullscreenVs, detail::kCompositeFs);
+    GLint tex_max = 0, rb_max = 0, vp[2] = {0, 0};
+    gl.glGetIntegerv(GL_MAX_TEXTURE_SIZE, &tex_max);
+    gl.glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &rb_max);
+    gl.glGetIntegerv(GL_MAX_VIEWPORT_DIMS, vp);
+    max_size = std::min({tex_max, rb_max, vp[0], vp[1]});
+
+    gl.glGenVertexArrays(1, &vao_empty);
+    // Impostor quads: 4 corners (triangle strip) per instance centre.
+    gl.glGenVertexArrays(1, &vao_impostor);
+    gl.glBindVertexArray(vao_impostor);
+    const float corners[8] = {-1, -1, 1, -1, -1, 1, 1, 1};
+    gl.glGenBuffers(1, &vbo_corners);
+    gl.glBindBuffer(GL_ARRAY_BUFFER, vbo_corners);
+    gl.glBufferData(GL_ARRAY_BUFFER, sizeof(corners), corners, GL_STATIC_DRAW);
+    gl.glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+    gl.glEnableVertexAttribArray(0);
+    gl.glGenBuffers(1, &vbo_centres);
+    gl.glBindBuffer(GL_ARRAY_BUFFER, vbo_centres);
+    gl.glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+    gl.glEnableVertexAttribArray(1);
+    gl.glVertexAttribDivisor(1, 1);
+    // Tubes: interleaved position, normal, arc length.
+    gl.glGenVertexArrays(1, &vao_tube);
+    gl.glBindVertexArray(vao_tube);
+    gl.glGenBuffers(1, &vbo_tube);
+    gl.glGenBuffers(1, &ebo_tube);
+    gl.glBindBuffer(GL_ARRAY_BUFFER, vbo_tube);
+    gl.glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_tube);
+    const GLsizei stride = detail::TubeMesh::kFloatsPerVertex * sizeof(float);
+    gl.glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
+    gl.glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<void*>(3 * sizeof(float)));
+    gl.glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<void*>(6 * sizeof(float)));
+    for (GLuint a = 0; a < 3; ++a) gl.glEnableVertexAttribArray(a);
+    gl.glBindVertexArray(0);
+    ctx.Check("renderer set-up");
+  }
+
+  ~Impl() {
+    try {
+      ctx.MakeCurrent();
+    } catch (...) {
+      return;  // the context goes with ctx anyway
+    }
+    const GlFunctions& gl = ctx.gl();
+    ReleaseTargets();
+    for (auto& [key, m] : meshes) ReleaseMesh(m);
+    for (GLuint p : {prog_surface, prog_impostor, prog_smooth, prog_composite}) gl.glDeleteProgram(p);
+    GLuint vaos[] = {vao_empty, vao_impostor, vao_tube};
+    gl.glDeleteVertexArrays(3, vaos);
+    GLuint bufs[] = {vbo_corners, vbo_centres, vbo_tube, ebo_tube};
+    gl.glDeleteBuffers(4, bufs);
+  }
+
+  void ReleaseMesh(GpuMesh& m) {
+    const GlFunctions& gl = ctx.gl();
+    gl.glDeleteVertexArrays(1, &m.vao);
+    GLuint b[] = {m.vbo, m.ebo};
+    gl.glDeleteBuffers(2, b);
+  }
+
+  void ReleaseTargets() {
+    if (width == 0) return;
+    const GlFunctions& gl = ctx.gl();
+    GLuint fbos[] = {fbo_scene, fbo_liquid, fbo_smooth[0], fbo_smooth[1], fbo_final};
+    gl.glDeleteFramebuffers(5, fbos);
+    GLuint texs[] = {tex_scene_rgb, tex_scene_z, tex_scene_label, tex_scene_depth,
+                     tex_liquid_z,  tex_liquid_depth, tex_smooth[0], tex_smooth[1],
+                     tex_final_rgb, tex_final_z, tex_final_label};
+    gl.glDeleteTextures(11, texs);
+    width = height = 0;
+  }
+
+  GLuint MakeTexture(GLint internal, GLenum format, GLenum type, int w, int h) {
+    const GlFunctions& gl = ctx.gl();
+    GLuint t = 0;
+    gl.glGenTextures(1, &t);
+    gl.glBindTexture(GL_TEXTURE_2D, t);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    gl.glTexImage2D(GL_TEXTURE_2D, 0, internal, w, h, 0, format, type, nullptr);
+    return t;
+  }
+
+  GLuint MakeFbo(std::initializer_list<GLuint> colour, GLuint depth, const char* name) {
+    const GlFunctions& gl = ctx.gl();
+    GLuint fbo = 0;
+    gl.glGenFramebuffers(1, &fbo);
+    gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    GLenum bufs[4];
+    GLsizei n = 0;
+    for (GLuint t : colour) {
+      gl.glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + n, GL_TEXTURE_2D, t, 0);
+      bufs[n] = GL_COLOR_ATTACHMENT0 + n;
+      ++n;
+    }
+    if (depth) gl.glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, depth, 0);
+    gl.glDrawBuffers(n, bufs);
+    const GLenum status = gl.glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error(std::string("Renderer: framebuffer '") + name +
+                               "' is incomplete (status 0x" + [&] {
+                                 char b[16];
+                                 std::snprintf(b, sizeof(b), "%x", status);
+                                 return std::string(b);
+                               }() + ")");
+    return fbo;
+  }
+
+  void EnsureTargets(int w, int h) {
+    if (w == width && h == height) return;
+    ReleaseTargets();
+    const GlFunctions& gl = ctx.gl();
+    tex_scene_rgb = MakeTexture(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, w, h);
+    tex_scene_z = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
+    tex_scene_label = MakeTexture(GL_R8UI, GL_RED_INTEGER, GL_UNSIGNED_BYTE, w, h);
+    tex_scene_depth = MakeTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT, w, h);
+    tex_liquid_z = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
+    tex_liquid_depth = MakeTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT, w, h);
+    for (auto& t : tex_smooth) t = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
+    tex_final_rgb = MakeTexture(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, w, h);
+    tex_final_z = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
+    tex_final_label = MakeTexture(GL_R8UI, GL_RED_INTEGER, GL_UNSIGNED_BYTE, w, h);
+    width = w;  // from here ReleaseTargets frees them if a check below throws
+    height = h;
+    ctx.Check(("allocating " + std::to_string(w) + "x" + std::to_string(h) + " render targets").c_str());
+    fbo_scene = MakeFbo({tex_scene_rgb, tex_scene_z, tex_scene_label}, tex_scene_depth, "scene");
+    fbo_liquid = MakeFbo({tex_liquid_z}, tex_liquid_depth, "liquid");
+    fbo_smooth[0] = MakeFbo({tex_smooth[0]}, 0, "smooth0");
+    fbo_smooth[1] = MakeFbo({tex_smooth[1]}, 0, "smooth1");
+    fbo_final = MakeFbo({tex_final_rgb, tex_final_z, tex_final_label}, 0, "final");
+    gl.glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    ctx.Check("creating framebuffers");
+  }
+
+  GpuMesh& Upload(const std::shared_ptr<const TriMesh>& mesh) {
+    auto it = meshes.find(mesh.get());
+    if (it != meshes.end()) return it->second;
+    const TriMesh& m = *mesh;
+    const std::size_t nv = m.vertices_M.size();
+    const bool normals = !m.normals_M.empty();
+    if (normals && m.normals_M.size() != nv)
+      throw std::invalid_argument("RenderScene.meshes: normals_M has " +
+                                  std::to_string(m.normals_M.size()) + " entries for " +
+                                  std::to_string(nv) + " vertices (give one per vertex or none)");
+    for (std::size_t t = 0; t < m.triangles.size(); ++t)
+      for (std::uint32_t i : m.triangles[t])
+        if (i >= nv)
+          throw std::invalid_argument("RenderScene.meshes: triangle " + std::to_string(t) +
+                                      " indexes vertex " + std::to_string(i) + " of " +
+                                      std::to_string(nv));
+    const GlFunctions& gl = ctx.gl();
+    GpuMesh g;
+    g.keep = mesh;
+    g.has_normals = normals;
+    g.index_count = static_cast<GLsizei>(3 * m.triangles.size());
+    std::vector<float> buf;
+    buf.reserve(nv * 6);
+    for (std::size_t i = 0; i < nv; ++i) {
+      const Eigen::Vector3f& p = m.vertices_M[i];
+      const Eigen::Vector3f n = normals ? m.normals_M[i] : Eigen::Vector3f::Zero();
+      buf.insert(buf.end(), {p.x(), p.y(), p.z(), n.x(), n.y(), n.z()});
+    }
+    gl.glGenVertexArrays(1, &g.vao);
+    gl.glBindVertexArray(g.vao);
+    gl.glGenBuffers(1, &g.vbo);
+    gl.glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
+    gl.glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(buf.size() * sizeof(float)),
+                    buf.data(), GL_STATIC_DRAW);
+    gl.glGenBuffers(1, &g.ebo);
+    gl.glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+    gl.glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                    static_cast<GLsizeiptr>(m.triangles.size() * 3 * sizeof(std::uint32_t)),
+                    m.triangles.data(), GL_STATIC_DRAW);
+    gl.glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+    gl.glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+                             reinterpret_cast<void*>(3 * sizeof(float)));
+    gl.glEnableVertexAttribArray(0);
+    gl.glEnableVertexAttribArray(1);
+    gl.glBindVertexArray(0);
+    ctx.Check("uploading a mesh");
+    return meshes.emplace(mesh.get(), std::move(g)).first->second;
+  }
+
+  GLint U(GLuint prog, const char* name) const { return ctx.gl().glGetUniformLocation(prog, name); }
+
+  void SetMaterial(GLuint prog, const std::array<double, 3>& rgb, double amb, double diff,
+                   double spec, double shin) {
+    const GlFunctions& gl = ctx.gl();
+    Rgb(gl, U(prog, "u_rgb"), rgb);
+    gl.glUniform4f(U(prog, "u_mat"), static_cast<float>(amb), static_cast<float>(diff),
+                   static_cast<float>(spec), static_cast<float>(shin));
+  }
+
+  void SetLight(GLuint prog) {
+    const auto& l = config.light_dir_camera;
+    const Eigen::Vector3f L = Eigen::Vector3d(l[0], l[1], l[2]).normalized().cast<float>();
+    ctx.gl().glUniform3f(U(prog, "u_light"), L.x(), L.y(), L.z());
+  }
+
+  void DrawSolids(const RenderScene& scene, const Eigen::Isometry3d& X_C_W, const Mat4f& clip) {
+    const GlFunctions& gl = ctx.gl();
+    const RenderConfig& c = config;
+    gl.glUseProgram(prog_surface);
+    gl.glUniformMatrix4fv(U(prog_surface, "u_clip_from_cam"), 1, GL_FALSE, clip.data());
+    SetLight(prog_surface);
+    const GLint loc_model = U(prog_surface, "u_cam_from_model");
+    const GLint loc_label = U(prog_surface, "u_label");
+    const GLint loc_rings = U(prog_surface, "u_rings");
+    for (const MeshInstance& inst : scene.meshes) {
+      if (!inst.mesh) throw std::invalid_argument("RenderScene.meshes: a MeshInstance has no mesh");
+      if (!inst.X_W_mesh.matrix().allFinite())
+        throw std::invalid_argument("RenderScene.meshes: X_W_mesh is not finite");
+      GpuMesh& g = Upload(inst.mesh);
+      g.used = true;
+      if (g.index_count == 0) continue;
+      const Mat4f M = ToGl(X_C_W * inst.X_W_mesh);
+      gl.glUniformMatrix4fv(loc_model, 1, GL_FALSE, M.data());
+      gl.glUniform1i(loc_label, static_cast<int>(inst.label));
+      gl.glUniform1i(loc_rings, 0);
+      if (inst.use_material) {
+        const Material& m = inst.material;
+        SetMaterial(prog_surface, {m.rgb[0], m.rgb[1], m.rgb[2]}, m.ambient, m.diffuse, m.specular,
+                    m.shininess);
+      } else if (inst.label == Label::kTube) {
+        SetMaterial(prog_surface, c.tube_rgb, 0.2, 0.6, c.tube_specular, c.tube_shininess);
+      } else if (inst.label == Label::kGreenMarker) {
+        SetMaterial(prog_surface, c.green_rgb, 0.3, 0.7, 0.3, 30.0);
+      } else if (inst.label == Label::kYellowMarker) {
+        SetMaterial(prog_surface, c.yellow_rgb, 0.3, 0.7, 0.3, 30.0);
+      } else if (inst.label == Label::kLiquid) {
+        SetMaterial(prog_surface, c.liquid_rgb, 0.25, 0.75, c.liquid_specular, c.liquid_shininess);
+      } else {
+        SetMaterial(prog_surface, c.phantom_rgb, 0.3, 0.7, 0.08, 12.0);
+      }
+      gl.glBindVertexArray(g.vao);
+      gl.glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
+    }
+
+    // Tubes, one draw per body so each can switch its markers on or off.
+    if (scene.tubes.empty()) return;
+    const Mat4f V = ToGl(X_C_W);
+    gl.glUniformMatrix4fv(loc_model, 1, GL_FALSE, V.data());
+    gl.glUniform1i(loc_label, static_cast<int>(Label::kTube));
+    SetMaterial(prog_surface, c.tube_rgb, 0.2, 0.6, c.tube_specular, c.tube_shininess);
+    const double g0 = c.green_ring_offset_mm * kMmToM;
+    const double g1 = g0 + c.green_ring_width_mm * kMmToM;
+    const double y0 = g1 + c.ring_gap_mm * kMmToM;
+    const double y1 = y0 + c.yellow_ring_width_mm * kMmToM;
+    // An empty ring (width 0) must paint nothing: an inverted interval does that.
+    gl.glUniform4f(U(prog_surface, "u_ring_s"), static_cast<float>(g0),
+                   static_cast<float>(c.green_ring_width_mm > 0 ? g1 : -1.0),
+                   static_cast<float>(y0), static_cast<float>(c.yellow_ring_width_mm > 0 ? y1 : -1.0));
+    Rgb(gl, U(prog_surface, "u_green"), c.green_rgb);
+    Rgb(gl, U(prog_surface, "u_yellow"), c.yellow_rgb);
+    gl.glUniform4f(U(prog_surface, "u_paint"), 0.3f, 0.7f, 0.3f, 30.0f);
+    gl.glBindVertexArray(vao_tube);
+    for (const TubeBody& body : scene.tubes) {
+      tube_mesh.vertices.clear();
+      tube_mesh.indices.clear();
+      detail::AppendTubeMesh(body, c.tube_sides, tube_mesh);
+      if (tube_mesh.indices.empty()) continue;
+      gl.glBindBuffer(GL_ARRAY_BUFFER, vbo_tube);
+      gl.glBufferData(GL_ARRAY_BUFFER,
+                      static_cast<GLsizeiptr>(tube_mesh.vertices.size() * sizeof(float)),
+                      tube_mesh.vertices.data(), GL_STREAM_DRAW);
+      gl.glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                      static_cast<GLsizeiptr>(tube_mesh.indices.size() * sizeof(std::uint32_t)),
+                      tube_mesh.indices.data(), GL_STREAM_DRAW);
+      gl.glUniform1i(loc_rings, body.draw_markers ? 1 : 0);
+      gl.glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(tube_mesh.indices.size()),
+                        GL_UNSIGNED_INT, nullptr);
+    }
+  }
+
+  /// Returns the largest drawn radius (m), 0 if no particle was drawn.
+  double DrawLiquid(const RenderScene& scene, const Eigen::Isometry3d& X_C_W, const Mat4f& clip) {
+    const GlFunctions& gl = ctx.gl();
+    double max_r = 0.0;
+    gl.glUseProgram(prog_impostor);
+    gl.glUniformMatrix4fv(U(prog_impostor, "u_clip_from_cam"), 1, GL_FALSE, clip.data());
+    const Mat4f V = ToGl(X_C_W);
+    gl.glUniformMatrix4fv(U(prog_impostor, "u_cam_from_world"), 1, GL_FALSE, V.data());
+    const double n = config.near_m, f = config.far_m;
+    gl.glUniform2f(U(prog_impostor, "u_depth_ab"), static_cast<float>((f + n) / (f - n)),
+                   static_cast<float>(-2.0 * f * n / (f - n)));
+    gl.glBindVertexArray(vao_impostor);
+    for (const LiquidParticles& liq : scene.liquids) {
+      if (liq.p_W.empty()) continue;
+      if (!(liq.radius_m > 0.0f) || !std::isfinite(liq.radius_m))
+        throw std::invalid_argument("RenderScene.liquids: radius_m = " +
+                                    std::to_string(liq.radius_m) + " must be > 0");
+      const double r = liq.radius_m * config.liquid_radius_scale;
+      max_r = std::max(max_r, r);
+      gl.glUniform1f(U(prog_impostor, "u_radius"), static_cast<float>(r));
+      gl.glBindBuffer(GL_ARRAY_BUFFER, vbo_centres);
+      gl.glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(liq.p_W.size() * 3 * sizeof(float)),
+                      liq.p_W.data(), GL_STREAM_DRAW);
+      gl.glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(liq.p_W.size()));
+    }
+    return max_r;
+  }
+
+  void BindTex(int unit, GLuint tex, GLuint prog, const char* name) {
+    const GlFunctions& gl = ctx.gl();
+    gl.glActiveTexture(GL_TEXTURE0 + unit);
+    gl.glBindTexture(GL_TEXTURE_2D, tex);
+    gl.glUniform1i(U(prog, name), unit);
+  }
+
+  RenderOutput Render(const RenderScene& scene, const CameraIntrinsics& k,
+                      const Eigen::Isometry3d& X_W_camera, const RenderRequest& request) {
+    if (k.width <= 0 || k.height <= 0)
+      throw std::invalid_argument("Renderer: intrinsics width x height = " + std::to_string(k.width) +
+                                  "x" + std::to_string(k.height) + " must be positive");
+    if (!(k.fx > 0.0) || !(k.fy > 0.0) || !std::isfinite(k.fx) || !std::isfinite(k.fy) ||
+        !std::isfinite(k.cx) || !std::isfinite(k.cy))
+      throw std::invalid_argument("Renderer: intrinsics fx, fy must be > 0 and fx, fy, cx, cy finite");
+    if (!X_W_camera.matrix().allFinite())
+      throw std::invalid_argument("Renderer: X_W_camera is not finite");
+    if (k.width > max_size || k.height > max_size)
+      throw std::runtime_error("Renderer: image size " + std::to_string(k.width) + "x" +
+                               std::to_string(k.height) + " exceeds the OpenGL driver's limit of " +
+                               std::to_string(max_size) + " px per side");
+    ctx.MakeCurrent();
+    const GlFunctions& gl = ctx.gl();
+    EnsureTargets(k.width, k.height);
+    const int w = k.width, h = k.height;
+    const Eigen::Isometry3d X_C_W = X_W_camera.inverse();
+    const Mat4f clip = ClipFromCamera(k, config.near_m, config.far_m);
+    for (auto& [key, m] : meshes) m.used = false;
+
+    gl.glViewport(0, 0, w, h);
+    gl.glEnable(GL_DEPTH_TEST);
+    gl.glDepthFunc(GL_LESS);
+    gl.glDepthMask(GL_TRUE);
+    const float one = 1.0f, zero4[4] = {0, 0, 0, 0};
+    const GLuint uzero[4] = {0, 0, 0, 0};
+    const float bg[4] = {static_cast<float>(config.background_rgb[0]),
+                         static_cast<float>(config.background_rgb[1]),
+                         static_cast<float>(config.background_rgb[2]), 1.0f};
+    // Solids.
+    gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_scene);
+    gl.glClearBufferfv(GL_COLOR, 0, bg);
+    gl.glClearBufferfv(GL_COLOR, 1, zero4);
+    gl.glClearBufferuiv(GL_COLOR, 2, uzero);
+    gl.glClearBufferfv(GL_DEPTH, 0, &one);
+    DrawSolids(scene, X_C_W, clip);
+    // Liquid front surface (nearest sphere per pixel).
+    gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_liquid);
+    gl.glClearBufferfv(GL_COLOR, 0, zero4);
+    gl.glClearBufferfv(GL_DEPTH, 0, &one);
+    const double r_liquid = DrawLiquid(scene, X_C_W, clip);
+    gl.glDisable(GL_DEPTH_TEST);
+    gl.glBindVertexArray(vao_empty);
+    // Screen-space smoothing: horizontal then vertical bilateral pass.
+    GLuint liquid_z = tex_liquid_z;
+    const double smooth_m = config.liquid_smoothing_scale * r_liquid / config.liquid_radius_scale;
+    if (r_liquid > 0.0 && smooth_m > 0.0 && config.liquid_smoothing_max_px > 0) {
+      gl.glUseProgram(prog_smooth);
+      const int dirs[2][2] = {{1, 0}, {0, 1}};
+      for (int pass = 0; pass < 2; ++pass) {
+        gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_smooth[pass]);
+        BindTex(0, liquid_z, prog_smooth, "u_z");
+        SetIvec2(prog_smooth, "u_dir", dirs[pass][0], dirs[pass][1]);
+        SetIvec2(prog_smooth, "u_size", w, h);
+        gl.glUniform1f(U(prog_smooth, "u_radius_px_m"), static_cast<float>(smooth_m * k.fx));
+        gl.glUniform1i(U(prog_smooth, "u_max_px"), config.liquid_smoothing_max_px);
+        gl.glUniform1f(U(prog_smooth, "u_sigma_z"), static_cast<float>(2.0 * r_liquid));
+        gl.glDrawArrays(GL_TRIANGLES, 0, 3);
+        liquid_z = tex_smooth[pass];
+      }
+    }
+    // Composite: liquid in front of the solids wins the pixel.
+    gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_final);
+    gl.glUseProgram(prog_composite);
+    BindTex(0, tex_scene_rgb, prog_composite, "u_scene_rgb");
+    BindTex(1, tex_scene_z, prog_composite, "u_scene_z");
+    BindTex(2, tex_scene_label, prog_composite, "u_scene_label");
+    BindTex(3, liquid_z, prog_composite, "u_liquid_z");
+    SetIvec2(prog_composite, "u_size", w, h);
+    gl.glUniform4f(U(prog_composite, "u_k"), static_cast<float>(k.fx), static_cast<float>(k.fy),
+                   static_cast<float>(k.cx), static_cast<float>(k.cy));
+    Rgb(gl, U(prog_composite, "u_liquid_rgb"), config.liquid_rgb);
+    gl.glUniform4f(U(prog_composite, "u_liquid_mat"), 0.25f, 0.75f,
+                   static_cast<float>(config.liquid_specular),
+                   static_cast<float>(config.liquid_shininess));
+    gl.glUniform1f(U(prog_composite, "u_normal_dz"), static_cast<float>(std::max(4.0 * r_liquid, 1e-4)));
+    SetLight(prog_composite);
+    gl.glDrawArrays(GL_TRIANGLES, 0, 3);
+
+    // Read back; rows come out top first because of the projection.
+    RenderOutput out;
+    out.width = w;
+    out.height = h;
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    out.rgb.resize(3 * n);
+    out.depth_m.resize(n);
+    gl.glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl.glReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl.glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, out.rgb.data());
+    gl.glReadBuffer(GL_COLOR_ATTACHMENT1);
+    gl.glReadPixels(0, 0, w, h, GL_RED, GL_FLOAT, out.depth_m.data());
+    if (request.labels) {
+      out.labels.resize(n);
+      gl.glReadBuffer(GL_COLOR_ATTACHMENT2);
+      gl.glReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_BYTE, out.labels.data());
+    }
+    gl.glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    ctx.Check("drawing the frame");
+    // Meshes not in this scene leave the cache.
+    for (auto it = meshes.begin(); it != meshes.end();) {
+      if (!it->second.used) {
+        ReleaseMesh(it->second);
+        it = meshes.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    detail::ApplySensorNoise(config.sensor, scene.noise_stream, out);
+    return out;
+  }
+
+  void SetIvec2(GLuint prog, const char* name, int a, int b) {
+    ctx.gl().glUniform2i(U(prog, name), a, b);
+  }
+};
+
+Renderer::Renderer(const RenderConfig& config) {
+  if (std::string err = ValidateConfig(config); !err.empty())
+    throw std::invalid_argument("RenderConfig: " + err);
+  impl_ = std::make_unique<Impl>(config);
+}
+Renderer::~Renderer() = default;
+Renderer::Renderer(Renderer&&) noexcept = default;
+Renderer& Renderer::operator=(Renderer&&) noexcept = default;
+
+RenderOutput Renderer::Render(const RenderScene& scene, const CameraIntrinsics& intrinsics,
+                              const Eigen::Isometry3d& X_W_camera, const RenderRequest& request) {
+  return impl_->Render(scene, intrinsics, X_W_camera, request);
+}
+
+const RenderConfig& Renderer::config() const { return impl_->config; }
+
+std::string Renderer::gl_renderer() const {
+  impl_->ctx.MakeCurrent();
+  const GLubyte* s = impl_->ctx.gl().glGetString(GL_RENDERER);
+  return s ? reinterpret_cast<const char*>(s) : "";
+}
+
+}  // namespace ctcr::engine::render
