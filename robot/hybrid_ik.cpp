@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 #include <stdexcept>
 
 #include "robot/jacobian.h"
@@ -15,6 +16,7 @@ HybridIk::HybridIk(const CtcrModel& model, IkConfig config, std::shared_ptr<cons
   if (config_.max_iterations < 1) throw std::invalid_argument("ik.max_iterations must be >= 1");
   if (!(config_.tolerance_mm > 0.0)) throw std::invalid_argument("ik.tolerance_mm must be > 0");
   if (!(config_.max_step_mm > 0.0)) throw std::invalid_argument("ik.max_step_mm must be > 0");
+  if (!(config_.penalty_fade_mm > 0.0)) throw std::invalid_argument("ik.penalty_fade_mm must be > 0");
   for (double w : config_.wdls.joint_weights)
     if (w < 0.0) throw std::invalid_argument("ik.wdls.joint_weights must be >= 0");
   for (double w : config_.wdls.task_weights)
@@ -31,19 +33,24 @@ IkResult HybridIk::Solve(const IkRequest& req, FkState* state) const {
 
   IkResult out;
   Joints q = ProjectToLimits(model_, req.q_current);
+  const Joints q_start = q;  // the robot's current joints: the table's joint-distance reference
   double best_r = std::numeric_limits<double>::infinity();
   double ref_r = best_r;  // residual at the last 1% improvement
   int since_progress = 0;
-  bool table_tried = false;
+  int table_jumps = 0;
+  std::vector<int> used_samples;  // sorted
   out.q = q;
 
-  // Replaces q by the table's best sample when that is closer than the
-  // current tip; one jump per solve, so a solve can never cycle.
+  // Replaces q by the table's best sample not tried before when that is
+  // closer than the current tip; at most max_table_jumps per solve.
   auto try_table = [&](double r_now) {
-    table_tried = true;
-    TableHit hit = table_->Query(req.p_B_target, q, config_.table_window_cells);
-    if (!hit.found) hit = table_->QueryWidening(req.p_B_target, q);
+    ++table_jumps;
+    // Joint distance to where the robot is, not to where the iteration got
+    // stuck: a sample near a stuck iterate tends to get stuck the same way.
+    TableHit hit = table_->Query(req.p_B_target, q_start, config_.table_window_cells, used_samples);
+    if (!hit.found && used_samples.empty()) hit = table_->QueryWidening(req.p_B_target, q_start);
     if (!hit.found || !(hit.task_distance_m < r_now)) return false;
+    used_samples.insert(std::lower_bound(used_samples.begin(), used_samples.end(), hit.index), hit.index);
     q = hit.q;
     out.used_table = true;
     st->has_warm_start = false;  // the sample is unrelated to the last solve
@@ -57,7 +64,7 @@ IkResult HybridIk::Solve(const IkRequest& req, FkState* state) const {
     const JacobianResult jr = ComputeTipJacobian(model_, q, st);
     if (!jr.converged) {
       // FK failed here: go back to the best q so far, or stop.
-      if (table_ok && !table_tried && try_table(std::numeric_limits<double>::infinity())) continue;
+      if (table_ok && table_jumps < config_.max_table_jumps && try_table(std::numeric_limits<double>::infinity())) continue;
       break;
     }
     const Eigen::Vector3d p_tip = jr.X_B_tip.translation();
@@ -78,18 +85,20 @@ IkResult HybridIk::Solve(const IkRequest& req, FkState* state) const {
       ref_r = r;
       since_progress = 0;
     } else if (++since_progress >= config_.stall_iterations) {
-      if (table_ok && !table_tried && try_table(best_r)) continue;
+      if (table_ok && table_jumps < config_.max_table_jumps && try_table(std::numeric_limits<double>::infinity())) continue;
       break;
     }
     Eigen::Matrix<double, 6, 1> v0 = Eigen::Matrix<double, 6, 1>::Zero();
     v0.head<3>() = r > max_step_m ? e * (max_step_m / r) : e;
-    const Joints dq = WdlsStep(model_, config_.wdls, jr.J_B, q, v0);
+    WdlsConfig wdls = config_.wdls;
+    wdls.penalty_gain *= std::min(1.0, r / (config_.penalty_fade_mm * 1e-3));
+    const Joints dq = WdlsStep(model_, wdls, jr.J_B, q, v0);
     const Joints q_next = ProjectToLimits(model_, q + dq);
     // Motion the step predicts once the limits have cut it, against the motion asked for.
     const Eigen::Vector3d predicted = jr.J_B.topRows<3>() * (q_next - q);
     const double denom = predicted.norm() * v0.head<3>().norm();
     const double cosine = denom > 0.0 ? predicted.dot(v0.head<3>()) / denom : -1.0;
-    if (cosine < config_.cosine_threshold && table_ok && !table_tried && try_table(r)) continue;
+    if (cosine < config_.cosine_threshold && table_ok && table_jumps < config_.max_table_jumps && try_table(r)) continue;
     q = q_next;
   }
   out.iterations = it;

@@ -18,9 +18,14 @@ struct IkConfig {
   int max_iterations = 200;
   double tolerance_mm = 0.02;         // converged when |target - tip| below this, mm
   double max_step_mm = 5.0;           // v0 clamped to this length per iteration, mm
-  double cosine_threshold = 0.5;      // below: fall back to the table (paper, Alg. 1)
-  int stall_iterations = 15;          // no 0.1% progress for this many iterations: give up/fall back
+  double cosine_threshold = 0.8;      // below: fall back to the table (paper, Alg. 1)
+  int stall_iterations = 10;          // no 0.1% progress for this many iterations: give up/fall back
   int table_window_cells = -1;        // -1: the table's own window
+  int max_table_jumps = 4;            // table fallbacks per solve, each to a new sample
+  // v1 is scaled by min(1, |error| / penalty_fade_mm): the tube-end penalty
+  // shapes the approach, but a fixed point of J^T W0 e + W1 v1 = 0 would
+  // otherwise leave the tip ~0.1-1 mm off the target near the limits.
+  double penalty_fade_mm = 5.0;
 
   template <class A>
   void Serialize(A& a) {
@@ -33,6 +38,9 @@ struct IkConfig {
     a("stall_iterations", stall_iterations, 1, 100000,
       "Iterations without 0.1% progress before falling back to the table or stopping");
     a("table_window_cells", table_window_cells, -1, 1000, "Table query window, -1 = table default");
+    a("max_table_jumps", max_table_jumps, 0, 1000, "Table fallbacks per solve (each tries a new sample)");
+    a("penalty_fade_mm", penalty_fade_mm, 1e-6, 1e6,
+      "Tip error below which the tube-end penalty fades out linearly, mm");
   }
 };
 

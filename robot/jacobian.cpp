@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 
 #include "robot/detail/shooting.h"
+#include "robot/joint_limits.h"
 
 namespace ctcr::robot {
 
@@ -51,22 +52,34 @@ JacobianResult ComputeTipJacobian(const CtcrModel& model, const Joints& q, FkSta
   detail::Layout Lj;
   detail::IvpResult rj;
   detail::IvpResult rm;
+  auto integrate = [&](const Joints& qx, detail::IvpResult* r) {
+    detail::MakeLayout(model, qx, &L0, &Lj);
+    detail::Integrate(model, Lj, qx, uz0, r, nullptr);
+  };
   for (int j = 0; j < 6; ++j) {
     const double h = j < 3 ? kStepAlphaRad : kStepBetaM;
     Joints qp = q, qm = q;
     qp[j] += h;
     qm[j] -= h;
-    if (j < 3) {
-      detail::Integrate(model, L0, qp, uz0, &rj, nullptr);
-      detail::Integrate(model, L0, qm, uz0, &rm, nullptr);
+    // On a joint limit where two tube ends coincide the tip has a kink (it is
+    // the farthest end): differentiate one-sided, into the valid side, with
+    // the second-order stencil (-3 f0 + 4 f(h) - f(2h)) / 2h.
+    const bool plus_ok = j < 3 || IsValid(model, qp, 0.0);
+    const bool minus_ok = j < 3 || IsValid(model, qm, 0.0);
+    if (plus_ok == minus_ok) {
+      integrate(qp, &rj);
+      integrate(qm, &rm);
+      dT_dq.col(j) = TipDelta(rm, rj) / (2 * h);
+      dr_dq.col(j) = (rj.residual - rm.residual) / (2 * h);
     } else {
-      detail::MakeLayout(model, qp, &L0, &Lj);
-      detail::Integrate(model, Lj, qp, uz0, &rj, nullptr);
-      detail::MakeLayout(model, qm, &L0, &Lj);
-      detail::Integrate(model, Lj, qm, uz0, &rm, nullptr);
+      const double hs = plus_ok ? h : -h;
+      Joints q2 = q;
+      q2[j] += 2 * hs;
+      integrate(plus_ok ? qp : qm, &rj);
+      integrate(q2, &rm);
+      dT_dq.col(j) = (4 * TipDelta(sr.ivp, rj) - TipDelta(sr.ivp, rm)) / (2 * hs);
+      dr_dq.col(j) = (4 * (rj.residual - sr.ivp.residual) - (rm.residual - sr.ivp.residual)) / (2 * hs);
     }
-    dT_dq.col(j) = TipDelta(rm, rj) / (2 * h);
-    dr_dq.col(j) = (rj.residual - rm.residual) / (2 * h);
   }
   for (int k = 0; k < 3; ++k) {
     Eigen::Vector3d u = uz0;

@@ -202,7 +202,7 @@ double LookupTable::Cost(int k, const Eigen::Vector3d& p_B_target, const Joints&
 }
 
 TableHit LookupTable::Query(const Eigen::Vector3d& p_B_target, const Joints& q_current,
-                            int window_cells) const {
+                            int window_cells, const std::vector<int>& exclude) const {
   const int w = window_cells < 0 ? cfg_.window_cells : window_cells;
   const auto c = Cell(p_B_target);
   double best_c = std::numeric_limits<double>::infinity();
@@ -218,6 +218,7 @@ TableHit LookupTable::Query(const Eigen::Vector3d& p_B_target, const Joints& q_c
         if (it == cells_.end()) continue;
         for (int i = it->second.first; i < it->second.second; ++i) {
           const int k = order_[i];
+          if (!exclude.empty() && std::binary_search(exclude.begin(), exclude.end(), k)) continue;
           const double cost = Cost(k, p_B_target, q_current);
           if (Better(cost, k, best_c, best_k)) {
             best_c = cost;

@@ -67,8 +67,10 @@ class LookupTable {
 
   /// Best sample among the cells within `window_cells` (-1: config) of the
   /// target's cell. found=false when those cells are empty.
+  /// `exclude` (sorted sample indices) are skipped: IK uses it to try a
+  /// different sample after one led nowhere.
   TableHit Query(const Eigen::Vector3d& p_B_target, const Joints& q_current,
-                 int window_cells = -1) const;
+                 int window_cells = -1, const std::vector<int>& exclude = {}) const;
   /// Reference for tests: the same cost over every sample, restricted to the
   /// same window of cells (window_cells < 0: no restriction).
   TableHit QueryBruteForce(const Eigen::Vector3d& p_B_target, const Joints& q_current,

@@ -18,28 +18,34 @@ void MakeLayout(const CtcrModel& model, const Joints& q, const Layout* steps_fro
     cstart[i] = q[3 + i] + t.straight_length_m;
     s_tip = std::max(s_tip, ends[i]);
   }
+  // Transition points in (0, s_tip); points closer than kMergeM are one point,
+  // so no segment is so short that its midpoint rounds onto an end (which
+  // would leave it without tubes). The plate and the tip always survive.
+  constexpr double kMergeM = 1e-10;
+  std::array<double, 6> inner_pts{};
+  int ni = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (ends[i] > 0.0 && ends[i] < s_tip) inner_pts[ni++] = ends[i];
+    if (cstart[i] > 0.0 && cstart[i] < s_tip) inner_pts[ni++] = cstart[i];
+  }
+  for (int i = 1; i < ni; ++i)  // insertion sort of at most 6 points
+    for (int j = i; j > 0 && inner_pts[j] < inner_pts[j - 1]; --j) std::swap(inner_pts[j], inner_pts[j - 1]);
   std::array<double, 8> pts{};
   int np = 0;
   pts[np++] = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    if (ends[i] > 0.0 && ends[i] < s_tip) pts[np++] = ends[i];
-    if (cstart[i] > 0.0 && cstart[i] < s_tip) pts[np++] = cstart[i];
+  for (int i = 0; i < ni; ++i)
+    if (inner_pts[i] - pts[np - 1] > kMergeM) pts[np++] = inner_pts[i];
+  if (s_tip > kMergeM) {
+    if (np > 1 && s_tip - pts[np - 1] <= kMergeM) pts[np - 1] = s_tip;
+    else pts[np++] = s_tip;
   }
-  if (s_tip > 0.0) pts[np++] = s_tip;
-  // Insertion sort and de-duplication of at most 8 points.
-  for (int i = 1; i < np; ++i)
-    for (int j = i; j > 0 && pts[j] < pts[j - 1]; --j) std::swap(pts[j], pts[j - 1]);
-  int unique = np > 0 ? 1 : 0;
-  for (int i = 1; i < np; ++i)
-    if (pts[i] != pts[unique - 1]) pts[unique++] = pts[i];
-  np = unique;
 
   Layout& L = *out;
   L.s_tip = s_tip;
   L.n = std::max(0, np - 1);
   L.ends_at_base = 0;
   for (int i = 0; i < 3; ++i)
-    if (!(ends[i] > 0.0)) L.ends_at_base |= 1u << i;
+    if (!(ends[i] > kMergeM)) L.ends_at_base |= 1u << i;
   const double max_step_m = model.fk_options().max_step_mm * 1e-3;
   const bool reuse = steps_from != nullptr && steps_from->n == L.n;
   for (int j = 0; j < L.n; ++j) {
@@ -54,7 +60,7 @@ void MakeLayout(const CtcrModel& model, const Joints& q, const Layout* steps_fro
         g.present |= 1u << i;
         EI_sum += model.tube(i).EI_Nm2;
         g.outermost = i;  // tubes are indexed inner to outer
-        if (!(ends[i] > g.s1)) g.ends_here |= 1u << i;
+        if (!(ends[i] > g.s1 + kMergeM)) g.ends_here |= 1u << i;
       }
     }
     for (int i = 0; i < 3; ++i) {

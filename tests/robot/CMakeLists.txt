@@ -3,3 +3,20 @@ add_project_test(test_kinematics SOURCES test_kinematics.cpp LIBS ctcr::robot LA
 add_project_test(test_joint_limits SOURCES test_joint_limits.cpp LIBS ctcr::robot LABELS unit)
 add_project_test(test_jacobian SOURCES test_jacobian.cpp LIBS ctcr::robot LABELS physics)
 add_project_test(test_wdls SOURCES test_wdls.cpp LIBS ctcr::robot LABELS unit)
+add_project_test(test_lookup_table SOURCES test_lookup_table.cpp LIBS ctcr::robot LABELS unit)
+add_project_test(test_hybrid_ik SOURCES test_hybrid_ik.cpp LIBS ctcr::robot LABELS physics TIMEOUT 300
+  ARGS --gtest_filter=-HybridIkSlow.*)
+# The same executable, full size: 2000 targets from home (issue 3).
+add_test(NAME test_hybrid_ik_slow COMMAND test_hybrid_ik --gtest_filter=HybridIkSlow.*)
+set_tests_properties(test_hybrid_ik_slow PROPERTIES LABELS slow TIMEOUT 600)
+add_project_test(test_fk_rows SOURCES test_fk_rows.cpp LIBS ctcr_robot_tools LABELS unit)
+
+# The ctcr_fk tool itself: reference rows print the conventions' tips; a file
+# with malformed rows reports them, prints the good rows and exits non-zero.
+add_test(NAME ctcr_fk_reference_rows COMMAND ctcr_fk ${PROJECT_SOURCE_DIR}/robot/data/reference_rows.txt
+  --tubes ${PROJECT_SOURCE_DIR}/robot/data/table1.yaml)
+set_tests_properties(ctcr_fk_reference_rows PROPERTIES LABELS e2e TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "^12\\.53[0-9]+ 0\\.000000 97\\.2[0-9]+ ")
+add_test(NAME ctcr_fk_malformed_rows COMMAND ${CMAKE_COMMAND} -DFK=$<TARGET_FILE:ctcr_fk>
+  -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/malformed_rows.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fk_malformed.cmake)
+set_tests_properties(ctcr_fk_malformed_rows PROPERTIES LABELS e2e TIMEOUT 60)

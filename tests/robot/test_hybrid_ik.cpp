@@ -1,0 +1,145 @@
+// Hybrid IK (Algorithm 1) on the model: reachable targets are reached,
+// unreachable ones give the closest valid joints, limits always hold.
+#include "robot/hybrid_ik.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "robot/joint_limits.h"
+
+namespace ctcr::robot {
+namespace {
+
+constexpr double kReachTolM = 0.1e-3;     // issue 3: reached within 0.1 mm
+constexpr double kRequiredSuccess = 0.99; // issue 3: at least 99% of targets
+// What the solver reaches today (97.5-98% on 400 targets); the default test
+// guards this floor while the slow test holds the issue's 99% (known gap:
+// targets whose solution lies near the inner/middle distal-end coincidence).
+constexpr double kCurrentFloor = 0.97;
+
+std::shared_ptr<const LookupTable> Table(const CtcrModel& model) {
+  LookupTableConfig cfg;
+  cfg.num_samples = 40000;  // ~1 s to build; cells of 1 mm hold ~0.5 samples in the workspace
+  cfg.seed = 5;
+  return std::make_shared<const LookupTable>(LookupTable::Build(model, cfg));
+}
+
+// Targets are tips of random valid joints (so they are reachable), solved from home.
+void RunReachability(int n_targets, double required) {
+  const CtcrModel model;
+  const HybridIk ik(model, IkConfig{}, Table(model));
+  JointSampler sampler(model);
+  std::mt19937_64 rng(2024);
+  int reached = 0, used_table = 0;
+  for (int k = 0; k < n_targets; ++k) {
+    const Joints q_goal = sampler.Sample(rng);
+    IkRequest req;
+    req.p_B_target = SolveFk(model, q_goal, nullptr, FkOutput::kTipOnly).X_B_tip.translation();
+    req.q_current = model.Home();
+    FkState st;
+    const IkResult res = ik.Solve(req, &st);
+    ASSERT_TRUE(IsValid(model, res.q)) << "target " << req.p_B_target.transpose();
+    const FkResult fk = SolveFk(model, res.q, nullptr, FkOutput::kTipOnly);
+    const double err = (fk.X_B_tip.translation() - req.p_B_target).norm();
+    EXPECT_NEAR(res.residual, err, 1e-9);  // the reported residual is the true one
+    if (res.converged) EXPECT_LE(err, kReachTolM);
+    if (res.converged && err <= kReachTolM) ++reached;
+    used_table += res.used_table;
+  }
+  const double rate = static_cast<double>(reached) / n_targets;
+  std::printf("reached %d / %d (%.2f%%), table used in %d\n", reached, n_targets, 100 * rate, used_table);
+  EXPECT_GE(rate, required);
+}
+
+// Default suite: 400 targets (~2 s). The full 2000 (issue 3) run as
+// test_hybrid_ik_slow (label slow), which selects the test below.
+TEST(HybridIk, ReachesRandomReachableTargetsFromHome) { RunReachability(400, kCurrentFloor); }
+
+TEST(HybridIkSlow, Reaches99PercentOf2000Targets) { RunReachability(2000, kRequiredSuccess); }
+
+TEST(HybridIk, SmallControllerStepsConvergeQuicklyWithoutTheTable) {
+  // The controller asks for the current tip plus 1-5 mm.
+  const CtcrModel model;
+  const HybridIk ik(model, IkConfig{}, nullptr);
+  std::mt19937_64 rng(8);
+  JointSampler sampler(model);
+  int converged = 0, total = 0;
+  std::vector<int> iterations;
+  for (int k = 0; k < 200; ++k) {
+    const Joints q0 = sampler.Sample(rng);
+    FkState st;
+    const FkResult fk = SolveFk(model, q0, &st, FkOutput::kTipOnly);
+    Eigen::Vector3d dir(UniformUnit(rng) - 0.5, UniformUnit(rng) - 0.5, UniformUnit(rng) - 0.5);
+    IkRequest req;
+    req.p_B_target = fk.X_B_tip.translation() + dir.normalized() * (1e-3 + 4e-3 * UniformUnit(rng));
+    req.q_current = q0;
+    const IkResult res = ik.Solve(req, &st);
+    EXPECT_TRUE(IsValid(model, res.q));
+    EXPECT_FALSE(res.used_table);
+    ++total;
+    converged += res.converged;
+    if (res.converged) iterations.push_back(res.iterations);
+  }
+  std::sort(iterations.begin(), iterations.end());
+  const int median = iterations[iterations.size() / 2], p90 = iterations[iterations.size() * 9 / 10];
+  std::printf("converged %d / %d, iterations median %d, 90th percentile %d, max %d\n", converged, total,
+              median, p90, iterations.back());
+  // A 1-5 mm step is a few WDLS iterations (each ~0.9 of the error away) for
+  // most starts; near singular or limit poses it is slower.
+  EXPECT_LE(median, 10);
+  EXPECT_LE(p90, 40);
+  // Random steps near the workspace boundary can be unreachable; most are not.
+  EXPECT_GT(converged, 0.8 * total);
+}
+
+TEST(HybridIk, UnreachableTargetsReturnTheClosestValidJoints) {
+  const CtcrModel model;
+  const auto table = Table(model);
+  const HybridIk ik(model, IkConfig{}, table);
+  const Eigen::Vector3d targets[] = {{0.0, 0.0, 0.30}, {0.08, 0.0, 0.06}, {0.0, -0.05, -0.02}};
+  for (const auto& target : targets) {
+    IkRequest req;
+    req.p_B_target = target;
+    req.q_current = model.Home();
+    const IkResult res = ik.Solve(req, nullptr);
+    EXPECT_FALSE(res.converged);
+    ASSERT_TRUE(IsValid(model, res.q));
+    // At least as close as the closest of the 40000 table samples (global search)...
+    double best_sample = 1e9;
+    for (Eigen::Index k = 0; k < table->samples().rows(); ++k)
+      best_sample = std::min(best_sample, (table->samples().row(k).tail<3>().transpose() - target).norm());
+    EXPECT_LE(res.residual, best_sample + 0.1e-3) << "target " << target.transpose();
+    // ... and locally optimal: no small valid joint move gets closer by more than 0.05 mm.
+    for (int j = 0; j < 6; ++j)
+      for (double s : {-1.0, 1.0}) {
+        Joints q = res.q;
+        q[j] += s * (j < 3 ? 0.02 : 0.2e-3);
+        q = ProjectToLimits(model, q);
+        const double r = (SolveFk(model, q, nullptr, FkOutput::kTipOnly).X_B_tip.translation() - target).norm();
+        EXPECT_GE(r, res.residual - 0.05e-3) << "joint " << j << " target " << target.transpose();
+      }
+  }
+}
+
+TEST(HybridIk, WildStartJointsAreProjectedFirst) {
+  const CtcrModel model;
+  const HybridIk ik(model, IkConfig{}, nullptr);
+  IkRequest req;
+  req.q_current << 20.0, -20.0, 0.0, 0.5, -0.5, 0.1;  // far outside the limits
+  req.p_B_target = Eigen::Vector3d(0.005, 0.0, 0.1);
+  const IkResult res = ik.Solve(req, nullptr);
+  EXPECT_TRUE(IsValid(model, res.q));
+}
+
+TEST(HybridIk, BadConfigThrows) {
+  IkConfig cfg;
+  cfg.tolerance_mm = 0.0;
+  EXPECT_THROW(HybridIk(CtcrModel{}, cfg), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ctcr::robot

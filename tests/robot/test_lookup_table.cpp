@@ -1,0 +1,154 @@
+#include "robot/lookup_table.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "robot/joint_limits.h"
+#include "robot/kinematics.h"
+
+namespace ctcr::robot {
+namespace {
+
+LookupTableConfig SmallConfig() {
+  LookupTableConfig cfg;
+  cfg.num_samples = 5000;  // enough to fill cells; keeps the test well under a second
+  cfg.seed = 17;
+  return cfg;
+}
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("ctcr_robot_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+TEST(LookupTable, SamplesAreValidJointsWithTheirFkTips) {
+  const CtcrModel model;
+  const LookupTable t = LookupTable::Build(model, SmallConfig());
+  ASSERT_EQ(t.size() + t.dropped(), 5000u);
+  EXPECT_EQ(t.dropped(), 0);
+  for (int k = 0; k < 50; ++k) {
+    const Joints q = t.samples().row(k).head<6>().transpose();
+    EXPECT_TRUE(IsValid(model, q));
+    const FkResult fk = SolveFk(model, q, nullptr, FkOutput::kTipOnly);
+    EXPECT_LT((fk.X_B_tip.translation() - t.samples().row(k).tail<3>().transpose()).norm(), 1e-12);
+  }
+  // Same seed, same table (bit for bit).
+  const LookupTable t2 = LookupTable::Build(model, SmallConfig());
+  EXPECT_EQ(t.samples(), t2.samples());
+}
+
+TEST(LookupTable, QueryEqualsBruteForce) {
+  const CtcrModel model;
+  const LookupTable t = LookupTable::Build(model, SmallConfig());
+  JointSampler sampler(model);
+  std::mt19937_64 rng(99);
+  int found = 0;
+  for (int k = 0; k < 300; ++k) {
+    // Targets near sampled tips (jittered by up to 3 mm) and current joints elsewhere.
+    const Joints q_target = sampler.Sample(rng);
+    Eigen::Vector3d target = SolveFk(model, q_target, nullptr, FkOutput::kTipOnly).X_B_tip.translation();
+    for (int a = 0; a < 3; ++a) target[a] += (UniformUnit(rng) - 0.5) * 6e-3;
+    const Joints q_now = sampler.Sample(rng);
+    for (int w : {0, 1, 2, 4}) {
+      const TableHit fast = t.Query(target, q_now, w);
+      const TableHit slow = t.QueryBruteForce(target, q_now, w);
+      ASSERT_EQ(fast.found, slow.found);
+      if (!fast.found) continue;
+      ++found;
+      EXPECT_EQ(fast.index, slow.index);
+      EXPECT_EQ(fast.cost, slow.cost);
+    }
+  }
+  EXPECT_GT(found, 600);  // most windows are not empty, so the comparison has teeth
+  // With a window covering everything, the windowed query is the global optimum.
+  const Eigen::Vector3d target(0.01, -0.005, 0.09);
+  const TableHit all = t.Query(target, model.Home(), 1000);
+  const TableHit global = t.QueryBruteForce(target, model.Home(), -1);
+  EXPECT_EQ(all.index, global.index);
+}
+
+TEST(LookupTable, JointDistanceTermPrefersNearbyJoints) {
+  const CtcrModel model;
+  LookupTableConfig cfg = SmallConfig();
+  cfg.joint_distance_weight = 0.0;  // task distance alone
+  const LookupTable t = LookupTable::Build(model, cfg);
+  const Eigen::Vector3d target = t.samples().row(10).tail<3>().transpose();
+  const TableHit hit = t.Query(target, model.Home(), 2);
+  ASSERT_TRUE(hit.found);
+  EXPECT_EQ(hit.task_distance_m, 0.0);  // the sample sitting on the target wins
+  EXPECT_EQ(hit.index, 10);
+}
+
+TEST(LookupTable, UnreachableTargetStillGetsTheNearestSample) {
+  const CtcrModel model;
+  const LookupTable t = LookupTable::Build(model, SmallConfig());
+  const Eigen::Vector3d far(0.0, 0.0, 0.5);  // 0.5 m out: no cell near it
+  EXPECT_FALSE(t.Query(far, model.Home(), 2).found);
+  const TableHit hit = t.QueryWidening(far, model.Home());
+  ASSERT_TRUE(hit.found);
+  EXPECT_EQ(hit.index, t.QueryBruteForce(far, model.Home(), -1).index);
+}
+
+TEST(LookupTable, CacheLoadsWhenValidAndRebuildsWhenStaleOrCorrupt) {
+  const CtcrModel model;
+  const LookupTableConfig cfg = SmallConfig();
+  const std::string path = TempPath("cache.bin");
+  std::filesystem::remove(path);
+  CacheStatus st;
+  const LookupTable built = LookupTable::LoadOrBuild(model, cfg, path, &st);
+  EXPECT_EQ(st, CacheStatus::kBuiltNoCacheFile);
+  ASSERT_TRUE(std::filesystem::exists(path));
+
+  const LookupTable loaded = LookupTable::LoadOrBuild(model, cfg, path, &st);
+  EXPECT_EQ(st, CacheStatus::kLoaded);
+  EXPECT_EQ(loaded.samples(), built.samples());
+  const Eigen::Vector3d target(0.01, 0.0, 0.1);
+  EXPECT_EQ(loaded.Query(target, model.Home()).index, built.Query(target, model.Home()).index);
+
+  // Stale: a different tube set must not reuse the file.
+  TubeSet soft;
+  soft.inner.youngs_modulus_GPa = 50.0;
+  const CtcrModel other(soft);
+  const LookupTable rebuilt = LookupTable::LoadOrBuild(other, cfg, path, &st);
+  EXPECT_EQ(st, CacheStatus::kRebuiltStale);
+  EXPECT_NE(rebuilt.key(), built.key());
+  LookupTable::LoadOrBuild(other, cfg, path, &st);
+  EXPECT_EQ(st, CacheStatus::kLoaded);  // ... and the rewritten file is then reused
+
+  // Corrupt: flip one byte of the samples.
+  LookupTable::LoadOrBuild(model, cfg, path, &st);
+  EXPECT_EQ(st, CacheStatus::kRebuiltStale);
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(200);
+    char c = 0;
+    f.read(&c, 1);
+    f.seekp(200);
+    c = static_cast<char>(c ^ 0x10);
+    f.write(&c, 1);
+  }
+  const LookupTable fixed = LookupTable::LoadOrBuild(model, cfg, path, &st);
+  EXPECT_EQ(st, CacheStatus::kRebuiltCorrupt);
+  EXPECT_EQ(fixed.samples(), built.samples());
+
+  // Corrupt: truncated file, and a file of garbage.
+  std::filesystem::resize_file(path, 1000);
+  LookupTable::LoadOrBuild(model, cfg, path, &st);
+  EXPECT_EQ(st, CacheStatus::kRebuiltCorrupt);
+  { std::ofstream(path, std::ios::trunc) << "not a table"; }
+  LookupTable::LoadOrBuild(model, cfg, path, &st);
+  EXPECT_EQ(st, CacheStatus::kRebuiltCorrupt);
+  LookupTable::LoadOrBuild(model, cfg, path, &st);
+  EXPECT_EQ(st, CacheStatus::kLoaded);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace ctcr::robot
