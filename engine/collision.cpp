@@ -139,6 +139,9 @@ CollisionResult PhantomCollider::Check(const std::vector<TubeCapsule>& body,
   const Eigen::Isometry3d X_P_W = X_W_phantom_.inverse();
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> shapes;
   shapes.reserve(body.size());
+  // Per capsule, least SDF on the axis minus the radius: a lower bound on its
+  // clearance (the SDF never overestimates), used to skip distance queries.
+  std::vector<double> lower_bound(body.size());
   for (std::size_t i = 0; i < body.size(); ++i) {
     const TubeCapsule& c = body[i];
     const double len = (c.p_W_b - c.p_W_a).norm();
@@ -162,6 +165,7 @@ CollisionResult PhantomCollider::Check(const std::vector<TubeCapsule>& body,
     const Eigen::Vector3d p_P_a = X_P_W * c.p_W_a, p_P_b = X_P_W * c.p_W_b;
     const double step = std::max(request.axis_sample_radii * c.radius_m, kMinAxisStep);
     const AxisMinimum m = MinimiseAlongAxis(sdf_P_, p_P_a, p_P_b, step);
+    lower_bound[i] = m.sdf - c.radius_m;
     if (!cres.isCollision() && m.sdf >= 0.0) continue;
     CapsuleContact contact;
     contact.capsule_index = static_cast<int>(i);
@@ -180,7 +184,18 @@ CollisionResult PhantomCollider::Check(const std::vector<TubeCapsule>& body,
     return result;
   }
   if (!request.compute_clearance) return result;
-  for (std::size_t i = 0; i < shapes.size(); ++i) {
+  // FCL distance against a ~200k-triangle mesh costs milliseconds, so query
+  // capsules in order of their SDF lower bound and stop once no remaining one
+  // can beat the best distance found. The mesh's chords may sit closer than
+  // the true surface by their sag (a few um at 0.5 mm cells); kMeshSlack
+  // covers that with a wide margin.
+  constexpr double kMeshSlack = 50e-6;  // m
+  std::vector<std::size_t> order(shapes.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return lower_bound[a] < lower_bound[b]; });
+  for (std::size_t i : order) {
+    if (lower_bound[i] - kMeshSlack > result.min_clearance_m) break;
     fcl::DistanceRequestd dreq;
     dreq.enable_nearest_points = false;  // FCL 0.7 returns them in the wrong order/frame
     fcl::DistanceResultd dres;
