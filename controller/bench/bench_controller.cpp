@@ -73,6 +73,9 @@ void BM_ControllerCycle(benchmark::State& state) {
   // to make every cycle decide and solve IK.
   cfg.motion_done_tolerance_rad = 1.0;
   cfg.motion_done_tolerance_mm = 50.0;
+  // The tip sits 0.5 mm above the pool and never moves: arrive at once.
+  cfg.decision.hover_height_mm = 0.5;
+  cfg.decision.arrive_tolerance_mm = 3.0;
   controller::Controller ctrl(cfg, S().scene.calib, S().model);
   controller::Frame frame = S().painted.frame;
   double t = 0.0;

@@ -13,3 +13,9 @@ add_project_test(test_controller SOURCES test_controller.cpp
   LIBS ctcr::controller LABELS unit TIMEOUT 120)
 add_project_test(test_controller_config SOURCES test_controller_config.cpp
   LIBS ctcr::controller ctcr::config LABELS unit)
+# The replay tool on a dataset folder written by the test (own main: takes the tool's path).
+add_executable(test_replay test_replay.cpp)
+target_link_libraries(test_replay PRIVATE ctcr::controller GTest::gtest nlohmann_json::nlohmann_json
+  opencv::imgcodecs opencv::imgproc opencv::core)
+add_dependencies(test_replay ctcr_replay)
+add_project_test(test_replay SOURCES test_replay.cpp ARGS $<TARGET_FILE:ctcr_replay> LABELS unit)
