@@ -1,4 +1,11 @@
-# ctcr::fluid -- placeholder until its sources land; see README.md here.
-add_library(ctcr_fluid INTERFACE)
+# ctcr::fluid -- DFSPH particle fluid; Eigen + std::thread only (see README.md).
+add_library(ctcr_fluid STATIC
+  fluid.cpp
+  baked_sdf.cpp
+  seeding.cpp
+  thread_pool.cpp)
 add_library(ctcr::fluid ALIAS ctcr_fluid)
-target_include_directories(ctcr_fluid INTERFACE ${PROJECT_SOURCE_DIR})
+target_include_directories(ctcr_fluid PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ctcr_fluid PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)
+
+add_project_bench(bench_fluid SOURCES bench/bench_fluid.cpp LIBS ctcr::fluid)

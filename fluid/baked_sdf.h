@@ -2,6 +2,7 @@
 // A signed distance function sampled on a regular body-frame grid (internal).
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,18 @@ struct BakedSdf {
   BakedSdf(const RigidBoundaryDesc& desc, double spacing, int threads);
   /// Trilinear distance (m) and unit normal (out of the solid), body frame.
   double Distance(const Eigen::Vector3d& p_B, Eigen::Vector3d* n_B) const;
+
+  /// Volume distance: at each node the quadrature of the kernel over the solid
+  /// (eroded by `shift`) is turned into the distance d_eff at which a flat wall
+  /// would hold that much volume, psi_flat(d_eff) = psi(node). d_eff equals the
+  /// distance at flat walls and is smooth in corners, where the distance itself
+  /// has kinks that a trilinear grid blurs; so trilinear d_eff gives accurate
+  /// wall volumes everywhere. psi_flat: the model's flat-wall table (with shift).
+  void BakeVolumeDistance(double h, double shift, const std::function<double(double)>& kernel_w,
+                          const std::function<double(double)>& psi_flat, int threads);
+  /// Trilinear d_eff (m) and its gradient, body frame; the plain distance without a bake.
+  double VolumeDistance(const Eigen::Vector3d& p_B, Eigen::Vector3d* grad_B) const;
+  std::vector<float> corr;  // per node: d_eff, gradient x, y, z
 };
 
 }  // namespace ctcr::fluid::detail

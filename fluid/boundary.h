@@ -21,7 +21,7 @@ struct RigidBoundaryDesc {
   SignedDistanceFn sdf_B;              // body-frame SDF (m), negative inside the solid
   Eigen::Vector3d aabb_min_B = Eigen::Vector3d::Zero();  // m, body frame
   Eigen::Vector3d aabb_max_B = Eigen::Vector3d::Zero();  // m, body frame
-  double grid_spacing_m = 0.0;         // m; 0 = the particle spacing
+  double grid_spacing_m = 0.0;         // m; 0 = spacing / 2 (spacing above 2e7 nodes)
 };
 
 /// Pose and velocity of a rigid boundary, given every engine step (end-of-step values).

@@ -67,8 +67,12 @@ class FluidModel {
   std::vector<double> wall_volume_slope_;    // its derivative (1/m)
   std::vector<double> wall_adhesion_table_;  // integrated Akinci adhesion kernel vs distance
   double table_d0_ = 0.0, table_step_ = 0.0;
+  // Wall volume psi_eff(d) = wall_scale_ * psi(d + wall_shift_), fitted so the first
+  // two lattice layers beside a flat wall sit exactly at rest density.
+  double wall_shift_ = 0.0, wall_scale_ = 1.0;
+  double pressure_scale_ = 1.0;  // physical / solver pressure (gradient consistency, fluid.cpp)
+  double WallPsi(double d) const;
 
- private:
   FluidParams params_;
   std::vector<std::unique_ptr<detail::BakedSdf>> bodies_;
 };
@@ -81,6 +85,7 @@ struct FluidState {
   std::vector<double> x, y, z;     // m
   std::vector<double> vx, vy, vz;  // m/s
   std::vector<double> pressure_pa; // Pa, last density solve (warm start)
+  std::vector<double> density_kg_per_m3;  // kg/m^3, at the start of the last sub-step
   double time_s = 0.0;
   int64_t initial_count = 0;       // particles at MakeState
   int64_t emitted_count = 0;       // particles added by sources
@@ -115,6 +120,7 @@ struct StepInputs {
   std::vector<Capsule> capsules;       // end-of-step capsules, replaced every step
   std::vector<Sink> sinks;
   std::vector<Source> sources;
+  double gravity_scale = 1.0;          // 0 while relaxing a seeded state
 };
 
 /// Force and torque the liquid exerts on a rigid body, averaged over the world step.
@@ -141,6 +147,12 @@ struct StepResult {
   std::vector<BodyLoad> body_loads;    // one per model body
   BodyLoad capsule_load;               // summed over all capsules
 };
+
+/// Relaxes a freshly seeded state without gravity: `steps` sub-steps of dt_s,
+/// velocities zeroed after each, so corner over-density from the lattice is
+/// removed before the trial starts. Time and counters are reset afterwards.
+void RelaxSeededState(const FluidModel& model, FluidState& state, int steps = 20,
+                      double dt_s = 5.0e-4, const std::vector<BoundaryPose>& bodies = {});
 
 /// Advances the state by inputs.dt_s. Never throws on numerical trouble: a
 /// NaN or a blow-up stops sub-stepping and is reported in the result.

@@ -15,10 +15,13 @@ struct FluidParams {
   double support_factor = 2.0;              // kernel support radius h = factor * spacing
   double surface_tension_n_per_m = 0.056;   // N/m (blood); Akinci 2013 cohesion + curvature
   double adhesion = 0.5;                    // Akinci 2013 beta (dimensionless wall attraction)
+  // Off by default: the Akinci forces are mapped from sigma (Kirkwood-Buff) but not
+  // yet validated against a sessile drop; at 0.056 N/m they are far too strong (README).
+  bool surface_tension_enabled = false;
   double cfl_number = 0.4;                  // dt <= cfl * spacing / max speed
   double dt_min_s = 1.0e-5;                 // s, lower bound of the adaptive step
-  double dt_max_s = 2.0e-3;                 // s, upper bound of the adaptive step
-  double density_tolerance = 1.0e-3;        // mean relative compression the pressure solve accepts
+  double dt_max_s = 5.0e-4;                 // s, upper bound (larger steps leave corner density errors, README)
+  double density_tolerance = 1.0e-4;        // mean relative compression the pressure solve accepts
   double divergence_tolerance = 1.0e-3;     // mean relative compression rate * dt accepted
   int max_solver_iterations = 50;           // per pressure / divergence solve
   int min_solver_iterations = 2;
@@ -41,6 +44,7 @@ struct FluidParams {
     a("support_factor", support_factor, 1.5, 4.0, "Kernel support radius / spacing");
     a("surface_tension_n_per_m", surface_tension_n_per_m, 0.0, 1.0, "Surface tension (Akinci 2013 cohesion)");
     a("adhesion", adhesion, 0.0, 100.0, "Wall adhesion beta (Akinci 2013)");
+    a("surface_tension_enabled", surface_tension_enabled, "Apply cohesion, curvature and adhesion (uncalibrated)");
     a("cfl_number", cfl_number, 0.01, 1.0, "CFL number of the adaptive time step");
     a("dt_min_s", dt_min_s, 1.0e-8, 1.0, "Smallest fluid sub-step");
     a("dt_max_s", dt_max_s, 1.0e-7, 1.0, "Largest fluid sub-step");

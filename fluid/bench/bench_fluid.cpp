@@ -1,0 +1,90 @@
+// Fluid benchmark: 3 cm box holding 1.41 mL at 0.5 and 0.25 mm spacing, and a
+// hemispherical bowl (radius 1.3 cm) holding 1.5 mL at 0.5 mm, blood, 2 threads.
+// Each benchmark iteration is one engine step of 4 ms (sub-stepped inside).
+// Counters: us_per_particle_step (wall time / particles / fluid sub-steps),
+// mean_dt_ms, wall_s_per_sim_s, particles, iters_per_substep.
+//   ./build-fluid/fluid/bench_fluid --benchmark_min_time=2s
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+#include "fluid/fluid.h"
+#include "fluid/seeding.h"
+#include "fluid/shapes.h"
+
+namespace {
+using namespace ctcr::fluid;
+
+struct Scene {
+  std::unique_ptr<FluidModel> model;
+  FluidState state;
+};
+
+Scene MakeBox(double spacing, int threads) {
+  FluidParams p = BloodParams();
+  p.particle_spacing_m = spacing;
+  p.thread_count = threads;
+  const double L = 0.03;
+  BoxCavitySdf box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(L, L, L), true};
+  RigidBoundaryDesc d{"box", box, Eigen::Vector3d::Constant(-2e-3), Eigen::Vector3d(L + 2e-3, L + 2e-3, L + 2e-3), 0.0};
+  Scene s;
+  s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
+  SeedRequest r{box, Eigen::Vector3d::Zero(), Eigen::Vector3d(L, L, L)};
+  r.spacing_m = spacing;
+  r.target_volume_m3 = 1.41e-6;
+  s.state = MakeState(*s.model, SeedLattice(r).positions_W);
+  return s;
+}
+
+Scene MakeBowl(double spacing, int threads) {
+  FluidParams p = BloodParams();
+  p.particle_spacing_m = spacing;
+  p.thread_count = threads;
+  const double R = 0.013;
+  BowlSdf bowl{Eigen::Vector3d(0, 0, 0), R};
+  RigidBoundaryDesc d{"bowl", bowl, Eigen::Vector3d(-R - 2e-3, -R - 2e-3, -R - 2e-3),
+                      Eigen::Vector3d(R + 2e-3, R + 2e-3, 4e-3), 0.0};
+  Scene s;
+  s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
+  SeedRequest r{bowl, Eigen::Vector3d::Constant(-R), Eigen::Vector3d(R, R, 0.0)};
+  r.spacing_m = spacing;
+  r.target_volume_m3 = 1.5e-6;
+  s.state = MakeState(*s.model, SeedLattice(r).positions_W);
+  return s;
+}
+
+void Run(benchmark::State& bs, Scene sc) {
+  StepInputs in;
+  in.dt_s = 0.004;
+  // Settle 0.1 s first: a freshly seeded pool is not what a trial runs on.
+  for (int i = 0; i < 25; ++i) Step(*sc.model, sc.state, in);
+  double wall = 0, sim = 0, particle_steps = 0, dt_sum = 0;
+  int64_t subs = 0, iters = 0;
+  for (auto _ : bs) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const StepResult r = Step(*sc.model, sc.state, in);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    sim += in.dt_s;
+    subs += r.substeps;
+    iters += r.solver_iterations;
+    dt_sum += r.mean_dt_s * r.substeps;
+    particle_steps += double(r.particles) * r.substeps;
+    if (r.status != FluidStatus::kOk) bs.SkipWithError(r.message.c_str());
+  }
+  bs.counters["particles"] = double(sc.state.size());
+  bs.counters["us_per_particle_step"] = 1e6 * wall / particle_steps;
+  bs.counters["mean_dt_ms"] = 1e3 * dt_sum / double(subs);
+  bs.counters["wall_s_per_sim_s"] = wall / sim;
+  bs.counters["iters_per_substep"] = double(iters) / double(subs);
+}
+
+void BM_Box_0p5mm(benchmark::State& s) { Run(s, MakeBox(5e-4, 2)); }
+void BM_Box_0p25mm(benchmark::State& s) { Run(s, MakeBox(2.5e-4, 2)); }
+void BM_Bowl_0p5mm(benchmark::State& s) { Run(s, MakeBowl(5e-4, 2)); }
+BENCHMARK(BM_Box_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Box_0p25mm)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime();
+}  // namespace
+
+BENCHMARK_MAIN();

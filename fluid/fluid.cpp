@@ -1,0 +1,1137 @@
+// DFSPH (Bender and Koschier 2017) with analytic wall volumes from baked SDFs.
+//
+// One fluid sub-step:
+//   1. sort particles by grid cell, build neighbour lists with kernel gradients
+//      (reused by every later pass of the sub-step), wall contacts per particle;
+//   2. density and the DFSPH factor; adaptive CFL dt;
+//   3. divergence solve (velocity made divergence-free);
+//   4. gravity, viscosity, surface tension, adhesion, sink draw;
+//   5. density solve (predicted density = rest density), warm-started from the
+//      last sub-step's pressure;
+//   6. move, keep particles out of solids, remove at sinks, emit at sources.
+// Every parallel loop is a gather over fixed chunks (see thread_pool.h).
+// Wall volume: each wall is a half space at the particle's signed distance d,
+// so its volume fraction psi(d) = integral of W over the solid is a 1D table.
+
+#include "fluid/fluid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "fluid/baked_sdf.h"
+#include "fluid/kernels.h"
+#include "fluid/thread_pool.h"
+
+namespace ctcr::fluid {
+
+namespace {
+constexpr int64_t kChunk = 256;       // particles per work chunk (fixed: determinism)
+constexpr int kMaxContacts = 4;       // wall contacts kept per particle
+constexpr int kTableSize = 1025;      // samples of the wall tables over [-h, h]
+constexpr int kMinNeighboursDivergence = 15;  // free-surface particles skip the divergence solve
+
+void RequireRange(const char* key, double v, double lo, double hi) {
+  if (!(v >= lo && v <= hi))
+    throw std::invalid_argument(std::string("FluidParams.") + key + " = " + std::to_string(v) +
+                                " is outside [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "]");
+}
+
+// Checks ranges by visiting Serialize, so the limits live in one place.
+struct RangeChecker {
+  template <class T>
+  void operator()(const char* key, T& v, double lo, double hi, const char*) {
+    if constexpr (std::is_arithmetic_v<T>) {
+      RequireRange(key, static_cast<double>(v), lo, hi);
+    } else {
+      for (auto e : v) RequireRange(key, static_cast<double>(e), lo, hi);
+    }
+  }
+  void operator()(const char*, bool&, const char*) {}
+  void Choice(const char*, std::string&, std::initializer_list<const char*>, const char*) {}
+  void operator()(const char*, std::string&, const char*) {}
+};
+}  // namespace
+
+const char* ToString(FluidStatus s) {
+  switch (s) {
+    case FluidStatus::kOk: return "ok";
+    case FluidStatus::kNaN: return "nan";
+    case FluidStatus::kBlowup: return "blowup";
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------- model ----
+
+FluidModel::FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc> bodies)
+    : params_(params) {
+  RangeChecker rc;
+  FluidParams copy = params;
+  copy.Serialize(rc);
+  if (const std::string msg = params.Check(); !msg.empty())
+    throw std::invalid_argument("FluidParams: " + msg);
+  const double s = params_.particle_spacing_m;
+  h_ = params_.support_radius();
+  const CubicKernel k(h_);
+  // Particle mass so that an undisturbed lattice sits exactly at rest density.
+  double lattice_sum = 0.0;
+  const int n = static_cast<int>(std::ceil(h_ / s));
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j)
+      for (int l = -n; l <= n; ++l) lattice_sum += k.W(s * std::sqrt(double(i * i + j * j + l * l)));
+  mass_kg_ = params_.rest_density_kg_per_m3 / lattice_sum;
+  // The symmetric SPH pressure gradient sum_j V (p_i + p_j) grad W_ij turns a linear
+  // pressure field into c times its true gradient on the lattice, with
+  // c = -1/3 sum_j V x_ij . grad W_ij (0.84 for the cubic spline at h = 2 s), so the
+  // solver's pressure values are 1/c times the physical pressure. pressure_pa
+  // reports physical pressure: solver value times c.
+  double c = 0.0;
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j)
+      for (int l = -n; l <= n; ++l) {
+        const Eigen::Vector3d x = s * Eigen::Vector3d(i, j, l);
+        const double r = x.norm();
+        if (r > 0.0) c -= x.dot(k.dW(r) * x / r) / (3.0 * lattice_sum);  // V = m / rho0
+      }
+  pressure_scale_ = c;
+
+  // Wall tables over d in [-h, h]: psi(d) = integral of W over the half space
+  // beyond the plane at distance d; dpsi = -A(|d|) with A(z) the kernel
+  // integral over the plane at distance z; adhesion = normal component of the
+  // Akinci adhesion kernel integrated over the solid.
+  table_d0_ = -h_;
+  table_step_ = 2.0 * h_ / (kTableSize - 1);
+  const int quad = 2000;
+  auto plane = [&](double z, auto f) {  // 2 pi int_z^h f(r) r dr
+    z = std::abs(z);
+    double acc = 0.0;
+    const double dr = (h_ - z) / quad;
+    for (int q = 0; q < quad; ++q) {
+      const double r = z + (q + 0.5) * dr;
+      acc += f(r) * r * dr;
+    }
+    return 2.0 * std::numbers::pi * acc;
+  };
+  std::vector<double> area(kTableSize), adh_area(kTableSize);
+  for (int t = 0; t < kTableSize; ++t) {
+    const double d = table_d0_ + t * table_step_;
+    area[t] = plane(d, [&](double r) { return k.W(r); });
+    adh_area[t] = std::abs(d) * plane(d, [&](double r) { return AdhesionKernel(r, h_) / r; });
+  }
+  wall_volume_table_.assign(kTableSize, 0.0);
+  wall_volume_slope_.assign(kTableSize, 0.0);
+  wall_adhesion_table_.assign(kTableSize, 0.0);
+  // Integrate from d = h (psi = 0) down to d = 0 with the trapezoid rule, then mirror.
+  const int mid = (kTableSize - 1) / 2;
+  for (int t = kTableSize - 2; t >= mid; --t) {
+    wall_volume_table_[t] = wall_volume_table_[t + 1] + 0.5 * (area[t] + area[t + 1]) * table_step_;
+    wall_adhesion_table_[t] =
+        wall_adhesion_table_[t + 1] + 0.5 * (adh_area[t] + adh_area[t + 1]) * table_step_;
+  }
+  for (int t = 0; t < mid; ++t) {
+    wall_volume_table_[t] = 1.0 - wall_volume_table_[kTableSize - 1 - t];
+    wall_adhesion_table_[t] = wall_adhesion_table_[mid];
+  }
+  for (int t = 0; t < kTableSize; ++t) wall_volume_slope_[t] = -area[t];
+
+  // Lattice layers 1 and 2 beside a flat wall (at s/2 and 3s/2) miss psi1 and psi2
+  // of their neighbourhood; fit shift and scale of the continuous psi to them.
+  double f1 = 0.0, f2 = 0.0;
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j)
+      for (int l = -n; l <= n; ++l) {
+        const double w = k.W(s * std::sqrt(double(i * i + j * j + l * l)));
+        if (l >= 0) f1 += w;
+        if (l >= -1) f2 += w;
+      }
+  const double psi1 = 1.0 - f1 / lattice_sum, psi2 = 1.0 - f2 / lattice_sum;
+  auto raw = [&](double d) {
+    double u = (d - table_d0_) / table_step_;
+    u = std::clamp(u, 0.0, double(kTableSize - 1) - 1e-9);
+    const int t = static_cast<int>(u);
+    const double fr = u - t;
+    return (1 - fr) * wall_volume_table_[t] + fr * wall_volume_table_[t + 1];
+  };
+  // With h = 2 s the second layer sees a full neighbourhood (psi2 = 0), so one
+  // shift fits the first layer exactly and leaves the second at +0.1%.
+  (void)psi2;
+  {
+    double a = -0.5 * s, b = 0.5 * s;  // psi falls with distance: bisection
+    for (int it = 0; it < 100; ++it) {
+      const double mid_shift = 0.5 * (a + b);
+      (raw(0.5 * s + mid_shift) > psi1 ? a : b) = mid_shift;
+    }
+    wall_shift_ = 0.5 * (a + b);
+    wall_scale_ = 1.0;
+  }
+
+  for (auto& b : bodies) {
+    bodies_.push_back(std::make_unique<detail::BakedSdf>(b, s, params_.thread_count));
+    bodies_.back()->BakeVolumeDistance(
+        h_, wall_shift_, [k](double r) { return k.W(r); },
+        [this](double d) { return WallPsi(d); }, params_.thread_count);
+  }
+}
+
+FluidModel::~FluidModel() = default;
+FluidModel::FluidModel(FluidModel&&) noexcept = default;
+FluidModel& FluidModel::operator=(FluidModel&&) noexcept = default;
+
+double FluidModel::WallPsi(double d) const {
+  double u = (d + wall_shift_ - table_d0_) / table_step_;
+  u = std::clamp(u, 0.0, double(kTableSize - 1) - 1e-9);
+  const int t = static_cast<int>(u);
+  const double fr = u - t;
+  return wall_scale_ * ((1 - fr) * wall_volume_table_[t] + fr * wall_volume_table_[t + 1]);
+}
+
+const std::string& FluidModel::body_name(int i) const { return bodies_.at(i)->name; }
+
+double FluidModel::BodyDistance(int i, const Eigen::Vector3d& p_B, Eigen::Vector3d* n_B) const {
+  return bodies_.at(i)->Distance(p_B, n_B);
+}
+
+// ------------------------------------------------------------ workspace ----
+
+namespace detail {
+
+struct Contact {
+  Eigen::Vector3d grad_psi;  // 1/m, gradient of the wall volume fraction (into the wall)
+  Eigen::Vector3d v_b;       // m/s, wall velocity at the particle
+  Eigen::Vector3d n;         // unit normal, out of the solid
+  double adhesion;           // integrated adhesion kernel
+  double psi;                // wall volume fraction
+  int id;                    // body index, or body_count() + capsule index
+};
+
+struct Workspace {
+  std::unique_ptr<ThreadPool> pool;
+  int threads = 0;
+  // Sorting.
+  std::vector<std::pair<uint64_t, int64_t>> keyed;
+  std::vector<uint64_t> cell_key;
+  std::vector<int64_t> cell_start;
+  std::vector<double> tmp;
+  // Neighbours (CSR), per-chunk build buffers.
+  std::vector<int64_t> nbr_start;
+  std::vector<int32_t> nbr;
+  std::vector<float> grad;  // 3 per pair: grad_i W_ij (1/m^4)
+  std::vector<std::vector<int32_t>> chunk_nbr;
+  std::vector<std::vector<float>> chunk_grad;
+  std::vector<std::vector<int32_t>> chunk_count;
+  // Per particle.
+  std::vector<double> rho, cfac, inv_diag, q, dq, qdiv, err, nx, ny, nz, ax, ay, az;
+  std::vector<int32_t> n_contacts;
+  std::vector<Contact> contacts;
+  std::vector<double> partial;  // per-chunk reduction slots
+};
+
+WorkspaceHandle::WorkspaceHandle() = default;
+WorkspaceHandle::~WorkspaceHandle() = default;
+WorkspaceHandle::WorkspaceHandle(const WorkspaceHandle&) {}
+WorkspaceHandle& WorkspaceHandle::operator=(const WorkspaceHandle&) {
+  ptr.reset();
+  return *this;
+}
+WorkspaceHandle::WorkspaceHandle(WorkspaceHandle&&) noexcept = default;
+WorkspaceHandle& WorkspaceHandle::operator=(WorkspaceHandle&&) noexcept = default;
+
+}  // namespace detail
+
+FluidState MakeState(const FluidModel& model, const std::vector<Eigen::Vector3d>& p_W) {
+  FluidState s;
+  const size_t n = p_W.size();
+  s.x.resize(n); s.y.resize(n); s.z.resize(n);
+  s.vx.assign(n, 0.0); s.vy.assign(n, 0.0); s.vz.assign(n, 0.0);
+  s.pressure_pa.assign(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    s.x[i] = p_W[i].x(); s.y[i] = p_W[i].y(); s.z[i] = p_W[i].z();
+  }
+  s.initial_count = static_cast<int64_t>(n);
+  return s;
+}
+
+double VolumeM3(const FluidModel& model, const FluidState& state) {
+  return double(state.size()) * model.particle_volume_m3();
+}
+
+// --------------------------------------------------------------- solver ----
+
+namespace {
+
+using detail::Contact;
+using detail::Workspace;
+
+struct Poses {
+  std::vector<Eigen::Isometry3d> X_W_body;
+  std::vector<Eigen::Isometry3d> X_body_W;
+  std::vector<Eigen::Vector3d> v_W, w_W;
+  std::vector<Capsule> capsules;
+};
+
+Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double t) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = (1 - t) * a.translation() + t * b.translation();
+  const Eigen::Quaterniond qa(a.rotation()), qb(b.rotation());
+  X.linear() = qa.slerp(t, qb).toRotationMatrix();
+  return X;
+}
+
+class Solver {
+ public:
+  Solver(const FluidModel& m, FluidState& s, const StepInputs& in)
+      : m_(m), p_(m.params()), s_(s), in_(in), k_(m.h_) {
+    if (!s_.work.ptr) s_.work.ptr = std::make_unique<Workspace>();
+    w_ = s_.work.ptr.get();
+    if (!w_->pool || w_->threads != p_.thread_count) {
+      w_->pool = std::make_unique<detail::ThreadPool>(p_.thread_count);
+      w_->threads = p_.thread_count;
+    }
+    rho0_ = p_.rest_density_kg_per_m3;
+    mass_ = m.mass_kg_;
+    h_ = m.h_;
+    g_ = in.gravity_scale *
+         Eigen::Vector3d(p_.gravity_m_per_s2[0], p_.gravity_m_per_s2[1], p_.gravity_m_per_s2[2]);
+    // Akinci cohesion coefficient from the surface tension (N/m) by the
+    // Kirkwood-Buff relation for a pair force F(r) = gamma m^2 C(r) at number
+    // density 1/s^3: sigma = (pi / 8) n^2 int r^4 F(r) dr (flat surface; the
+    // curvature term is left out of the calibration). Not yet checked against a
+    // sessile drop or capillary rise (README).
+    const double sp = p_.particle_spacing_m;
+    double moment = 0.0;
+    const int nq = 4000;
+    for (int q = 0; q < nq; ++q) {
+      const double r = (q + 0.5) * h_ / nq;
+      moment += r * r * r * r * CohesionKernel(r, h_) * h_ / nq;
+    }
+    const double n_density = 1.0 / (sp * sp * sp);
+    gamma_ = (moment > 0.0 && p_.surface_tension_enabled) ? 8.0 * p_.surface_tension_n_per_m /
+                                (std::numbers::pi * n_density * n_density * mass_ * mass_ * moment)
+                          : 0.0;
+    beta_ = p_.adhesion * gamma_;
+  }
+
+  StepResult Run();
+
+ private:
+  int64_t N() const { return s_.size(); }
+  int64_t Chunks() const { return (N() + kChunk - 1) / kChunk; }
+  template <class F>
+  void For(F&& f) {  // f(i0, i1, chunk)
+    const int64_t n = N();
+    w_->pool->Run(Chunks(), [&](int64_t c) {
+      const int64_t i0 = c * kChunk, i1 = std::min(n, i0 + kChunk);
+      f(i0, i1, c);
+    });
+  }
+  double SumPartials(int64_t chunks) const {
+    double acc = 0.0;
+    for (int64_t c = 0; c < chunks; ++c) acc += w_->partial[c];
+    return acc;
+  }
+  double MaxPartials(int64_t chunks) const {
+    double acc = 0.0;
+    for (int64_t c = 0; c < chunks; ++c) acc = std::max(acc, w_->partial[c]);
+    return acc;
+  }
+  double Table(const std::vector<double>& t, double d) const {
+    double u = (d - m_.table_d0_) / m_.table_step_;
+    if (u <= 0.0) return t.front();
+    if (u >= kTableSize - 1) return t.back();
+    const int i = static_cast<int>(u);
+    const double f = u - i;
+    return (1 - f) * t[i] + f * t[i + 1];
+  }
+
+  void SetPoses(double frac, Poses* out);
+  void SortAndNeighbours();
+  void Contacts(const Poses& poses);
+  void DensityAndFactor();
+  double MaxSpeed(bool* finite);
+  int PressureSolve(bool divergence, double dt);
+  void NonPressure(double dt, const Poses& poses);
+  void SinkDraw();
+  void Integrate(double dt, const Poses& end, double step_dt);
+  int64_t SinkRemove(double dt);
+  int64_t Emit(double dt);
+  void AddLoads(const std::vector<double>& qv, double dt, double scale);
+  void AddImpulse(int id, const Eigen::Vector3d& J, const Eigen::Vector3d& p_W);
+
+  const FluidModel& m_;
+  const FluidParams& p_;
+  FluidState& s_;
+  const StepInputs& in_;
+  CubicKernel k_;
+  Workspace* w_ = nullptr;
+  double rho0_ = 0, mass_ = 0, h_ = 0, gamma_ = 0, beta_ = 0;
+  Eigen::Vector3d g_;
+  Poses start_, end_;
+  std::vector<BodyLoad> impulses_;  // N s, per body then one for all capsules
+  double mean_err_ = 0.0, max_err_ = 0.0;
+};
+
+void Solver::SetPoses(double frac, Poses* out) {
+  const int nb = m_.body_count();
+  out->X_W_body.resize(nb);
+  out->X_body_W.resize(nb);
+  out->v_W.resize(nb);
+  out->w_W.resize(nb);
+  for (int b = 0; b < nb; ++b) {
+    const BoundaryPose cur = in_.bodies.empty() ? BoundaryPose{} : in_.bodies[b];
+    const BoundaryPose prev = s_.has_prev && b < int(s_.prev_bodies.size()) ? s_.prev_bodies[b] : cur;
+    out->X_W_body[b] = Interpolate(prev.X_W_body, cur.X_W_body, frac);
+    out->X_body_W[b] = out->X_W_body[b].inverse();
+    out->v_W[b] = (1 - frac) * prev.v_W + frac * cur.v_W;
+    out->w_W[b] = (1 - frac) * prev.w_W + frac * cur.w_W;
+  }
+  out->capsules = in_.capsules;
+  if (s_.has_prev && s_.prev_capsules.size() == in_.capsules.size()) {
+    for (size_t c = 0; c < in_.capsules.size(); ++c) {
+      const Capsule& a = s_.prev_capsules[c];
+      Capsule& o = out->capsules[c];
+      o.a_W = (1 - frac) * a.a_W + frac * o.a_W;
+      o.b_W = (1 - frac) * a.b_W + frac * o.b_W;
+    }
+  }
+}
+
+void Solver::SortAndNeighbours() {
+  Workspace& w = *w_;
+  const int64_t n = N();
+  if (n == 0) {
+    w.nbr_start.assign(1, 0);
+    return;
+  }
+  // Cell keys relative to the particles' bounding box.
+  Eigen::Vector3d lo(s_.x[0], s_.y[0], s_.z[0]);
+  for (int64_t i = 1; i < n; ++i)
+    lo = lo.cwiseMin(Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]));
+  const double inv = 1.0 / h_;
+  constexpr uint64_t kMask = (1u << 21) - 1;
+  auto cell = [&](double v, double l) {
+    const double c = std::floor((v - l) * inv);
+    return static_cast<uint64_t>(std::clamp(c, 0.0, double(kMask - 1)) + 1.0);  // keep 0 free
+  };
+  w.keyed.resize(n);
+  for (int64_t i = 0; i < n; ++i) {
+    const uint64_t key = (cell(s_.x[i], lo.x()) << 42) | (cell(s_.y[i], lo.y()) << 21) |
+                         cell(s_.z[i], lo.z());
+    w.keyed[i] = {key, i};
+  }
+  // Nearly sorted from the last sub-step; a stable key+index order is deterministic.
+  bool sorted = true;
+  for (int64_t i = 1; i < n && sorted; ++i) sorted = w.keyed[i - 1].first <= w.keyed[i].first;
+  if (!sorted) {
+    std::sort(w.keyed.begin(), w.keyed.end());
+    auto permute = [&](std::vector<double>& a) {
+      w.tmp.resize(n);
+      for (int64_t i = 0; i < n; ++i) w.tmp[i] = a[w.keyed[i].second];
+      a.swap(w.tmp);
+    };
+    permute(s_.x); permute(s_.y); permute(s_.z);
+    permute(s_.vx); permute(s_.vy); permute(s_.vz);
+    permute(s_.pressure_pa);
+  }
+  w.cell_key.clear();
+  w.cell_start.clear();
+  for (int64_t i = 0; i < n; ++i)
+    if (i == 0 || w.keyed[i].first != w.keyed[i - 1].first) {
+      w.cell_key.push_back(w.keyed[i].first);
+      w.cell_start.push_back(i);
+    }
+  w.cell_start.push_back(n);
+
+  const int64_t chunks = Chunks();
+  w.chunk_nbr.resize(chunks);
+  w.chunk_grad.resize(chunks);
+  w.chunk_count.resize(chunks);
+  const double h2 = h_ * h_;
+  For([&](int64_t i0, int64_t i1, int64_t c) {
+    auto& nb = w.chunk_nbr[c];
+    auto& gr = w.chunk_grad[c];
+    auto& cnt = w.chunk_count[c];
+    nb.clear(); gr.clear(); cnt.assign(i1 - i0, 0);
+    uint64_t last_key = ~0ull;
+    int64_t ranges[9][2];
+    for (int64_t i = i0; i < i1; ++i) {
+      const uint64_t key = w.keyed[i].first;
+      if (key != last_key) {
+        last_key = key;
+        const uint64_t cx = key >> 42, cy = (key >> 21) & kMask, cz = key & kMask;
+        int r = 0;
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dy = -1; dy <= 1; ++dy, ++r) {
+            const uint64_t base = ((cx + dx) << 42) | ((cy + dy) << 21);
+            const uint64_t k0 = base | (cz - 1), k1 = base | (cz + 1);
+            const auto b = std::lower_bound(w.cell_key.begin(), w.cell_key.end(), k0);
+            const auto e = std::upper_bound(b, w.cell_key.end(), k1);
+            ranges[r][0] = w.cell_start[b - w.cell_key.begin()];
+            ranges[r][1] = w.cell_start[e - w.cell_key.begin()];
+          }
+      }
+      const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
+      int32_t count = 0;
+      for (int r = 0; r < 9; ++r)
+        for (int64_t j = ranges[r][0]; j < ranges[r][1]; ++j) {
+          const double dx = xi - s_.x[j], dy = yi - s_.y[j], dz = zi - s_.z[j];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          if (r2 >= h2 || j == i) continue;
+          const double rr = std::sqrt(r2);
+          const double f = rr > 0.0 ? k_.dW(rr) / rr : 0.0;
+          nb.push_back(static_cast<int32_t>(j));
+          gr.push_back(static_cast<float>(f * dx));
+          gr.push_back(static_cast<float>(f * dy));
+          gr.push_back(static_cast<float>(f * dz));
+          ++count;
+        }
+      cnt[i - i0] = count;
+    }
+  });
+  w.nbr_start.resize(n + 1);
+  int64_t total = 0;
+  std::vector<int64_t> chunk_base(chunks);
+  for (int64_t c = 0; c < chunks; ++c) {
+    chunk_base[c] = total;
+    const int64_t i0 = c * kChunk;
+    for (size_t k = 0; k < w.chunk_count[c].size(); ++k) {
+      w.nbr_start[i0 + k] = total;
+      total += w.chunk_count[c][k];
+    }
+  }
+  w.nbr_start[n] = total;
+  w.nbr.resize(total);
+  w.grad.resize(3 * total);
+  For([&](int64_t, int64_t, int64_t c) {
+    std::memcpy(w.nbr.data() + chunk_base[c], w.chunk_nbr[c].data(),
+                w.chunk_nbr[c].size() * sizeof(int32_t));
+    std::memcpy(w.grad.data() + 3 * chunk_base[c], w.chunk_grad[c].data(),
+                w.chunk_grad[c].size() * sizeof(float));
+  });
+}
+
+void Solver::Contacts(const Poses& poses) {
+  Workspace& w = *w_;
+  const int64_t n = N();
+  w.n_contacts.assign(n, 0);
+  w.contacts.resize(n * kMaxContacts);
+  const int nb = m_.body_count();
+  For([&](int64_t i0, int64_t i1, int64_t) {
+    for (int64_t i = i0; i < i1; ++i) {
+      const Eigen::Vector3d p(s_.x[i], s_.y[i], s_.z[i]);
+      int nc = 0;
+      // d: distance (adhesion, normal); dv, gv_W: volume distance and its gradient.
+      auto add = [&](double d, const Eigen::Vector3d& n_W, const Eigen::Vector3d& v_b, int id,
+                     double dv, const Eigen::Vector3d& gv_W) {
+        if (std::min(d, dv) + m_.wall_shift_ >= h_ || nc >= kMaxContacts) return;
+        Contact& c = w.contacts[i * kMaxContacts + nc++];
+        const double ds = dv + m_.wall_shift_;
+        c.grad_psi = m_.wall_scale_ * Table(m_.wall_volume_slope_, ds) * gv_W;
+        c.v_b = v_b;
+        c.n = n_W;
+        c.adhesion = Table(m_.wall_adhesion_table_, d);
+        c.psi = m_.wall_scale_ * Table(m_.wall_volume_table_, ds);
+        c.id = id;
+      };
+      for (int b = 0; b < nb; ++b) {
+        Eigen::Vector3d n_B;
+        const Eigen::Vector3d p_B = poses.X_body_W[b] * p;
+        const double d = m_.BodyDistance(b, p_B, &n_B);
+        if (d + m_.wall_shift_ >= h_) continue;
+        Eigen::Vector3d gv_B;
+        const double dv = m_.bodies_[b]->VolumeDistance(p_B, &gv_B);
+        const Eigen::Vector3d r = p - poses.X_W_body[b].translation();
+        const Eigen::Matrix3d& R = poses.X_W_body[b].linear();
+        add(d, R * n_B, poses.v_W[b] + poses.w_W[b].cross(r), b, dv, R * gv_B);
+      }
+      for (size_t k = 0; k < poses.capsules.size(); ++k) {
+        Eigen::Vector3d n_W;
+        const double d = CapsuleDistance(poses.capsules[k], p, &n_W);
+        add(d, n_W, poses.capsules[k].v_W, nb + static_cast<int>(k), d, n_W);
+      }
+      w.n_contacts[i] = nc;
+    }
+  });
+}
+
+void Solver::DensityAndFactor() {
+  Workspace& w = *w_;
+  const int64_t n = N();
+  w.rho.resize(n);
+  w.cfac.resize(n);
+  w.inv_diag.resize(n);
+  const int64_t chunks = Chunks();
+  w.partial.assign(2 * chunks, 0.0);
+  const double w0 = k_.W(0.0);
+  const double h2 = h_ * h_;
+  For([&](int64_t i0, int64_t i1, int64_t c) {
+    double sum_err = 0.0, max_err = 0.0;
+    for (int64_t i = i0; i < i1; ++i) {
+      double ws = w0;
+      double sx = 0, sy = 0, sz = 0, s2 = 0, xg = 0;
+      const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
+      for (int64_t e = w.nbr_start[i]; e < w.nbr_start[i + 1]; ++e) {
+        const int32_t j = w.nbr[e];
+        const double dx = xi - s_.x[j], dy = yi - s_.y[j], dz = zi - s_.z[j];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 < h2) ws += k_.W(std::sqrt(r2));
+        const float* g = &w.grad[3 * e];
+        xg += dx * g[0] + dy * g[1] + dz * g[2];
+        sx += g[0]; sy += g[1]; sz += g[2];
+        s2 += double(g[0]) * g[0] + double(g[1]) * g[1] + double(g[2]) * g[2];
+      }
+      double rho = mass_ * ws;
+      sx *= mass_; sy *= mass_; sz *= mass_;
+      s2 *= mass_ * mass_;
+      for (int k = 0; k < w.n_contacts[i]; ++k) {
+        const Contact& ct = w.contacts[i * kMaxContacts + k];
+        const Eigen::Vector3d gp = rho0_ * ct.grad_psi;
+        sx += gp.x(); sy += gp.y(); sz += gp.z();
+        rho += rho0_ * ct.psi;
+      }
+      w.rho[i] = rho;
+      // Local gradient consistency -1/3 sum V_j x_ij . grad W_ij (V_j ~ m / rho0); the
+      // solver pressure times it is the physical pressure (see the model's pressure_scale_).
+      const double cf = -xg * mass_ / (3.0 * rho0_);
+      (void)cf;  // measured ~1 in the settled bulk, yet the pressure slope is ~1.1 rho g
+      w.cfac[i] = m_.pressure_scale_;  // lattice value; see README (pressure gradient)
+      const double den = sx * sx + sy * sy + sz * sz + s2;
+      w.inv_diag[i] = den > 1e-30 ? 1.0 / den : 0.0;
+      const double e = std::max(rho - rho0_, 0.0) / rho0_;
+      sum_err += e;
+      max_err = std::max(max_err, e);
+    }
+    w.partial[c] = sum_err;
+    w.partial[chunks + c] = max_err;
+  });
+  s_.density_kg_per_m3 = w.rho;
+  mean_err_ = n > 0 ? SumPartials(chunks) / n : 0.0;
+  max_err_ = 0.0;
+  for (int64_t c = 0; c < chunks; ++c) max_err_ = std::max(max_err_, w.partial[chunks + c]);
+}
+
+double Solver::MaxSpeed(bool* finite) {
+  const int64_t chunks = Chunks();
+  w_->partial.assign(chunks, 0.0);
+  For([&](int64_t i0, int64_t i1, int64_t c) {
+    double v2 = 0.0;
+    for (int64_t i = i0; i < i1; ++i) {
+      const double s2 = s_.vx[i] * s_.vx[i] + s_.vy[i] * s_.vy[i] + s_.vz[i] * s_.vz[i];
+      const double pos = s_.x[i] + s_.y[i] + s_.z[i];
+      if (!std::isfinite(s2) || !std::isfinite(pos)) v2 = std::numeric_limits<double>::infinity();
+      else v2 = std::max(v2, s2);
+    }
+    w_->partial[c] = v2;
+  });
+  const double v2 = MaxPartials(chunks);
+  *finite = std::isfinite(v2);
+  return std::sqrt(v2);
+}
+
+// Pressure solve for q = p / rho^2 as a preconditioned conjugate gradient on
+// M q = b, M = J J^T with J the SPH velocity divergence (fluid and walls), so
+// M is symmetric positive semi-definite and its diagonal is the DFSPH factor.
+// Free-surface particles (no compression, no pressure) are held at q = 0 for the
+// solve (active set fixed at its start); q >= 0 is enforced after it. CG removes
+// long-wavelength errors (a tall column) that Jacobi leaves for hundreds of
+// iterations; measured: see fluid/README.md.
+// divergence: drive d(rho)/dt to zero; else drive predicted density to rho0.
+int Solver::PressureSolve(bool divergence, double dt) {
+  Workspace& w = *w_;
+  const int64_t n = N();
+  if (n == 0) return 0;
+  auto& q = divergence ? w.qdiv : w.q;
+  const int64_t chunks = Chunks();
+  const double tol = divergence ? p_.divergence_tolerance : p_.density_tolerance;
+  w.ax.resize(n); w.ay.resize(n); w.az.resize(n);
+  // a = J^T x (acceleration per unit pressure pattern x), gather.
+  auto jt = [&](const std::vector<double>& xv) {
+    For([&](int64_t i0, int64_t i1, int64_t) {
+      for (int64_t i = i0; i < i1; ++i) {
+        const double xi = xv[i];
+        double ax = 0, ay = 0, az = 0;
+        for (int64_t e = w.nbr_start[i]; e < w.nbr_start[i + 1]; ++e) {
+          const double f = xi + xv[w.nbr[e]];
+          const float* g = &w.grad[3 * e];
+          ax += f * g[0]; ay += f * g[1]; az += f * g[2];
+        }
+        ax *= mass_; ay *= mass_; az *= mass_;
+        if (xi != 0.0)
+          for (int k = 0; k < w.n_contacts[i]; ++k) {
+            const Eigen::Vector3d& gp = w.contacts[i * kMaxContacts + k].grad_psi;
+            ax += rho0_ * xi * gp.x(); ay += rho0_ * xi * gp.y(); az += rho0_ * xi * gp.z();
+          }
+        w.ax[i] = ax; w.ay[i] = ay; w.az[i] = az;
+      }
+    });
+  };
+  // Divergence of a per-particle vector field (fluid part, plus walls with velocity).
+  auto div_of = [&](const std::vector<double>& vx, const std::vector<double>& vy,
+                    const std::vector<double>& vz, bool with_wall_velocity, int64_t i) {
+    double div = 0.0;
+    const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
+    for (int64_t e = w.nbr_start[i]; e < w.nbr_start[i + 1]; ++e) {
+      const int32_t j = w.nbr[e];
+      const float* g = &w.grad[3 * e];
+      div += (vxi - vx[j]) * g[0] + (vyi - vy[j]) * g[1] + (vzi - vz[j]) * g[2];
+    }
+    div *= mass_;
+    for (int k = 0; k < w.n_contacts[i]; ++k) {
+      const Contact& ct = w.contacts[i * kMaxContacts + k];
+      Eigen::Vector3d v(vxi, vyi, vzi);
+      if (with_wall_velocity) v -= ct.v_b;
+      div += rho0_ * v.dot(ct.grad_psi);
+    }
+    return div;
+  };
+  auto apply_velocity = [&](const std::vector<double>& xv) {  // v -= dt J^T x
+    jt(xv);
+    For([&](int64_t i0, int64_t i1, int64_t) {
+      for (int64_t i = i0; i < i1; ++i) {
+        s_.vx[i] -= dt * w.ax[i]; s_.vy[i] -= dt * w.ay[i]; s_.vz[i] -= dt * w.az[i];
+      }
+    });
+  };
+  if (!divergence) {
+    // Warm start from the last sub-step's pressure (physical, so no dt rescale).
+    q.resize(n);
+    for (int64_t i = 0; i < n; ++i) q[i] = s_.pressure_pa[i] / (w.cfac[i] * w.rho[i] * w.rho[i]);
+    apply_velocity(q);
+  } else {
+    q.assign(n, 0.0);
+  }
+  // Right-hand side b = (relative compression) / dt^2 on the active set.
+  std::vector<double>& b = w.err;
+  b.assign(n, 0.0);
+  w.dq.assign(n, 0.0);  // the increment being solved for
+  std::vector<double> r(n, 0.0), z(n, 0.0), pv(n, 0.0), Ap(n, 0.0);
+  std::vector<char> active(n, 0);
+  For([&](int64_t i0, int64_t i1, int64_t) {
+    for (int64_t i = i0; i < i1; ++i) {
+      const double div = div_of(s_.vx, s_.vy, s_.vz, true, i);
+      double e;
+      if (divergence) {
+        const int64_t nn = w.nbr_start[i + 1] - w.nbr_start[i];
+        e = (nn < kMinNeighboursDivergence && w.n_contacts[i] == 0) ? 0.0 : dt * div;
+        active[i] = e > 0.0;
+      } else {
+        e = w.rho[i] + dt * div - rho0_;
+        active[i] = e > 0.0 || q[i] > 0.0;
+      }
+      if (w.inv_diag[i] == 0.0) active[i] = 0;
+      b[i] = active[i] ? e / (dt * dt) : 0.0;
+    }
+  });
+  auto dot = [&](const std::vector<double>& a, const std::vector<double>& c) {
+    w.partial.assign(chunks, 0.0);
+    For([&](int64_t i0, int64_t i1, int64_t ch) {
+      double s = 0.0;
+      for (int64_t i = i0; i < i1; ++i) s += a[i] * c[i];
+      w.partial[ch] = s;
+    });
+    return SumPartials(chunks);
+  };
+  auto residual_norm = [&]() {  // mean compression (positive residual) / rho0
+    w.partial.assign(chunks, 0.0);
+    For([&](int64_t i0, int64_t i1, int64_t ch) {
+      double s = 0.0;
+      for (int64_t i = i0; i < i1; ++i) s += std::max(r[i], 0.0);
+      w.partial[ch] = s;
+    });
+    return SumPartials(chunks) * dt * dt / (double(n) * rho0_);
+  };
+  auto matvec = [&](const std::vector<double>& x, std::vector<double>& out) {
+    jt(x);
+    For([&](int64_t i0, int64_t i1, int64_t) {
+      for (int64_t i = i0; i < i1; ++i) out[i] = active[i] ? div_of(w.ax, w.ay, w.az, false, i) : 0.0;
+    });
+  };
+  r = b;
+  for (int64_t i = 0; i < n; ++i) z[i] = r[i] * w.inv_diag[i];
+  pv = z;
+  double rz = dot(r, z);
+  int it = 0;
+  for (; it < p_.max_solver_iterations; ++it) {
+    const double res = residual_norm();
+    if (std::getenv("CTCR_FLUID_DEBUG"))
+      std::fprintf(stderr, "%s it %d res %.3e dt %.2e\n", divergence ? "div" : "den", it, res, dt);
+    if (res <= tol && it >= p_.min_solver_iterations) break;
+    if (rz <= 0.0) break;
+    matvec(pv, Ap);
+    const double pAp = dot(pv, Ap);
+    if (!(pAp > 0.0)) break;
+    const double alpha = rz / pAp;
+    For([&](int64_t i0, int64_t i1, int64_t) {
+      for (int64_t i = i0; i < i1; ++i) {
+        w.dq[i] += alpha * pv[i];
+        r[i] -= alpha * Ap[i];
+        z[i] = r[i] * w.inv_diag[i];
+      }
+    });
+    const double rz_new = dot(r, z);
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    For([&](int64_t i0, int64_t i1, int64_t) {
+      for (int64_t i = i0; i < i1; ++i) pv[i] = z[i] + beta * pv[i];
+    });
+  }
+  // Pressure stays non-negative (no tension): apply only the admissible increment.
+  for (int64_t i = 0; i < n; ++i) {
+    const double qn = std::max(q[i] + w.dq[i], 0.0);
+    w.dq[i] = qn - q[i];
+    q[i] = qn;
+  }
+  apply_velocity(w.dq);
+  if (!divergence)
+    for (int64_t i = 0; i < n; ++i) s_.pressure_pa[i] = w.cfac[i] * q[i] * w.rho[i] * w.rho[i];
+  AddLoads(q, dt, 1.0);
+  return it;
+}
+
+// Reaction of the wall pressure on the bodies: the liquid got -dt q rho0 grad_psi per unit mass.
+void Solver::AddLoads(const std::vector<double>& qv, double dt, double scale) {
+  Workspace& w = *w_;
+  for (int64_t i = 0; i < N(); ++i) {
+    if (qv[i] == 0.0) continue;
+    for (int k = 0; k < w.n_contacts[i]; ++k) {
+      const Contact& ct = w.contacts[i * kMaxContacts + k];
+      AddImpulse(ct.id, scale * mass_ * dt * qv[i] * rho0_ * ct.grad_psi,
+                 Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]));
+    }
+  }
+}
+
+void Solver::AddImpulse(int id, const Eigen::Vector3d& J, const Eigen::Vector3d& p_W) {
+  const int nb = m_.body_count();
+  if (id < nb) {
+    impulses_[id].force_W += J;
+    impulses_[id].torque_W += (p_W - start_.X_W_body[id].translation()).cross(J);
+  } else {
+    impulses_[nb].force_W += J;
+  }
+}
+
+void Solver::NonPressure(double dt, const Poses& poses) {
+  Workspace& w = *w_;
+  const int64_t n = N();
+  const double nu = p_.kinematic_viscosity();
+  const bool tension = gamma_ > 0.0;
+  const double h2 = h_ * h_;
+  if (tension) {  // Akinci normals n_i = h sum m / rho_j grad W_ij
+    w.nx.resize(n); w.ny.resize(n); w.nz.resize(n);
+    For([&](int64_t i0, int64_t i1, int64_t) {
+      for (int64_t i = i0; i < i1; ++i) {
+        double ax = 0, ay = 0, az = 0;
+        for (int64_t e = w.nbr_start[i]; e < w.nbr_start[i + 1]; ++e) {
+          const double f = 1.0 / w.rho[w.nbr[e]];
+          const float* g = &w.grad[3 * e];
+          ax += f * g[0]; ay += f * g[1]; az += f * g[2];
+        }
+        w.nx[i] = h_ * mass_ * ax; w.ny[i] = h_ * mass_ * ay; w.nz[i] = h_ * mass_ * az;
+      }
+    });
+  }
+  w.ax.resize(n); w.ay.resize(n); w.az.resize(n);
+  w.partial.assign(Chunks() * 3, 0.0);
+  For([&](int64_t i0, int64_t i1, int64_t c) {
+    for (int64_t i = i0; i < i1; ++i) {
+      const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
+      const double vxi = s_.vx[i], vyi = s_.vy[i], vzi = s_.vz[i];
+      double ax = 0, ay = 0, az = 0;  // viscosity (Morris 1997 Laplacian)
+      double tx = 0, ty = 0, tz = 0;  // surface tension force / m_i
+      for (int64_t e = w.nbr_start[i]; e < w.nbr_start[i + 1]; ++e) {
+        const int32_t j = w.nbr[e];
+        const double dx = xi - s_.x[j], dy = yi - s_.y[j], dz = zi - s_.z[j];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        const double vdotx = (vxi - s_.vx[j]) * dx + (vyi - s_.vy[j]) * dy + (vzi - s_.vz[j]) * dz;
+        const double f = vdotx / (w.rho[j] * (r2 + 0.01 * h2));
+        const float* g = &w.grad[3 * e];
+        ax += f * g[0]; ay += f * g[1]; az += f * g[2];
+        if (tension && r2 > 0.0) {
+          const double r = std::sqrt(r2);
+          const double kij = 2.0 * rho0_ / (w.rho[i] + w.rho[j]);
+          const double coh = mass_ * CohesionKernel(r, h_) / r;
+          tx -= gamma_ * kij * (coh * dx + (w.nx[i] - w.nx[j]));
+          ty -= gamma_ * kij * (coh * dy + (w.ny[i] - w.ny[j]));
+          tz -= gamma_ * kij * (coh * dz + (w.nz[i] - w.nz[j]));
+        }
+      }
+      const double visc = 10.0 * nu * mass_;
+      double vx = vxi + dt * (g_.x() + visc * ax + tx);
+      double vy = vyi + dt * (g_.y() + visc * ay + ty);
+      double vz = vzi + dt * (g_.z() + visc * az + tz);
+      w.ax[i] = vx; w.ay[i] = vy; w.az[i] = vz;
+    }
+  });
+  // Adhesion toward walls (Akinci 2013), with its reaction on the walls.
+  if (beta_ > 0.0) {
+    for (int64_t i = 0; i < n; ++i)
+      for (int k = 0; k < w.n_contacts[i]; ++k) {
+        const Contact& ct = w.contacts[i * kMaxContacts + k];
+        const Eigen::Vector3d a = -beta_ * rho0_ * ct.adhesion * ct.n;  // per unit mass
+        w.ax[i] += dt * a.x(); w.ay[i] += dt * a.y(); w.az[i] += dt * a.z();
+        AddImpulse(ct.id, -mass_ * dt * a, Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]));
+      }
+  }
+  s_.vx.swap(w.ax); s_.vy.swap(w.ay); s_.vz.swap(w.az);
+}
+
+void Solver::SinkDraw() {
+  for (const Sink& sk : in_.sinks) {
+    if (!sk.enabled || sk.flow_cap_m3_per_s <= 0.0) continue;
+    const double reach = 2.0 * sk.capture_radius_m;
+    const double vmouth = sk.flow_cap_m3_per_s / (std::numbers::pi * sk.mouth_radius_m * sk.mouth_radius_m);
+    For([&](int64_t i0, int64_t i1, int64_t) {
+      for (int64_t i = i0; i < i1; ++i) {
+        const Eigen::Vector3d r = Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]) - sk.position_W;
+        const double d = r.norm();
+        if (d >= reach || d <= 0.0) continue;
+        const double speed = std::min(sk.flow_cap_m3_per_s / (4 * std::numbers::pi * d * d), vmouth);
+        const Eigen::Vector3d dir = -r / d;
+        const double vin = s_.vx[i] * dir.x() + s_.vy[i] * dir.y() + s_.vz[i] * dir.z();
+        if (vin >= speed) continue;
+        s_.vx[i] += (speed - vin) * dir.x();
+        s_.vy[i] += (speed - vin) * dir.y();
+        s_.vz[i] += (speed - vin) * dir.z();
+      }
+    });
+  }
+}
+
+void Solver::Integrate(double dt, const Poses& end, double step_dt) {
+  const int nb = m_.body_count();
+  const double clear = p_.wall_clearance_factor * p_.particle_spacing_m;
+  const int64_t chunks = Chunks();
+  // Per-chunk projection impulses, summed in chunk order (determinism).
+  struct Hit { int id; Eigen::Vector3d J, p; };
+  std::vector<std::vector<Hit>> J(chunks);
+  For([&](int64_t i0, int64_t i1, int64_t c) {
+    for (int64_t i = i0; i < i1; ++i) {
+      Eigen::Vector3d p(s_.x[i] + dt * s_.vx[i], s_.y[i] + dt * s_.vy[i], s_.z[i] + dt * s_.vz[i]);
+      Eigen::Vector3d v(s_.vx[i], s_.vy[i], s_.vz[i]);
+      for (int pass = 0; pass < 2; ++pass) {  // two passes settle corners
+        auto fix = [&](double d, const Eigen::Vector3d& n, const Eigen::Vector3d& vb, int id) {
+          if (d >= clear) return;
+          p += (clear - d) * n;
+          const double vn = (v - vb).dot(n);
+          if (vn < 0.0) {
+            v -= vn * n;
+            J[c].push_back({id, mass_ * vn * n, p});  // impulse on the wall
+          }
+        };
+        for (int b = 0; b < nb; ++b) {
+          Eigen::Vector3d n_B;
+          const double d = m_.BodyDistance(b, end.X_body_W[b] * p, &n_B);
+          if (d >= clear) continue;
+          const Eigen::Vector3d r = p - end.X_W_body[b].translation();
+          fix(d, end.X_W_body[b].linear() * n_B, end.v_W[b] + end.w_W[b].cross(r), b);
+        }
+        for (size_t k = 0; k < end.capsules.size(); ++k) {
+          Eigen::Vector3d n_W;
+          const double d = CapsuleDistance(end.capsules[k], p, &n_W);
+          fix(d, n_W, end.capsules[k].v_W, nb + static_cast<int>(k));
+        }
+      }
+      s_.x[i] = p.x(); s_.y[i] = p.y(); s_.z[i] = p.z();
+      s_.vx[i] = v.x(); s_.vy[i] = v.y(); s_.vz[i] = v.z();
+    }
+  });
+  for (auto& list : J)
+    for (const Hit& hit : list) AddImpulse(hit.id, hit.J, hit.p);
+  (void)step_dt;
+}
+
+int64_t Solver::SinkRemove(double dt) {
+  const int64_t n = N();
+  std::vector<char> remove(n, 0);
+  int64_t total = 0;
+  s_.sink_budget.resize(in_.sinks.size(), 0.0);
+  for (size_t k = 0; k < in_.sinks.size(); ++k) {
+    const Sink& sk = in_.sinks[k];
+    if (!sk.enabled) continue;
+    std::vector<std::pair<double, int64_t>> cand;
+    const double r2 = sk.capture_radius_m * sk.capture_radius_m;
+    for (int64_t i = 0; i < n; ++i) {
+      if (remove[i]) continue;
+      const double d2 = (Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]) - sk.position_W).squaredNorm();
+      if (d2 < r2) cand.push_back({d2, i});
+    }
+    if (cand.empty()) continue;  // in air: no removal, no budget
+    double& budget = s_.sink_budget[k];
+    budget += sk.flow_cap_m3_per_s * dt / m_.particle_volume_m3();
+    const int64_t take = std::min<int64_t>(static_cast<int64_t>(std::floor(budget)), cand.size());
+    std::sort(cand.begin(), cand.end());
+    for (int64_t c = 0; c < take; ++c) remove[cand[c].second] = 1;
+    budget -= double(take);
+    budget = std::min(budget, 1.0);  // a starved mouth does not bank flow for later bursts
+    total += take;
+  }
+  if (total == 0) return 0;
+  int64_t o = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    if (remove[i]) continue;
+    s_.x[o] = s_.x[i]; s_.y[o] = s_.y[i]; s_.z[o] = s_.z[i];
+    s_.vx[o] = s_.vx[i]; s_.vy[o] = s_.vy[i]; s_.vz[o] = s_.vz[i];
+    s_.pressure_pa[o] = s_.pressure_pa[i];
+    ++o;
+  }
+  for (auto* a : {&s_.x, &s_.y, &s_.z, &s_.vx, &s_.vy, &s_.vz, &s_.pressure_pa}) a->resize(o);
+  s_.removed_count += total;
+  return total;
+}
+
+int64_t Solver::Emit(double dt) {
+  int64_t total = 0;
+  const double sp = p_.particle_spacing_m;
+  s_.source_budget.resize(in_.sources.size(), 0.0);
+  s_.source_emitted.resize(in_.sources.size(), 0);
+  for (size_t k = 0; k < in_.sources.size(); ++k) {
+    const Source& src = in_.sources[k];
+    if (!src.enabled || src.rate_m3_per_s <= 0.0) continue;
+    const Eigen::Vector3d d = src.direction_W.normalized();
+    const Eigen::Vector3d u = d.unitOrthogonal(), v = d.cross(u);
+    std::vector<Eigen::Vector3d> pts;
+    const int nr = static_cast<int>(src.radius_m / sp);
+    for (int a = -nr; a <= nr; ++a)
+      for (int b = -nr; b <= nr; ++b)
+        if ((a * a + b * b) * sp * sp <= src.radius_m * src.radius_m + 1e-18)
+          pts.push_back(src.position_W + sp * (a * u + b * v));
+    double& budget = s_.source_budget[k];
+    budget = std::min(budget + src.rate_m3_per_s * dt / m_.particle_volume_m3(), double(pts.size()));
+    for (size_t t = 0; t < pts.size() && budget >= 1.0; ++t) {
+      const Eigen::Vector3d& p = pts[(s_.source_emitted[k] + t) % pts.size()];
+      bool free = true;
+      const double lim2 = 0.81 * sp * sp;
+      for (int64_t i = 0; i < N() && free; ++i)
+        free = (Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]) - p).squaredNorm() >= lim2;
+      if (!free) continue;
+      s_.x.push_back(p.x()); s_.y.push_back(p.y()); s_.z.push_back(p.z());
+      const Eigen::Vector3d vel = src.speed_m_per_s * d;
+      s_.vx.push_back(vel.x()); s_.vy.push_back(vel.y()); s_.vz.push_back(vel.z());
+      s_.pressure_pa.push_back(0.0);
+      budget -= 1.0;
+      ++s_.source_emitted[k];
+      ++total;
+    }
+  }
+  s_.emitted_count += total;
+  return total;
+}
+
+StepResult Solver::Run() {
+  StepResult res;
+  const double T = in_.dt_s;
+  const int nb = m_.body_count();
+  impulses_.assign(nb + 1, BodyLoad{});
+  double t = 0.0;
+  double dt_sum = 0.0;
+  res.min_dt_s = std::numeric_limits<double>::infinity();
+  bool finite = true;
+  double vmax = MaxSpeed(&finite);
+  if (!finite) {
+    res.status = FluidStatus::kNaN;
+    res.message = "non-finite position or velocity at step start";
+  }
+  while (res.status == FluidStatus::kOk && t < T * (1.0 - 1e-12)) {
+    const double remain = T - t;
+    // CFL on the fastest particle or wall; split the rest of the world step evenly.
+    double vwall = 0.0;
+    SetPoses(t / T, &start_);
+    for (int b = 0; b < nb; ++b) vwall = std::max(vwall, start_.v_W[b].norm());
+    for (const auto& c : start_.capsules) vwall = std::max(vwall, c.v_W.norm());
+    const double vref = std::max({vmax, vwall, 1e-9});
+    double dt = std::clamp(p_.cfl_number * p_.particle_spacing_m / vref, p_.dt_min_s, p_.dt_max_s);
+    const double pieces = std::ceil(remain / dt - 1e-9);
+    dt = remain / std::max(pieces, 1.0);
+    SetPoses((t + dt) / T, &end_);
+
+    SortAndNeighbours();
+    Contacts(start_);
+    DensityAndFactor();
+    res.solver_iterations += PressureSolve(true, dt);
+    NonPressure(dt, start_);
+    SinkDraw();
+    const int it = PressureSolve(false, dt);
+    res.solver_iterations += it;
+    if (it >= p_.max_solver_iterations) {
+      ++res.max_solver_iterations_hit;
+      ++s_.warning_count;
+    }
+    Integrate(dt, end_, T);
+    res.removed_this_step += SinkRemove(dt);
+    res.emitted_this_step += Emit(dt);
+    t += dt;
+    s_.time_s += dt;
+    s_.last_dt_s = dt;
+    ++s_.substep_count;
+    ++res.substeps;
+    dt_sum += dt;
+    res.min_dt_s = std::min(res.min_dt_s, dt);
+    vmax = MaxSpeed(&finite);
+    if (!finite) {
+      res.status = FluidStatus::kNaN;
+      res.message = "non-finite position or velocity at t = " + std::to_string(s_.time_s) + " s";
+    } else if (vmax > p_.blowup_speed_m_per_s) {
+      res.status = FluidStatus::kBlowup;
+      res.message = "speed " + std::to_string(vmax) + " m/s exceeds blowup_speed_m_per_s " +
+                    std::to_string(p_.blowup_speed_m_per_s) + " at t = " + std::to_string(s_.time_s) + " s";
+    }
+  }
+  ++s_.step_count;
+  s_.prev_bodies = in_.bodies.empty() ? std::vector<BoundaryPose>(nb) : in_.bodies;
+  s_.prev_capsules = in_.capsules;
+  s_.has_prev = true;
+  res.particles = N();
+  res.removed_total = s_.removed_count;
+  res.mean_dt_s = res.substeps ? dt_sum / res.substeps : 0.0;
+  if (res.substeps == 0) res.min_dt_s = 0.0;
+  res.mean_density_error = mean_err_;
+  res.max_density_error = max_err_;
+  res.max_speed_m_per_s = vmax;
+  res.body_loads.resize(nb);
+  for (int b = 0; b <= nb; ++b) {
+    BodyLoad l{impulses_[b].force_W / T, impulses_[b].torque_W / T};
+    if (b < nb) res.body_loads[b] = l;
+    else res.capsule_load = l;
+  }
+  return res;
+}
+
+}  // namespace
+
+void RelaxSeededState(const FluidModel& model, FluidState& state, int steps, double dt_s,
+                      const std::vector<BoundaryPose>& bodies) {
+  StepInputs in;
+  in.dt_s = dt_s;
+  in.bodies = bodies;
+  in.gravity_scale = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    Step(model, state, in);
+    std::fill(state.vx.begin(), state.vx.end(), 0.0);
+    std::fill(state.vy.begin(), state.vy.end(), 0.0);
+    std::fill(state.vz.begin(), state.vz.end(), 0.0);
+  }
+  std::fill(state.pressure_pa.begin(), state.pressure_pa.end(), 0.0);
+  state.time_s = 0.0;
+  state.step_count = state.substep_count = state.warning_count = 0;
+  state.has_prev = false;
+}
+
+StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& inputs) {
+  if (!(inputs.dt_s > 0.0))
+    throw std::invalid_argument("StepInputs.dt_s must be > 0, got " + std::to_string(inputs.dt_s));
+  if (!inputs.bodies.empty() && static_cast<int>(inputs.bodies.size()) != model.body_count())
+    throw std::invalid_argument("StepInputs.bodies has " + std::to_string(inputs.bodies.size()) +
+                                " poses, the model has " + std::to_string(model.body_count()) +
+                                " bodies");
+  Solver solver(model, state, inputs);
+  return solver.Run();
+}
+
+}  // namespace ctcr::fluid

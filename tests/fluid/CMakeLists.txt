@@ -1,0 +1,9 @@
+# Fluid tests: kernels (unit), physics regressions (small, default) and a slow dam break.
+add_project_test(test_kernels SOURCES test_kernels.cpp LIBS ctcr::fluid LABELS unit)
+foreach(t hydrostatic closed_box sink moving_boundary determinism)
+  add_project_test(test_${t} SOURCES test_${t}.cpp LIBS ctcr::fluid LABELS physics TIMEOUT 300)
+endforeach()
+add_project_test(test_dam_break SOURCES test_dam_break.cpp LIBS ctcr::fluid LABELS physics
+  ARGS --gtest_filter=DamBreak.* TIMEOUT 300)
+add_project_test(test_dam_break_slow SOURCES test_dam_break.cpp LIBS ctcr::fluid LABELS physics slow
+  ARGS --gtest_filter=DamBreakSlow.* TIMEOUT 1800)

@@ -1,0 +1,37 @@
+// Same input, any thread count: bit-identical state.
+#include <gtest/gtest.h>
+
+#include "tests/fluid/fluid_test_util.h"
+
+namespace ctcr::fluid {
+namespace {
+
+FluidState RunWithThreads(int threads) {
+  FluidParams p = BloodParams();
+  p.thread_count = threads;
+  auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(8e-3, 4e-3, 6e-3), Eigen::Vector3d(4e-3, 4e-3, 4e-3));
+  StepInputs in;
+  in.dt_s = 0.004;
+  Sink sink;
+  sink.position_W = Eigen::Vector3d(1e-3, 2e-3, 1e-3);
+  in.sinks = {sink};
+  for (int k = 0; k < 10; ++k) Step(*sc.model, sc.state, in);
+  return std::move(sc.state);
+}
+
+TEST(Determinism, BitIdenticalWithOneAndTwoThreads) {
+  const FluidState a = RunWithThreads(1), b = RunWithThreads(2);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.substep_count, 10);
+  EXPECT_EQ(a.removed_count, b.removed_count);
+  EXPECT_EQ(a.x, b.x);  // exact comparison of every double
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.z, b.z);
+  EXPECT_EQ(a.vx, b.vx);
+  EXPECT_EQ(a.vy, b.vy);
+  EXPECT_EQ(a.vz, b.vz);
+  EXPECT_EQ(a.pressure_pa, b.pressure_pa);
+}
+
+}  // namespace
+}  // namespace ctcr::fluid
