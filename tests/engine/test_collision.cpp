@@ -175,6 +175,26 @@ TEST(Collision, ClearanceInsideTheBowlMatchesTheSphere) {
   ASSERT_TRUE(d.in_contact);
   EXPECT_NEAR(d.deepest.penetration_m, 0.5 * kMm, kSdfTol);
   EXPECT_LE((d.deepest.p_W_contact - Eigen::Vector3d(0, 0, -10) * kMm).norm(), kSdfTol);
+
+  // A bent chain over the rim: the pruned clearance of the chain must equal the
+  // least of its capsules' clearances queried one by one (no pruning there).
+  std::vector<TubeCapsule> chain;
+  Eigen::Vector3d p_mm(14, 3, 6);
+  for (int i = 0; i < 12; ++i) {
+    const Eigen::Vector3d q_mm = p_mm + Eigen::Vector3d(-1.2, -0.2, -0.1 * i);
+    chain.push_back(Capsule(p_mm, q_mm, 0.5, CollisionTube::kOuter, i, i + 1));
+    p_mm = q_mm;
+  }
+  const CollisionResult whole = c.Check(chain);
+  ASSERT_FALSE(whole.in_contact);
+  double least = std::numeric_limits<double>::infinity();
+  int least_index = -1;
+  for (std::size_t i = 0; i < chain.size(); ++i) {
+    const double d_i = c.Check({chain[i]}).min_clearance_m;
+    if (d_i < least) least = d_i, least_index = static_cast<int>(i);
+  }
+  EXPECT_EQ(whole.min_clearance_m, least);
+  EXPECT_EQ(whole.clearance_capsule_index, least_index);
 }
 
 TEST(Collision, EmptyBodyHasNoContactAndInfiniteClearance) {
