@@ -96,8 +96,10 @@ void BM_RenderBowl(benchmark::State& state) {
       MakePaperCamera(PaperCameraConfig{}, Eigen::Vector3d(0, 0, -0.005), Eigen::Vector3d::UnitX());
   const RenderRequest req{state.range(0) != 0};
   std::size_t liquid_px = 0;
+  RenderOutput out;  // reused, as the world does frame after frame
+  renderer.RenderInto(scene, cam.intrinsics, cam.X_W_camera, req, out);  // shader JIT warm-up
   for (auto _ : state) {
-    RenderOutput out = renderer.Render(scene, cam.intrinsics, cam.X_W_camera, req);
+    renderer.RenderInto(scene, cam.intrinsics, cam.X_W_camera, req, out);
     benchmark::DoNotOptimize(out.rgb.data());
     if (!out.labels.empty())
       liquid_px = std::count(out.labels.begin(), out.labels.end(), std::uint8_t(Label::kLiquid));

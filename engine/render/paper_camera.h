@@ -27,7 +27,7 @@ struct PaperCameraConfig {
   /// whose native image top faces the robot (deg); negative tips the optical
   /// axis away from the robot, so the camera sits on the robot's side.
   double tilt_deg = -20.0;
-  double distance_m = 0.15;  ///< camera centre to the look-at point, m
+  double distance_m = 0.08;  ///< camera centre to the look-at point, m (D405 works from 7 cm)
 
   template <class A>
   void Serialize(A& a) {

@@ -62,15 +62,14 @@ struct Renderer::Impl {
   RenderConfig config;
   detail::GlContext ctx;
   GLuint prog_surface = 0, prog_impostor = 0, prog_smooth = 0, prog_composite = 0;
-  GLuint vao_empty = 0, vao_impostor = 0, vbo_corners = 0, vbo_centres = 0;
+  GLuint vao_empty = 0, vao_impostor = 0, vbo_centres = 0;
   GLuint vao_tube = 0, vbo_tube = 0, ebo_tube = 0;
   int width = 0, height = 0;
   GLint max_size = 0;
-  // Framebuffers: scene (solids), liquid (impostors), smoothing ping-pong, final.
-  GLuint fbo_scene = 0, fbo_liquid = 0, fbo_smooth[2] = {0, 0}, fbo_final = 0;
+  // Framebuffers: scene (solids, then the liquid composited in), liquid (sprites), smoothing.
+  GLuint fbo_scene = 0, fbo_liquid = 0, fbo_smooth[2] = {0, 0};
   GLuint tex_scene_rgb = 0, tex_scene_z = 0, tex_scene_label = 0, tex_scene_depth = 0;
   GLuint tex_liquid_z = 0, tex_liquid_depth = 0, tex_smooth[2] = {0, 0};
-  GLuint tex_final_rgb = 0, tex_final_z = 0, tex_final_label = 0;
   std::map<const TriMesh*, GpuMesh> meshes;
   detail::TubeMesh tube_mesh;  // reused buffer
 
@@ -88,20 +87,13 @@ struct Renderer::Impl {
     max_size = std::min({tex_max, rb_max, vp[0], vp[1]});
 
     gl.glGenVertexArrays(1, &vao_empty);
-    // Impostor quads: 4 corners (triangle strip) per instance centre.
+    // Liquid point sprites: one centre per vertex.
     gl.glGenVertexArrays(1, &vao_impostor);
     gl.glBindVertexArray(vao_impostor);
-    const float corners[8] = {-1, -1, 1, -1, -1, 1, 1, 1};
-    gl.glGenBuffers(1, &vbo_corners);
-    gl.glBindBuffer(GL_ARRAY_BUFFER, vbo_corners);
-    gl.glBufferData(GL_ARRAY_BUFFER, sizeof(corners), corners, GL_STATIC_DRAW);
-    gl.glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
-    gl.glEnableVertexAttribArray(0);
     gl.glGenBuffers(1, &vbo_centres);
     gl.glBindBuffer(GL_ARRAY_BUFFER, vbo_centres);
     gl.glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
     gl.glEnableVertexAttribArray(1);
-    gl.glVertexAttribDivisor(1, 1);
     // Tubes: interleaved position, normal, arc length.
     gl.glGenVertexArrays(1, &vao_tube);
     gl.glBindVertexArray(vao_tube);
@@ -132,8 +124,8 @@ struct Renderer::Impl {
     for (GLuint p : {prog_surface, prog_impostor, prog_smooth, prog_composite}) gl.glDeleteProgram(p);
     GLuint vaos[] = {vao_empty, vao_impostor, vao_tube};
     gl.glDeleteVertexArrays(3, vaos);
-    GLuint bufs[] = {vbo_corners, vbo_centres, vbo_tube, ebo_tube};
-    gl.glDeleteBuffers(4, bufs);
+    GLuint bufs[] = {vbo_centres, vbo_tube, ebo_tube};
+    gl.glDeleteBuffers(3, bufs);
   }
 
   void ReleaseMesh(GpuMesh& m) {
@@ -146,12 +138,11 @@ struct Renderer::Impl {
   void ReleaseTargets() {
     if (width == 0) return;
     const GlFunctions& gl = ctx.gl();
-    GLuint fbos[] = {fbo_scene, fbo_liquid, fbo_smooth[0], fbo_smooth[1], fbo_final};
-    gl.glDeleteFramebuffers(5, fbos);
-    GLuint texs[] = {tex_scene_rgb, tex_scene_z, tex_scene_label, tex_scene_depth,
-                     tex_liquid_z,  tex_liquid_depth, tex_smooth[0], tex_smooth[1],
-                     tex_final_rgb, tex_final_z, tex_final_label};
-    gl.glDeleteTextures(11, texs);
+    GLuint fbos[] = {fbo_scene, fbo_liquid, fbo_smooth[0], fbo_smooth[1]};
+    gl.glDeleteFramebuffers(4, fbos);
+    GLuint texs[] = {tex_scene_rgb, tex_scene_z,      tex_scene_label, tex_scene_depth,
+                     tex_liquid_z,  tex_liquid_depth, tex_smooth[0],   tex_smooth[1]};
+    gl.glDeleteTextures(8, texs);
     width = height = 0;
   }
 
@@ -204,9 +195,6 @@ struct Renderer::Impl {
     tex_liquid_z = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
     tex_liquid_depth = MakeTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT, w, h);
     for (auto& t : tex_smooth) t = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
-    tex_final_rgb = MakeTexture(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, w, h);
-    tex_final_z = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
-    tex_final_label = MakeTexture(GL_R8UI, GL_RED_INTEGER, GL_UNSIGNED_BYTE, w, h);
     width = w;  // from here ReleaseTargets frees them if a check below throws
     height = h;
     ctx.Check(("allocating " + std::to_string(w) + "x" + std::to_string(h) + " render targets").c_str());
@@ -214,7 +202,6 @@ struct Renderer::Impl {
     fbo_liquid = MakeFbo({tex_liquid_z}, tex_liquid_depth, "liquid");
     fbo_smooth[0] = MakeFbo({tex_smooth[0]}, 0, "smooth0");
     fbo_smooth[1] = MakeFbo({tex_smooth[1]}, 0, "smooth1");
-    fbo_final = MakeFbo({tex_final_rgb, tex_final_z, tex_final_label}, 0, "final");
     gl.glBindFramebuffer(GL_FRAMEBUFFER, 0);
     ctx.Check("creating framebuffers");
   }
@@ -359,10 +346,17 @@ struct Renderer::Impl {
     }
   }
 
+  /// Pixel box that holds every drawn sphere (inclusive), for scissoring.
+  struct Box {
+    int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  };
+
   /// Returns the largest drawn radius (m), 0 if no particle was drawn.
-  double DrawLiquid(const RenderScene& scene, const Eigen::Isometry3d& X_C_W, const Mat4f& clip) {
+  double DrawLiquid(const RenderScene& scene, const CameraIntrinsics& k, const Eigen::Isometry3d& X_C_W,
+                    const Mat4f& clip, Box& box) {
     const GlFunctions& gl = ctx.gl();
     double max_r = 0.0;
+    box = Box{};
     gl.glUseProgram(prog_impostor);
     gl.glUniformMatrix4fv(U(prog_impostor, "u_clip_from_cam"), 1, GL_FALSE, clip.data());
     const Mat4f V = ToGl(X_C_W);
@@ -370,6 +364,10 @@ struct Renderer::Impl {
     const double n = config.near_m, f = config.far_m;
     gl.glUniform2f(U(prog_impostor, "u_depth_ab"), static_cast<float>((f + n) / (f - n)),
                    static_cast<float>(-2.0 * f * n / (f - n)));
+    gl.glUniform2f(U(prog_impostor, "u_f"), static_cast<float>(k.fx), static_cast<float>(k.fy));
+    gl.glUniform4f(U(prog_impostor, "u_k"), static_cast<float>(k.fx), static_cast<float>(k.fy),
+                   static_cast<float>(k.cx), static_cast<float>(k.cy));
+    gl.glEnable(GL_PROGRAM_POINT_SIZE);
     gl.glBindVertexArray(vao_impostor);
     for (const LiquidParticles& liq : scene.liquids) {
       if (liq.p_W.empty()) continue;
@@ -378,11 +376,28 @@ struct Renderer::Impl {
                                     std::to_string(liq.radius_m) + " must be > 0");
       const double r = liq.radius_m * config.liquid_radius_scale;
       max_r = std::max(max_r, r);
+      const Eigen::Matrix3f R = X_C_W.linear().cast<float>();
+      const Eigen::Vector3f t = X_C_W.translation().cast<float>();
+      const float f = static_cast<float>(std::max(k.fx, k.fy)), rf = static_cast<float>(r);
+      for (const Eigen::Vector3f& p_W : liq.p_W) {
+        const Eigen::Vector3f c = R * p_W + t;
+        if (!c.allFinite())
+          throw std::invalid_argument("RenderScene.liquids: a particle position is not finite");
+        if (c.z() <= rf) continue;  // not drawn (see the vertex shader)
+        const float zr = c.z() - rf;
+        const float ext = f * rf * (1.0f + c.head<2>().norm() / zr) / zr + 2.0f;
+        const float u = static_cast<float>(k.fx) * c.x() / c.z() + static_cast<float>(k.cx);
+        const float v = static_cast<float>(k.fy) * c.y() / c.z() + static_cast<float>(k.cy);
+        box.x0 = std::min(box.x0, static_cast<int>(std::floor(std::max(u - ext, -1.0f))));
+        box.y0 = std::min(box.y0, static_cast<int>(std::floor(std::max(v - ext, -1.0f))));
+        box.x1 = std::max(box.x1, static_cast<int>(std::ceil(std::min(u + ext, k.width + 1.0f))));
+        box.y1 = std::max(box.y1, static_cast<int>(std::ceil(std::min(v + ext, k.height + 1.0f))));
+      }
       gl.glUniform1f(U(prog_impostor, "u_radius"), static_cast<float>(r));
       gl.glBindBuffer(GL_ARRAY_BUFFER, vbo_centres);
       gl.glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(liq.p_W.size() * 3 * sizeof(float)),
                       liq.p_W.data(), GL_STREAM_DRAW);
-      gl.glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(liq.p_W.size()));
+      gl.glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(liq.p_W.size()));
     }
     return max_r;
   }
@@ -394,8 +409,8 @@ struct Renderer::Impl {
     gl.glUniform1i(U(prog, name), unit);
   }
 
-  RenderOutput Render(const RenderScene& scene, const CameraIntrinsics& k,
-                      const Eigen::Isometry3d& X_W_camera, const RenderRequest& request) {
+  void Render(const RenderScene& scene, const CameraIntrinsics& k,
+              const Eigen::Isometry3d& X_W_camera, const RenderRequest& request, RenderOutput& out) {
     if (k.width <= 0 || k.height <= 0)
       throw std::invalid_argument("Renderer: intrinsics width x height = " + std::to_string(k.width) +
                                   "x" + std::to_string(k.height) + " must be positive");
@@ -436,13 +451,25 @@ struct Renderer::Impl {
     gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_liquid);
     gl.glClearBufferfv(GL_COLOR, 0, zero4);
     gl.glClearBufferfv(GL_DEPTH, 0, &one);
-    const double r_liquid = DrawLiquid(scene, X_C_W, clip);
+    Box box;
+    const double r_liquid = DrawLiquid(scene, k, X_C_W, clip, box);
     gl.glDisable(GL_DEPTH_TEST);
     gl.glBindVertexArray(vao_empty);
     // Screen-space smoothing: horizontal then vertical bilateral pass.
     GLuint liquid_z = tex_liquid_z;
     const double smooth_m = config.liquid_smoothing_scale * r_liquid / config.liquid_radius_scale;
-    if (r_liquid > 0.0 && smooth_m > 0.0 && config.liquid_smoothing_max_px > 0) {
+    const bool liquid_seen = r_liquid > 0.0 && box.x1 >= 0;
+    // The full-screen passes only touch the liquid's box (plus the filter reach).
+    const int m = config.liquid_smoothing_max_px + 2;
+    const int x0 = std::clamp(box.x0 - m, 0, w), y0 = std::clamp(box.y0 - m, 0, h);
+    const int x1 = std::clamp(box.x1 + m + 1, 0, w), y1 = std::clamp(box.y1 + m + 1, 0, h);
+    if (liquid_seen && smooth_m > 0.0 && config.liquid_smoothing_max_px > 0) {
+      for (GLuint fbo : fbo_smooth) {  // cleared whole: pass 2 reads beyond the box
+        gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        gl.glClearBufferfv(GL_COLOR, 0, zero4);
+      }
+      gl.glEnable(GL_SCISSOR_TEST);
+      gl.glScissor(x0, y0, x1 - x0, y1 - y0);
       gl.glUseProgram(prog_smooth);
       const int dirs[2][2] = {{1, 0}, {0, 1}};
       for (int pass = 0; pass < 2; ++pass) {
@@ -457,31 +484,39 @@ struct Renderer::Impl {
         liquid_z = tex_smooth[pass];
       }
     }
-    // Composite: liquid in front of the solids wins the pixel.
-    gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_final);
-    gl.glUseProgram(prog_composite);
-    BindTex(0, tex_scene_rgb, prog_composite, "u_scene_rgb");
-    BindTex(1, tex_scene_z, prog_composite, "u_scene_z");
-    BindTex(2, tex_scene_label, prog_composite, "u_scene_label");
-    BindTex(3, liquid_z, prog_composite, "u_liquid_z");
-    SetIvec2(prog_composite, "u_size", w, h);
-    gl.glUniform4f(U(prog_composite, "u_k"), static_cast<float>(k.fx), static_cast<float>(k.fy),
-                   static_cast<float>(k.cx), static_cast<float>(k.cy));
-    Rgb(gl, U(prog_composite, "u_liquid_rgb"), config.liquid_rgb);
-    gl.glUniform4f(U(prog_composite, "u_liquid_mat"), 0.25f, 0.75f,
-                   static_cast<float>(config.liquid_specular),
-                   static_cast<float>(config.liquid_shininess));
-    gl.glUniform1f(U(prog_composite, "u_normal_dz"), static_cast<float>(std::max(4.0 * r_liquid, 1e-4)));
-    SetLight(prog_composite);
-    gl.glDrawArrays(GL_TRIANGLES, 0, 3);
+    // Composite: the liquid surface over the solids, by the depth test.
+    if (liquid_seen) {
+      gl.glEnable(GL_SCISSOR_TEST);
+      gl.glScissor(x0, y0, x1 - x0, y1 - y0);
+      gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_scene);
+      gl.glEnable(GL_DEPTH_TEST);
+      gl.glUseProgram(prog_composite);
+      BindTex(0, liquid_z, prog_composite, "u_liquid_z");
+      SetIvec2(prog_composite, "u_size", w, h);
+      gl.glUniform4f(U(prog_composite, "u_k"), static_cast<float>(k.fx), static_cast<float>(k.fy),
+                     static_cast<float>(k.cx), static_cast<float>(k.cy));
+      const double n = config.near_m, f = config.far_m;
+      gl.glUniform2f(U(prog_composite, "u_depth_ab"), static_cast<float>((f + n) / (f - n)),
+                     static_cast<float>(-2.0 * f * n / (f - n)));
+      Rgb(gl, U(prog_composite, "u_liquid_rgb"), config.liquid_rgb);
+      gl.glUniform4f(U(prog_composite, "u_liquid_mat"), 0.25f, 0.75f,
+                     static_cast<float>(config.liquid_specular),
+                     static_cast<float>(config.liquid_shininess));
+      gl.glUniform1f(U(prog_composite, "u_normal_dz"),
+                     static_cast<float>(std::max(4.0 * r_liquid, 1e-4)));
+      SetLight(prog_composite);
+      gl.glDrawArrays(GL_TRIANGLES, 0, 3);
+      gl.glDisable(GL_DEPTH_TEST);
+    }
+    gl.glDisable(GL_SCISSOR_TEST);
 
     // Read back; rows come out top first because of the projection.
-    RenderOutput out;
     out.width = w;
     out.height = h;
     const std::size_t n = static_cast<std::size_t>(w) * h;
     out.rgb.resize(3 * n);
     out.depth_m.resize(n);
+    gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_scene);
     gl.glPixelStorei(GL_PACK_ALIGNMENT, 1);
     gl.glReadBuffer(GL_COLOR_ATTACHMENT0);
     gl.glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, out.rgb.data());
@@ -491,6 +526,8 @@ struct Renderer::Impl {
       out.labels.resize(n);
       gl.glReadBuffer(GL_COLOR_ATTACHMENT2);
       gl.glReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_BYTE, out.labels.data());
+    } else {
+      out.labels.clear();
     }
     gl.glBindFramebuffer(GL_FRAMEBUFFER, 0);
     ctx.Check("drawing the frame");
@@ -504,7 +541,6 @@ struct Renderer::Impl {
       }
     }
     detail::ApplySensorNoise(config.sensor, scene.noise_stream, out);
-    return out;
   }
 
   void SetIvec2(GLuint prog, const char* name, int a, int b) {
@@ -523,7 +559,15 @@ Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
 RenderOutput Renderer::Render(const RenderScene& scene, const CameraIntrinsics& intrinsics,
                               const Eigen::Isometry3d& X_W_camera, const RenderRequest& request) {
-  return impl_->Render(scene, intrinsics, X_W_camera, request);
+  RenderOutput out;
+  impl_->Render(scene, intrinsics, X_W_camera, request, out);
+  return out;
+}
+
+void Renderer::RenderInto(const RenderScene& scene, const CameraIntrinsics& intrinsics,
+                          const Eigen::Isometry3d& X_W_camera, const RenderRequest& request,
+                          RenderOutput& out) {
+  impl_->Render(scene, intrinsics, X_W_camera, request, out);
 }
 
 const RenderConfig& Renderer::config() const { return impl_->config; }

@@ -32,6 +32,11 @@ class Renderer {
   RenderOutput Render(const RenderScene& scene, const CameraIntrinsics& intrinsics,
                       const Eigen::Isometry3d& X_W_camera, const RenderRequest& request = {});
 
+  /// As Render, reusing `out`'s buffers (no per-frame allocation).
+  void RenderInto(const RenderScene& scene, const CameraIntrinsics& intrinsics,
+                  const Eigen::Isometry3d& X_W_camera, const RenderRequest& request,
+                  RenderOutput& out);
+
   const RenderConfig& config() const;
   /// Renderer/driver string reported by GL (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)").
   std::string gl_renderer() const;

@@ -70,43 +70,42 @@ void main() {
 }
 )";
 
+// Liquid spheres as point sprites: one vertex per particle (cheap set-up on
+// a software rasteriser); the sprite covers the sphere's projection and the
+// fragment shader casts the pixel's ray against the exact sphere.
 inline constexpr const char* kImpostorVs = R"(#version 330 core
-layout(location = 0) in vec2 a_corner;
 layout(location = 1) in vec3 a_center_W;
 uniform mat4 u_cam_from_world;
 uniform mat4 u_clip_from_cam;
 uniform float u_radius;
-out vec3 v_p;
+uniform vec2 u_f;  // fx, fy (px)
 flat out vec3 v_c;
 void main() {
   vec3 c = (u_cam_from_world * vec4(a_center_W, 1.0)).xyz;
   v_c = c;
-  float d = length(c);
-  if (d <= 1.001 * u_radius) {  // camera inside the sphere: nothing to draw
-    v_p = vec3(0.0);
+  if (c.z <= u_radius) {  // reaches behind the near region: not drawn
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
+    gl_PointSize = 1.0;
     return;
   }
-  // Camera-facing square through the centre that covers the silhouette cone.
-  vec3 dir = c / d;
-  vec3 a = abs(dir.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
-  vec3 r = normalize(cross(dir, a));
-  vec3 u = cross(r, dir);
-  float s = 1.05 * u_radius * d / sqrt(d * d - u_radius * u_radius);
-  vec3 p = c + s * (a_corner.x * r + a_corner.y * u);
-  v_p = p;
-  gl_Position = u_clip_from_cam * vec4(p, 1.0);
+  gl_Position = u_clip_from_cam * vec4(c, 1.0);
+  // Half-extent of the silhouette in px, bounded generously: f r / (z - r)
+  // plus the off-axis stretch |xy| r / z^2 terms.
+  float zr = c.z - u_radius;
+  float ext = max(u_f.x, u_f.y) * u_radius * (1.0 + length(c.xy) / zr) / zr;
+  gl_PointSize = 2.0 * ext + 2.0;
 }
 )";
 
 inline constexpr const char* kImpostorFs = R"(#version 330 core
-in vec3 v_p;
 flat in vec3 v_c;
 uniform float u_radius;
+uniform vec4 u_k;         // fx, fy, cx, cy
 uniform vec2 u_depth_ab;  // window depth = 0.5 (A + B / z) + 0.5
 layout(location = 0) out float o_z;
 void main() {
-  vec3 v = normalize(v_p);
+  vec2 px = gl_FragCoord.xy - 0.5;
+  vec3 v = normalize(vec3((px.x - u_k.z) / u_k.x, (px.y - u_k.w) / u_k.y, 1.0));
   float b = dot(v, v_c);
   vec3 h = v_c - b * v;  // closest approach of the ray to the centre
   float disc = u_radius * u_radius - dot(h, h);
@@ -157,11 +156,11 @@ void main() {
 }
 )";
 
+// Liquid surface drawn over the solids' targets: where the (smoothed) liquid
+// depth is nearer than the solids' depth buffer, it takes colour, z and label.
 inline constexpr const char* kCompositeFs = "#version 330 core\n" CTCR_GLSL_SHADE R"(
-uniform sampler2D u_scene_rgb;
-uniform sampler2D u_scene_z;
-uniform usampler2D u_scene_label;
 uniform sampler2D u_liquid_z;
+uniform vec2 u_depth_ab;   // window depth = 0.5 (A + B / z) + 0.5
 uniform ivec2 u_size;
 uniform vec4 u_k;          // fx, fy, cx, cy
 uniform vec3 u_liquid_rgb;
@@ -189,24 +188,17 @@ vec3 Tangent(ivec2 p, vec3 c, float z, ivec2 d) {
 }
 void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
-  vec4 srgb = texelFetch(u_scene_rgb, p, 0);
-  float zs = texelFetch(u_scene_z, p, 0).r;
-  uint ls = texelFetch(u_scene_label, p, 0).r;
   float zl = texelFetch(u_liquid_z, p, 0).r;
-  if (zl > 0.0 && (zs <= 0.0 || zl < zs)) {
-    vec3 c = Unproject(p, zl);
-    vec3 n = cross(Tangent(p, c, zl, ivec2(1, 0)), Tangent(p, c, zl, ivec2(0, 1)));
-    vec3 V = normalize(-c);
-    n = dot(n, n) > 0.0 ? normalize(n) : V;
-    if (dot(n, V) < 0.0) n = -n;
-    o_rgb = vec4(Shade(n, V, u_liquid_rgb, u_liquid_mat), 1.0);
-    o_z = zl;
-    o_label = 2u;
-  } else {
-    o_rgb = srgb;
-    o_z = zs;
-    o_label = ls;
-  }
+  if (zl <= 0.0) discard;
+  gl_FragDepth = 0.5 * (u_depth_ab.x + u_depth_ab.y / zl) + 0.5;
+  vec3 c = Unproject(p, zl);
+  vec3 n = cross(Tangent(p, c, zl, ivec2(1, 0)), Tangent(p, c, zl, ivec2(0, 1)));
+  vec3 V = normalize(-c);
+  n = dot(n, n) > 0.0 ? normalize(n) : V;
+  if (dot(n, V) < 0.0) n = -n;
+  o_rgb = vec4(Shade(n, V, u_liquid_rgb, u_liquid_mat), 1.0);
+  o_z = zl;
+  o_label = 2u;
 }
 )";
 
