@@ -15,13 +15,13 @@ namespace ctcr::robot {
 
 struct IkConfig {
   WdlsConfig wdls;
-  int max_iterations = 200;
+  int max_iterations = 400;
   double tolerance_mm = 0.02;         // converged when |target - tip| below this, mm
   double max_step_mm = 5.0;           // v0 clamped to this length per iteration, mm
   double cosine_threshold = 0.8;      // below: fall back to the table (paper, Alg. 1)
   int stall_iterations = 10;          // no 0.1% progress for this many iterations: give up/fall back
   int table_window_cells = -1;        // -1: the table's own window
-  int max_table_jumps = 4;            // table fallbacks per solve, each to a new sample
+  int max_table_jumps = 8;            // table fallbacks per solve, each to a new sample
   // v1 is scaled by min(1, |error| / penalty_fade_mm): the tube-end penalty
   // shapes the approach, but a fixed point of J^T W0 e + W1 v1 = 0 would
   // otherwise leave the tip ~0.1-1 mm off the target near the limits.

@@ -47,10 +47,11 @@ struct TubeSet {
   TubeParams inner{80.1, 58.9, 0.0066, 1.20, 0.80, 58.0, 0.3, 1000.0};
   TubeParams middle{33.5, 48.5, 0.0087, 2.00, 1.80, 58.0, 0.3, 1000.0};
   TubeParams outer{42.0, 0.0, 0.0, 3.04, 2.30, 200.0, 0.3, 1000.0};
-  // Rotation range of every tube (rad); rotations are periodic, so the range
-  // only has to be wide enough that IK never has to wrap around.
-  double alpha_min_rad = -2.0 * std::numbers::pi;
-  double alpha_max_rad = 2.0 * std::numbers::pi;
+  // Rotation range of every tube (rad). Rotations are periodic; the range is
+  // wide (two turns each way) because IK pinned at +-2 pi fails to reach ~1.5%
+  // of targets that it reaches with room to turn (0.75% at +-4 pi).
+  double alpha_min_rad = -4.0 * std::numbers::pi;
+  double alpha_max_rad = 4.0 * std::numbers::pi;
   std::array<double, 3> home_alpha_rad{0.0, 0.0, 0.0};      // inner, middle, outer
   std::array<double, 3> home_beta_mm{-40.0, -20.0, 0.0};    // inner, middle, outer
 

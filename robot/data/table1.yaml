@@ -27,7 +27,7 @@ outer:
   youngs_modulus_GPa: 200
   poisson_ratio: 0.3
   stroke_mm: 1000
-alpha_min_rad: -6.283185307179586
-alpha_max_rad: 6.283185307179586
+alpha_min_rad: -12.566370614359172
+alpha_max_rad: 12.566370614359172
 home_alpha_rad: [0, 0, 0]
 home_beta_mm: [-40, -20, 0]

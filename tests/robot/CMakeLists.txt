@@ -6,9 +6,10 @@ add_project_test(test_wdls SOURCES test_wdls.cpp LIBS ctcr::robot LABELS unit)
 add_project_test(test_lookup_table SOURCES test_lookup_table.cpp LIBS ctcr::robot LABELS unit)
 add_project_test(test_hybrid_ik SOURCES test_hybrid_ik.cpp LIBS ctcr::robot LABELS physics TIMEOUT 300
   ARGS --gtest_filter=-HybridIkSlow.*)
-# The same executable, full size: 2000 targets from home (issue 3).
-add_test(NAME test_hybrid_ik_slow COMMAND test_hybrid_ik --gtest_filter=HybridIkSlow.*)
-set_tests_properties(test_hybrid_ik_slow PROPERTIES LABELS slow TIMEOUT 600)
+# The same executable, full size: 2000 targets from home with the default
+# 100000-sample table (issue 3). ~5 s CPU, so it stays in the default suite.
+add_test(NAME test_hybrid_ik_2000 COMMAND test_hybrid_ik --gtest_filter=HybridIkSlow.*)
+set_tests_properties(test_hybrid_ik_2000 PROPERTIES LABELS physics TIMEOUT 600)
 add_project_test(test_fk_rows SOURCES test_fk_rows.cpp LIBS ctcr_robot_tools LABELS unit)
 
 # The ctcr_fk tool itself: reference rows print the conventions' tips; a file

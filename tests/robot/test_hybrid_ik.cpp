@@ -16,22 +16,23 @@ namespace {
 
 constexpr double kReachTolM = 0.1e-3;     // issue 3: reached within 0.1 mm
 constexpr double kRequiredSuccess = 0.99; // issue 3: at least 99% of targets
-// What the solver reaches today (97.5-98% on 400 targets); the default test
-// guards this floor while the slow test holds the issue's 99% (known gap:
-// targets whose solution lies near the inner/middle distal-end coincidence).
-constexpr double kCurrentFloor = 0.97;
+// The small default run (400 targets, 40000-sample table) reaches 98.75%;
+// it guards a 98% floor, the full-size run (99.05%) holds the issue's 99%.
+// Misses are targets whose solution lies near the inner/middle distal-end
+// coincidence (a kink of the tip in beta).
+constexpr double kCurrentFloor = 0.98;
 
-std::shared_ptr<const LookupTable> Table(const CtcrModel& model) {
+std::shared_ptr<const LookupTable> Table(const CtcrModel& model, int n_samples = 40000) {
   LookupTableConfig cfg;
-  cfg.num_samples = 40000;  // ~1 s to build; cells of 1 mm hold ~0.5 samples in the workspace
+  cfg.num_samples = n_samples;  // 40000: ~0.4 s to build; 100000 is the library default
   cfg.seed = 5;
   return std::make_shared<const LookupTable>(LookupTable::Build(model, cfg));
 }
 
 // Targets are tips of random valid joints (so they are reachable), solved from home.
-void RunReachability(int n_targets, double required) {
+void RunReachability(int n_targets, double required, int table_samples) {
   const CtcrModel model;
-  const HybridIk ik(model, IkConfig{}, Table(model));
+  const HybridIk ik(model, IkConfig{}, Table(model, table_samples));
   JointSampler sampler(model);
   std::mt19937_64 rng(2024);
   int reached = 0, used_table = 0;
@@ -55,11 +56,12 @@ void RunReachability(int n_targets, double required) {
   EXPECT_GE(rate, required);
 }
 
-// Default suite: 400 targets (~2 s). The full 2000 (issue 3) run as
-// test_hybrid_ik_slow (label slow), which selects the test below.
-TEST(HybridIk, ReachesRandomReachableTargetsFromHome) { RunReachability(400, kCurrentFloor); }
+// 400 targets (~1 s) in test_hybrid_ik; the full 2000 (issue 3) run as the
+// CTest test_hybrid_ik_2000, which selects HybridIkSlow below.
+TEST(HybridIk, ReachesRandomReachableTargetsFromHome) { RunReachability(400, kCurrentFloor, 40000); }
 
-TEST(HybridIkSlow, Reaches99PercentOf2000Targets) { RunReachability(2000, kRequiredSuccess); }
+// Full size: 2000 targets with the default (100000-sample) table.
+TEST(HybridIkSlow, Reaches99PercentOf2000Targets) { RunReachability(2000, kRequiredSuccess, 100000); }
 
 TEST(HybridIk, SmallControllerStepsConvergeQuicklyWithoutTheTable) {
   // The controller asks for the current tip plus 1-5 mm.

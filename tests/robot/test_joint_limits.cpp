@@ -28,7 +28,7 @@ TEST(JointLimits, EachConstraintIsEnforced) {
   EXPECT_FALSE(IsValid(model, with(3, -0.0199)));   // beta_inner > beta_middle
   EXPECT_FALSE(IsValid(model, with(4, -0.045)));    // end_middle 37 mm < end_outer 42 mm
   EXPECT_FALSE(IsValid(model, with(3, -0.080)));    // end_inner 59 mm < end_middle 62 mm
-  EXPECT_FALSE(IsValid(model, with(0, 7.0)));       // alpha above alpha_max
+  EXPECT_FALSE(IsValid(model, with(0, 13.0)));      // alpha above alpha_max
   EXPECT_FALSE(IsValid(model, with(2, std::nan(""))));
   TubeSet t;
   t.inner.stroke_mm = t.middle.stroke_mm = t.outer.stroke_mm = 30.0;  // strokes nest
@@ -44,7 +44,7 @@ TEST(JointLimits, ProjectionIsValidAndIdentityOnValidJoints) {
     const Joints q = sampler.Sample(rng);
     EXPECT_EQ(ProjectToLimits(model, q), q);
     Joints wild;
-    for (int j = 0; j < 6; ++j) wild[j] = (UniformUnit(rng) - 0.5) * (j < 3 ? 40.0 : 0.4);
+    for (int j = 0; j < 6; ++j) wild[j] = (UniformUnit(rng) - 0.5) * (j < 3 ? 60.0 : 0.4);
     const Joints p = ProjectToLimits(model, wild);
     EXPECT_TRUE(IsValid(model, p)) << wild.transpose();
     EXPECT_EQ(ProjectToLimits(model, p), p);  // idempotent
