@@ -3,7 +3,7 @@
 // Each benchmark iteration is one engine step of 4 ms (sub-stepped inside).
 // Counters: us_per_particle_step (wall time / particles / fluid sub-steps),
 // mean_dt_ms, wall_s_per_sim_s, particles, iters_per_substep.
-//   ./build-fluid/fluid/bench_fluid --benchmark_min_time=2s
+//   ./build-fluid/fluid/bench_fluid   (iterations fixed per case)
 
 #include <benchmark/benchmark.h>
 
@@ -57,8 +57,9 @@ Scene MakeBowl(double spacing, int threads) {
 void Run(benchmark::State& bs, Scene sc) {
   StepInputs in;
   in.dt_s = 0.004;
-  // Settle 0.1 s first: a freshly seeded pool is not what a trial runs on.
-  for (int i = 0; i < 25; ++i) Step(*sc.model, sc.state, in);
+  // Relax the seeded lattice and settle 20 ms first: a fresh pool is not what a trial runs on.
+  RelaxSeededState(*sc.model, sc.state, 10);
+  for (int i = 0; i < 5; ++i) Step(*sc.model, sc.state, in);
   double wall = 0, sim = 0, particle_steps = 0, dt_sum = 0;
   int64_t subs = 0, iters = 0;
   for (auto _ : bs) {
@@ -82,9 +83,9 @@ void Run(benchmark::State& bs, Scene sc) {
 void BM_Box_0p5mm(benchmark::State& s) { Run(s, MakeBox(5e-4, 2)); }
 void BM_Box_0p25mm(benchmark::State& s) { Run(s, MakeBox(2.5e-4, 2)); }
 void BM_Bowl_0p5mm(benchmark::State& s) { Run(s, MakeBowl(5e-4, 2)); }
-BENCHMARK(BM_Box_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Box_0p25mm)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Box_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
+BENCHMARK(BM_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
+BENCHMARK(BM_Box_0p25mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 }  // namespace
 
 BENCHMARK_MAIN();

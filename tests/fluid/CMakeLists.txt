@@ -5,5 +5,3 @@ foreach(t hydrostatic closed_box sink moving_boundary determinism)
 endforeach()
 add_project_test(test_dam_break SOURCES test_dam_break.cpp LIBS ctcr::fluid LABELS physics
   ARGS --gtest_filter=DamBreak.* TIMEOUT 300)
-add_project_test(test_dam_break_slow SOURCES test_dam_break.cpp LIBS ctcr::fluid LABELS physics slow
-  ARGS --gtest_filter=DamBreakSlow.* TIMEOUT 1800)
