@@ -19,3 +19,10 @@ target_link_libraries(test_replay PRIVATE ctcr::controller GTest::gtest nlohmann
   opencv::imgcodecs opencv::imgproc opencv::core)
 add_dependencies(test_replay ctcr_replay)
 add_project_test(test_replay SOURCES test_replay.cpp ARGS $<TARGET_FILE:ctcr_replay> LABELS unit)
+# Against the renderer's ground truth on the four phantoms (frames from ctcr::engine;
+# the controller library itself never links it).
+get_target_property(_ctcr_engine_type ctcr_engine TYPE)
+if(_ctcr_engine_type STREQUAL "STATIC_LIBRARY" AND EXISTS ${PROJECT_SOURCE_DIR}/engine/render/renderer.cpp)
+  add_project_test(test_segmentation_rendered SOURCES test_segmentation_rendered.cpp
+    LIBS ctcr::controller ctcr::engine ctcr::scenes LABELS e2e TIMEOUT 600)
+endif()
