@@ -190,7 +190,7 @@ struct Renderer::Impl {
     const GlFunctions& gl = ctx.gl();
     tex_scene_rgb = MakeTexture(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, w, h);
     tex_scene_z = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
-    tex_scene_label = MakeTexture(GL_R8UI, GL_RED_INTEGER, GL_UNSIGNED_BYTE, w, h);
+    tex_scene_label = MakeTexture(GL_R8, GL_RED, GL_UNSIGNED_BYTE, w, h);
     tex_scene_depth = MakeTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT, w, h);
     tex_liquid_z = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
     tex_liquid_depth = MakeTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT, w, h);
@@ -436,7 +436,6 @@ struct Renderer::Impl {
     gl.glDepthFunc(GL_LESS);
     gl.glDepthMask(GL_TRUE);
     const float one = 1.0f, zero4[4] = {0, 0, 0, 0};
-    const GLuint uzero[4] = {0, 0, 0, 0};
     const float bg[4] = {static_cast<float>(config.background_rgb[0]),
                          static_cast<float>(config.background_rgb[1]),
                          static_cast<float>(config.background_rgb[2]), 1.0f};
@@ -444,7 +443,7 @@ struct Renderer::Impl {
     gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_scene);
     gl.glClearBufferfv(GL_COLOR, 0, bg);
     gl.glClearBufferfv(GL_COLOR, 1, zero4);
-    gl.glClearBufferuiv(GL_COLOR, 2, uzero);
+    gl.glClearBufferfv(GL_COLOR, 2, zero4);
     gl.glClearBufferfv(GL_DEPTH, 0, &one);
     DrawSolids(scene, X_C_W, clip);
     // Liquid front surface (nearest sphere per pixel).
@@ -525,7 +524,7 @@ struct Renderer::Impl {
     if (request.labels) {
       out.labels.resize(n);
       gl.glReadBuffer(GL_COLOR_ATTACHMENT2);
-      gl.glReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_BYTE, out.labels.data());
+      gl.glReadPixels(0, 0, w, h, GL_RED, GL_UNSIGNED_BYTE, out.labels.data());
     } else {
       out.labels.clear();
     }

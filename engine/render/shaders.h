@@ -50,7 +50,7 @@ uniform vec3 u_yellow;
 uniform vec4 u_paint;    // marker paint material
 layout(location = 0) out vec4 o_rgb;
 layout(location = 1) out float o_z;
-layout(location = 2) out uint o_label;
+layout(location = 2) out float o_label;  // label / 255 in an R8 target
 void main() {
   vec3 V = normalize(-v_p);
   vec3 n = v_n;
@@ -66,7 +66,7 @@ void main() {
   }
   o_rgb = vec4(Shade(n, V, base, m), 1.0);
   o_z = v_p.z;
-  o_label = uint(label);
+  o_label = float(label) / 255.0;
 }
 )";
 
@@ -168,7 +168,7 @@ uniform vec4 u_liquid_mat;
 uniform float u_normal_dz; // neighbours farther than this in z are another surface, m
 layout(location = 0) out vec4 o_rgb;
 layout(location = 1) out float o_z;
-layout(location = 2) out uint o_label;
+layout(location = 2) out float o_label;  // label / 255 in an R8 target
 vec3 Unproject(ivec2 q, float z) {
   return vec3((float(q.x) - u_k.z) / u_k.x * z, (float(q.y) - u_k.w) / u_k.y * z, z);
 }
@@ -198,7 +198,7 @@ void main() {
   if (dot(n, V) < 0.0) n = -n;
   o_rgb = vec4(Shade(n, V, u_liquid_rgb, u_liquid_mat), 1.0);
   o_z = zl;
-  o_label = 2u;
+  o_label = 2.0 / 255.0;
 }
 )";
 
