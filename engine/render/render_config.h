@@ -1,7 +1,7 @@
 #pragma once
 // Renderer settings: colours, liquid surface, ring widths, sensor effects.
 // Loaded from YAML through the project config layer (tools/config/config.h);
-// this header needs no library. Colours are linear 0..1 RGB.
+// this header needs no library. Colours are display (sRGB) values in 0..1.
 
 #include <array>
 #include <cstdint>

@@ -41,7 +41,7 @@ inline constexpr int kLabelCount = 6;
 /// "background", "phantom", "liquid", "tube", "green_marker", "yellow_marker".
 const char* LabelName(Label label);
 
-/// Blinn-Phong surface; colours are linear 0..1 RGB.
+/// Blinn-Phong surface; colours are display (sRGB) values in 0..1.
 struct Material {
   std::array<float, 3> rgb = {0.8f, 0.8f, 0.8f};
   float ambient = 0.25f;     ///< fraction of rgb lit by the ambient term
