@@ -1,8 +1,8 @@
-# engine/render: renderer, paper camera, dataset export. (Restored from the configure log
-# by the controller helper after it deleted this file by accident at 20:01 UTC; please verify.)
+# Renderer tests (engine/render/): geometry and calibration of the frames,
+# labels, occlusion, determinism, errors; paper camera; dataset export.
 add_project_test(test_render SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_render.cpp
-  LIBS ctcr::engine LABELS unit)
+                 LIBS ctcr::engine LABELS physics TIMEOUT 120)
 add_project_test(test_render_camera SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_render_camera.cpp
-  LIBS ctcr::engine LABELS unit)
+                 LIBS ctcr::engine LABELS unit TIMEOUT 60)
 add_project_test(test_render_dataset SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_render_dataset.cpp
-  LIBS ctcr::engine LABELS unit)
+                 LIBS ctcr::engine LABELS unit TIMEOUT 60)
