@@ -18,8 +18,9 @@ TEST(ControllerConfig, EveryFieldIsDescribedWithUnitsInLengthKeys) {
     has_confirm |= r.key_path == "decision.confirm_frames";
     has_threshold |= r.key_path == "blood.red_ratio_threshold";
     // Step sizes and distances speak mm in their key.
-    if (r.key_path.find("step") != std::string::npos && r.type == "number")
+    if (r.key_path.find("step") != std::string::npos && r.type == "number") {
       EXPECT_NE(r.key_path.find("_mm"), std::string::npos) << r.key_path;
+    }
   }
   EXPECT_TRUE(has_step && has_window && has_confirm && has_threshold);
 }
