@@ -47,7 +47,9 @@ void RunReachability(int n_targets, double required, int table_samples) {
     const FkResult fk = SolveFk(model, res.q, nullptr, FkOutput::kTipOnly);
     const double err = (fk.X_B_tip.translation() - req.p_B_target).norm();
     EXPECT_NEAR(res.residual, err, 1e-9);  // the reported residual is the true one
-    if (res.converged) EXPECT_LE(err, kReachTolM);
+    if (res.converged) {
+      EXPECT_LE(err, kReachTolM);
+    }
     if (res.converged && err <= kReachTolM) ++reached;
     used_table += res.used_table;
   }
