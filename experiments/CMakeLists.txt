@@ -2,8 +2,7 @@
 #
 # ctcr_experiments_core needs no simulation: the runner takes the trial as a
 # function, so tests drive it with a deterministic fake. The program links
-# the real trial (trial.cpp, wiring engine/ and controller/) when it exists,
-# else trial_unavailable.cpp, whose trials fail with a reason.
+# the real trial (trial.cpp, wiring engine/ and controller/).
 add_library(ctcr_experiments_core STATIC
   plan.cpp selection.cpp record_io.cpp results.cpp paper_table2.cpp
   progress_display.cpp runner.cpp report.cpp cli.cpp)
@@ -14,13 +13,8 @@ target_link_libraries(ctcr_experiments_core
          Eigen3::Eigen  # trial_config.h reaches robot/engine/controller config headers
   PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
 
-add_executable(ctcr-suction main.cpp)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/trial.cpp AND TARGET ctcr::engine AND TARGET ctcr::controller)
-  target_sources(ctcr-suction PRIVATE trial.cpp)
-  target_link_libraries(ctcr-suction PRIVATE ctcr::engine ctcr::controller)
-else()
-  target_sources(ctcr-suction PRIVATE trial_unavailable.cpp)
-endif()
+add_executable(ctcr-suction main.cpp trial.cpp)
+target_link_libraries(ctcr-suction PRIVATE ctcr::engine ctcr::controller)
 target_link_libraries(ctcr-suction PRIVATE ctcr::experiments_core)
 target_compile_definitions(ctcr-suction PRIVATE
   CTCR_NOTEBOOK_SCRIPT="${PROJECT_SOURCE_DIR}/notebooks_export/export_notebook.py")

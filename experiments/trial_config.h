@@ -1,18 +1,42 @@
 #pragma once
-// Everything a plan says about how one trial runs (world, robot, camera,
-// controller, limits). Owned by the lead; it grows as engine/ and
-// controller/ land. Loaded from a plan's `trial:` section.
+// Everything a plan says about how one trial runs: the world (robot, plant,
+// fluid, camera, renderer), the controller, the lookup table and the limits.
+// Loaded from a plan's `trial:` section.
+
+#include <string>
+
+#include "controller/controller_config.h"
+#include "engine/world_config.h"
+#include "robot/lookup_table.h"
 
 namespace ctcr::experiments {
 
 struct TrialConfig {
-  double sim_time_cap_s = 120.0;   ///< s; a trial ends as "timeout" here
-  double particle_spacing_mm = 0.5;
+  double sim_time_cap_s = 120.0;       ///< s; a trial ends as "timeout" here
+  double controller_latency_s = 0.05;  ///< s of sim time between a frame and its command
+  double placement_jitter_mm = 0.5;    ///< seeded random shift added to the placement, mm
+  double progress_interval_s = 0.5;    ///< s of sim time between progress reports
+  std::string table_cache_dir = ".cache/ctcr";  ///< lookup-table cache (relative to the cwd)
+  bool save_frames = false;            ///< filled by `run --frames`
+  std::string frames_dir;              ///< where saved frames go
+  engine::WorldConfig world;
+  controller::ControllerConfig controller;
+  robot::LookupTableConfig table;
 
   template <class A>
   void Serialize(A& a) {
     a("sim_time_cap_s", sim_time_cap_s, 1.0, 3600.0, "Simulated-time limit of one trial");
-    a("particle_spacing_mm", particle_spacing_mm, 0.1, 2.0, "Fluid particle spacing");
+    a("controller_latency_s", controller_latency_s, 0.0, 2.0,
+      "Sim-time delay between a frame and the joint targets computed from it");
+    a("placement_jitter_mm", placement_jitter_mm, 0.0, 2.0,
+      "Seeded random horizontal shift of the phantom added to its placement");
+    a("progress_interval_s", progress_interval_s, 0.01, 100.0, "Sim time between progress reports");
+    a("table_cache_dir", table_cache_dir, "Directory of the lookup-table cache");
+    a("save_frames", save_frames, "Save camera frames (run --frames sets it)");
+    a("frames_dir", frames_dir, "Directory for saved frames");
+    a("world", world, "The simulated world");
+    a("controller", controller, "The vision controller");
+    a("table", table, "The IK lookup table");
   }
 };
 

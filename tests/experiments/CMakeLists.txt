@@ -26,3 +26,17 @@ add_test(NAME test_export_notebook
           ${PROJECT_SOURCE_DIR}/notebooks_export/export_notebook.py ${_nb_dir})
 set_tests_properties(test_export_notebook PROPERTIES LABELS e2e TIMEOUT 240
   FIXTURES_REQUIRED fake_results)
+
+# The real closed loop (engine + controller) through the `ctcr-suction` program.
+add_test(NAME test_closed_loop_removal
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_closed_loop.py removal
+          $<TARGET_FILE:ctcr-suction> ${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_bowl.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/closed_loop_removal)
+set_tests_properties(test_closed_loop_removal PROPERTIES LABELS e2e TIMEOUT 900
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME test_closed_loop_determinism
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_closed_loop.py determinism
+          $<TARGET_FILE:ctcr-suction> ${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_short.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/closed_loop_determinism)
+set_tests_properties(test_closed_loop_determinism PROPERTIES LABELS e2e TIMEOUT 900
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -1,0 +1,246 @@
+// The closed loop of one trial (DESIGN.md): the world steps at a fixed dt;
+// at the camera rate it renders a frame that the controller turns, after a
+// configured sim-time latency, into joint targets. The controller sees only
+// frames, the calibration and the joint readings.
+#include <chrono>
+#include <deque>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <sstream>
+
+#include "controller/controller.h"
+#include "engine/render/dataset_writer.h"
+#include "engine/render/renderer.h"
+#include "engine/world.h"
+#include "experiments/run_trial.h"
+#include "robot/joint_limits.h"
+#include "robot/lookup_table.h"
+#include "scenes/scenario.h"
+
+namespace ctcr::experiments {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+controller::CameraCalibration Calibration(const engine::World& w) {
+  const auto& k = w.camera().intrinsics;
+  controller::CameraCalibration c;
+  c.width = k.width;
+  c.height = k.height;
+  c.fx = k.fx;
+  c.fy = k.fy;
+  c.cx = k.cx;
+  c.cy = k.cy;
+  c.X_B_camera = w.X_B_camera();
+  return c;
+}
+
+controller::Frame ToFrame(engine::render::RenderOutput&& out, double stamp_s) {
+  controller::Frame f;
+  f.width = out.width;
+  f.height = out.height;
+  f.rgb = std::move(out.rgb);
+  f.depth_m = std::move(out.depth_m);
+  f.stamp_s = stamp_s;
+  return f;
+}
+
+std::array<double, 6> JointArray(const robot::Joints& q) {
+  std::array<double, 6> a{};
+  for (int i = 0; i < 6; ++i) a[i] = q[i];
+  return a;
+}
+
+std::string TubeName(engine::CollisionTube t) { return engine::ToString(t); }
+
+/// The scenario with the trial's seeded placement jitter applied.
+scenes::ScenarioSpec JitteredScenario(const TrialConfig& cfg, const TrialSpec& spec) {
+  scenes::ScenarioSpec s = scenes::LoadScenario(spec.scenario);
+  if (spec.placement < 0 || spec.placement >= int(s.placements.size()))
+    throw std::invalid_argument("trial " + spec.trial_id + ": placement " +
+                                std::to_string(spec.placement) + " is out of range [0, " +
+                                std::to_string(int(s.placements.size()) - 1) + "]");
+  std::mt19937_64 rng(spec.seed);
+  auto& p = s.placements[spec.placement];
+  for (int i = 0; i < 2; ++i)
+    p.offset_mm[i] += cfg.placement_jitter_mm * (2.0 * robot::UniformUnit(rng) - 1.0);
+  return s;
+}
+
+/// One closed-loop run; `on_frame` sees every rendered frame (for datasets).
+struct LoopHooks {
+  bool labels = false;
+  std::function<void(const engine::render::RenderOutput&, const engine::World&)> on_frame;
+};
+
+TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const ProgressFn& progress,
+                    const LoopHooks& hooks) {
+  TrialRecord rec;
+  rec.spec = spec;
+  const scenes::ScenarioSpec scenario = JitteredScenario(cfg, spec);
+  TrialConfig config = cfg;
+  config.world.render.sensor.seed = spec.seed;
+  engine::World world(config.world, scenario, spec.placement);
+  const engine::LiquidAccount start = world.liquid();
+  rec.liquid_particles = int(start.initial_particles);
+  rec.liquid_mL = start.initial_mL();
+
+  engine::render::Renderer renderer(config.world.render);
+  fs::create_directories(config.table_cache_dir);
+  std::ostringstream key;
+  key << std::hex << robot::LookupTable::Key(world.nominal_model(), config.table);
+  auto table = std::make_shared<const robot::LookupTable>(robot::LookupTable::LoadOrBuild(
+      world.nominal_model(), config.table,
+      (fs::path(config.table_cache_dir) / ("table-" + key.str() + ".bin")).string()));
+  controller::Controller ctrl(config.controller, Calibration(world), world.nominal_model(), table);
+
+  const double frame_period = 1.0 / config.world.camera_rate_hz;
+  double next_frame_t = 0.0, next_progress_t = 0.0;
+  // Commands in flight: each reaches the actuators controller_latency_s after its frame.
+  std::deque<std::pair<double, robot::Joints>> in_flight;
+  std::string state = controller::ToString(ctrl.state());
+  std::vector<std::pair<double, std::string>> state_changes{{0.0, state}};
+  double controller_wall_s = 0.0;
+  int controller_steps = 0;
+  std::uint64_t frame_no = 0;
+  rec.status = "timeout";
+  rec.reason = "sim-time cap of " + std::to_string(config.sim_time_cap_s) + " s reached";
+
+  while (world.time_s() < config.sim_time_cap_s) {
+    const double t = world.time_s();
+    if (t + 1e-9 >= next_frame_t) {
+      next_frame_t += frame_period;
+      engine::render::RenderScene scene = world.MakeRenderScene();
+      scene.noise_stream = frame_no++;
+      engine::render::RenderRequest req;
+      req.labels = hooks.labels;
+      engine::render::RenderOutput out =
+          renderer.Render(scene, world.camera().intrinsics, world.camera().X_W_camera, req);
+      if (hooks.on_frame) hooks.on_frame(out, world);
+      const controller::Frame frame = ToFrame(std::move(out), t);
+      const auto w0 = Clock::now();
+      const controller::Decision d = ctrl.Step(&frame, world.joints());
+      controller_wall_s += std::chrono::duration<double>(Clock::now() - w0).count();
+      ++controller_steps;
+      in_flight.emplace_back(t + config.controller_latency_s, d.q_target);
+      const std::string new_state = controller::ToString(d.state);
+      if (new_state != state) {
+        state = new_state;
+        state_changes.emplace_back(t, state);
+      }
+      TimelineSample s;
+      s.t_s = t;
+      s.state = state;
+      s.removed_fraction = world.liquid().removed_fraction();
+      const Eigen::Vector3d tip = world.p_W_tip();
+      for (int i = 0; i < 3; ++i) s.p_W_tip_m[i] = tip[i];
+      s.min_clearance_m = world.last_step().collision.in_contact
+                              ? -world.last_step().collision.deepest.penetration_m
+                              : world.last_step().collision.min_clearance_m;
+      rec.timeline.push_back(s);
+      if (ctrl.finished()) {
+        rec.status = "finished";
+        rec.reason = d.reason;
+        break;
+      }
+    }
+    while (!in_flight.empty() && t + 1e-9 >= in_flight.front().first) {
+      world.SetJointTargets(in_flight.front().second);
+      in_flight.pop_front();
+    }
+    const engine::WorldStepInfo& info = world.Step();
+    rec.state_durations_s[state] += world.dt_s();
+    if (info.collision.in_contact)
+      rec.max_penetration_m = std::max(rec.max_penetration_m, info.collision.deepest.penetration_m);
+    if (info.fluid.status != fluid::FluidStatus::kOk) {
+      rec.status = "failed";
+      rec.reason = std::string("fluid ") + fluid::ToString(info.fluid.status) + ": " + info.fluid.message;
+      break;
+    }
+    if (progress && world.time_s() >= next_progress_t) {
+      next_progress_t += config.progress_interval_s;
+      progress({world.time_s(), state, world.liquid().removed_fraction()});
+    }
+  }
+
+  world.FinishContacts();
+  auto state_at = [&](double t) {
+    std::string s = state_changes.front().second;
+    for (const auto& [ts, name] : state_changes)
+      if (ts <= t) s = name;
+    return s;
+  };
+  for (const auto& e : world.contact_log().events()) {
+    CollisionEvent c;
+    c.t_start_s = e.start_s;
+    c.t_end_s = e.end_s;
+    c.max_depth_m = e.max_depth_m;
+    c.tube = TubeName(e.tube);
+    c.controller_state = state_at(e.start_s);
+    rec.collisions.push_back(c);
+  }
+  const engine::LiquidAccount end = world.liquid();
+  rec.removed_percent = 100.0 * end.removed_fraction();
+  rec.execution_time_s = world.time_s();
+  rec.actions = ctrl.memory().actions;
+  rec.homing_count = ctrl.memory().homing_count;
+  rec.ik_table_fallbacks = ctrl.status().ik_table_fallbacks;
+  rec.controller_rate_hz = controller_wall_s > 0 ? controller_steps / controller_wall_s : 0.0;
+  if (progress) progress({world.time_s(), state, end.removed_fraction()});
+  return rec;
+}
+
+}  // namespace
+
+TrialRecord RunTrial(const TrialConfig& config, const TrialSpec& spec, const ProgressFn& progress) {
+  LoopHooks hooks;
+  std::unique_ptr<engine::render::DatasetWriter> writer;
+  if (config.save_frames && !config.frames_dir.empty()) {
+    writer = std::make_unique<engine::render::DatasetWriter>(config.frames_dir);
+    hooks.labels = true;
+    hooks.on_frame = [&](const engine::render::RenderOutput& out, const engine::World& w) {
+      engine::render::DatasetFrameInfo info;
+      info.stamp_s = w.time_s();
+      info.intrinsics = w.camera().intrinsics;
+      info.X_W_camera = w.camera().X_W_camera;
+      info.X_B_camera = w.X_B_camera();
+      info.joints = JointArray(w.joints());
+      writer->Add(out, info);
+    };
+  }
+  TrialRecord rec = RunLoop(config, spec, progress, hooks);
+  if (writer) writer->WriteVideo(config.world.camera_rate_hz);
+  return rec;
+}
+
+DatasetResult WriteDataset(const TrialConfig& config, const TrialSpec& spec,
+                           const DatasetRequest& request, const ProgressFn& progress) {
+  DatasetResult result;
+  engine::render::DatasetWriter writer(request.out_dir);
+  const double period = request.frame_rate_hz > 0 ? 1.0 / request.frame_rate_hz : 0.0;
+  double next_t = 0.0;
+  LoopHooks hooks;
+  hooks.labels = true;
+  hooks.on_frame = [&](const engine::render::RenderOutput& out, const engine::World& w) {
+    if (w.time_s() + 1e-9 < next_t) return;
+    next_t += period;
+    engine::render::DatasetFrameInfo info;
+    info.stamp_s = w.time_s();
+    info.intrinsics = w.camera().intrinsics;
+    info.X_W_camera = w.camera().X_W_camera;
+    info.X_B_camera = w.X_B_camera();
+    info.joints = JointArray(w.joints());
+    writer.Add(out, info);
+  };
+  const TrialRecord rec = RunLoop(config, spec, progress, hooks);
+  result.status = rec.status == "failed" ? "failed" : "finished";
+  result.reason = rec.reason;
+  result.frames = writer.frame_count();
+  return result;
+}
+
+}  // namespace ctcr::experiments

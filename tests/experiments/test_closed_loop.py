@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+"""Closed-loop trials through the real `ctcr-suction` program.
+
+usage: test_closed_loop.py removal RUNNER PLAN OUT   -- removed % >= 95
+       test_closed_loop.py determinism RUNNER PLAN OUT -- records identical
+         across two runs and across --jobs 1 / --jobs 2 (wall-clock fields aside)
+"""
+import json
+import pathlib
+import shutil
+import subprocess
+import sys
+
+MIN_REMOVED_PERCENT = 95.0  # issue 8: a short coarse Bowl trial removes at least 95%
+WALL_CLOCK_KEYS = ("wall_s", "controller_rate_hz")  # measured, not simulated
+
+
+def run(runner, plan, out, jobs):
+    shutil.rmtree(out, ignore_errors=True)
+    subprocess.run([runner, "run", plan, "--out", str(out), "--jobs", str(jobs),
+                    "--progress", "lines"], check=True)
+    records = {}
+    for f in sorted(pathlib.Path(out, "trials").glob("*.json")):
+        r = json.loads(f.read_text())
+        for k in WALL_CLOCK_KEYS:
+            r.pop(k, None)
+        records[f.name] = r
+    if not records:
+        sys.exit(f"FAIL: no trial records in {out}")
+    return records
+
+
+def main():
+    mode, runner, plan, out = sys.argv[1:5]
+    out = pathlib.Path(out)
+    if mode == "removal":
+        for name, r in run(runner, plan, out / "a", 1).items():
+            print(f"{name}: status={r['status']} removed={r['removed_percent']:.2f}% "
+                  f"time={r['execution_time_s']:.1f}s reason={r['reason']}")
+            if r["status"] == "failed" or r["removed_percent"] < MIN_REMOVED_PERCENT:
+                sys.exit(f"FAIL: {name} removed {r['removed_percent']:.2f}% "
+                         f"(need {MIN_REMOVED_PERCENT}%), status {r['status']}")
+    elif mode == "determinism":
+        a = run(runner, plan, out / "a", 1)
+        b = run(runner, plan, out / "b", 1)
+        c = run(runner, plan, out / "c", 2)
+        for name in a:
+            if a[name] != b.get(name):
+                sys.exit(f"FAIL: {name} differs between two runs")
+            if a[name] != c.get(name):
+                sys.exit(f"FAIL: {name} differs between --jobs 1 and --jobs 2")
+        print(f"{len(a)} trial records identical across runs and --jobs")
+    else:
+        sys.exit(f"unknown mode {mode}")
+    print("1 passed, 0 failed")
+
+
+if __name__ == "__main__":
+    main()
