@@ -37,6 +37,7 @@ void ResetForHoming(DecisionMemory& m) {
   m.move_steps = 0;
   m.lost_marker_streak = 0;
   m.have_target = false;
+  m.stalled_hold_streak = 0;
 }
 
 /// Enters Homing; the first command lifts the tip out of the liquid when asked.
@@ -116,6 +117,21 @@ DecisionOutput MoveToLiquid(const DecisionConfig& c, const Observation& o, Decis
   return MoveTowardTarget(c, o, m, prefix);
 }
 
+/// A hold while sucking; gives the region up when the liquid around the tip
+/// has stopped shrinking for max_stalled_hold_frames.
+DecisionOutput SuctionHold(const DecisionConfig& c, const Observation& o, DecisionMemory& m,
+                           const std::string& why) {
+  if (m.stalled_hold_streak == 0 || o.liquid_px_around_tip < m.hold_best_px) {
+    m.hold_best_px = o.liquid_px_around_tip;
+    m.stalled_hold_streak = 1;
+  } else if (++m.stalled_hold_streak > c.max_stalled_hold_frames) {
+    return EnterHoming(c, o, m, true,
+                       "suction stalled: the liquid around the tip did not shrink for " +
+                           std::to_string(c.max_stalled_hold_frames) + " frames");
+  }
+  return Hold(m, why);
+}
+
 DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
   if (o.liquid_px_around_tip < c.min_liquid_px_around_tip) {
     const std::string why = "only " + std::to_string(o.liquid_px_around_tip) +
@@ -136,14 +152,15 @@ DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMe
     const double below_m =
         o.local_surface_found || m.have_target ? o.down_B.dot(o.p_B_tip - p_B_surface) : 0.0;
     if (below_m >= c.max_depth_below_surface_mm * 1e-3)
-      return Hold(m, "green ring visible but the tip is " + Mm(below_m) +
-                         " below the surface (limit): holding and sucking");
+      return SuctionHold(c, o, m, "green ring visible but the tip is " + Mm(below_m) +
+                                      " below the surface (limit): holding and sucking");
+    m.stalled_hold_streak = 0;
     return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
                 "green ring visible with liquid around the tip: moving down");
   }
   if (o.yellow_visible) {
     m.lost_marker_streak = 0;
-    return Hold(m, "only the yellow ring visible: at depth, holding and sucking");
+    return SuctionHold(c, o, m, "only the yellow ring visible: at depth, holding and sucking");
   }
   if (++m.lost_marker_streak > c.max_lost_marker_frames)
     return EnterHoming(c, o, m, true,

@@ -37,6 +37,10 @@ struct DecisionConfig {
   int max_command_failures = 5;         ///< consecutive IK failures tolerated before homing
   int max_move_steps = 80;              ///< Move to Liquid steps before the target counts as unreachable
   int max_wait_frames = 90;             ///< fresh frames to wait for a motion before acting anyway
+  /// Holding in Suction Liquid while the liquid around the tip stops shrinking
+  /// for this many frames: the sink cannot reach it from here (tip on the
+  /// floor, liquid behind a rim): the region counts as done.
+  int max_stalled_hold_frames = 45;
   bool rehome_between_regions = true;   ///< paper: home after each region; false: go straight on
 
   template <class A>
@@ -72,6 +76,8 @@ struct DecisionConfig {
       "Move to Liquid steps before the target is given up as unreachable");
     a("max_wait_frames", max_wait_frames, 0, 100000,
       "Fresh frames to wait for the previous motion to finish before acting anyway");
+    a("max_stalled_hold_frames", max_stalled_hold_frames, 1, 100000,
+      "Suction holds without the liquid around the tip shrinking before the region counts as done");
     a("rehome_between_regions", rehome_between_regions,
       "Go home after each region (paper); false: lift and go straight to the next region");
   }
@@ -108,6 +114,8 @@ struct DecisionMemory {
   int lost_marker_streak = 0;
   int command_failure_streak = 0;
   int wait_streak = 0;
+  int stalled_hold_streak = 0; ///< Suction holds since the liquid around the tip last shrank
+  int hold_best_px = 0;        ///< fewest liquid px around the tip during those holds
   int move_steps = 0;
   bool home_commanded = false; ///< the last motion command was go-home
   // Counters for the trial record (never reset).

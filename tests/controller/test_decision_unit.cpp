@@ -232,6 +232,29 @@ TEST(DecisionUnit, SuctionGreenVisibleMovesDown) {
   EXPECT_NEAR(out.command.step_m, c.suction_down_step_mm * 1e-3, 1e-15);
 }
 
+TEST(DecisionUnit, SuctionHoldThatRemovesNothingGivesTheRegionUp) {
+  DecisionConfig c;
+  c.max_stalled_hold_frames = 5;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  // Shrinking liquid keeps the hold going however long it takes.
+  for (int px = 200; px > 100; px -= 5) {
+    const DecisionOutput out = Decide(c, InLiquid(false, true, px), m);
+    ASSERT_EQ(out.state, ControlState::kSuctionLiquid) << out.reason;
+    ASSERT_EQ(out.command.kind, CommandKind::kHold);
+  }
+  // Then it stops shrinking: after max_stalled_hold_frames the region is done.
+  int frames = 0;
+  DecisionOutput out;
+  do {
+    out = Decide(c, InLiquid(false, true, 100), m);
+    ++frames;
+  } while (out.state == ControlState::kSuctionLiquid && frames < 100);
+  EXPECT_EQ(out.state, ControlState::kHoming);
+  // The first frame at 100 px still shrank (from 105); then N frames without change.
+  EXPECT_EQ(frames, c.max_stalled_hold_frames + 1);
+  EXPECT_NE(out.reason.find("suction stalled"), std::string::npos) << out.reason;
+}
+
 TEST(DecisionUnit, SuctionOnlyYellowHoldsAndSucks) {
   DecisionConfig c;
   DecisionMemory m = InState(ControlState::kSuctionLiquid);
