@@ -1,5 +1,6 @@
 #include "engine/world.h"
 
+#include <algorithm>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -179,7 +180,10 @@ const WorldStepInfo& World::Step() {
     sink.position_W = body_.p_W.back();
     sink.axis_W = (body_.p_W.back() - body_.p_W[body_.p_W.size() - 2]).normalized();
     sink.mouth_radius_m = 0.5 * config_.tubes.inner.id_mm * kMm;
-    sink.capture_radius_m = config_.suction.capture_radius_mm * kMm;
+    // At least one support radius: a smaller zone holds only a few particles
+    // at coarse spacing and the sink would be resolution-limited, not flow-limited.
+    sink.capture_radius_m =
+        std::max(config_.suction.capture_radius_mm * kMm, p.fluid_model->support_radius_m());
     sink.flow_cap_m3_per_s = flow_cap_m3_per_s_;
     in.sinks = {sink};
   }

@@ -49,8 +49,8 @@ struct PlantPerturbation {
 
 /// Joint targets are approached at bounded speed.
 struct ActuatorConfig {
-  double rotation_speed_deg_per_s = 90.0;
-  double translation_speed_mm_per_s = 10.0;
+  double rotation_speed_deg_per_s = 180.0;
+  double translation_speed_mm_per_s = 20.0;
 
   template <class A>
   void Serialize(A& a) {
@@ -74,7 +74,7 @@ struct SuctionConfig {
     a("enabled", enabled, "Suction on");
     a("vacuum_kPa", vacuum_kPa, 0.0, 100.0, "Vacuum at the pump, kPa");
     a("line_length_mm", line_length_mm, 0.0, 5000.0, "Flow length, 0 = inner tube length, mm");
-    a("capture_radius_mm", capture_radius_mm, 0.1, 10.0, "Capture radius at the mouth, mm");
+    a("capture_radius_mm", capture_radius_mm, 0.1, 10.0, "Capture radius at the mouth (at least one fluid support radius), mm");
     a("flow_cap_mL_per_s", flow_cap_mL_per_s, 0.0, 100.0,
       "Fixed flow cap, 0 = from Poiseuille flow, mL/s");
   }

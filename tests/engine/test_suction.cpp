@@ -15,11 +15,11 @@ constexpr double kRelTol = 1e-12;
 
 TEST(Suction, PoiseuilleMatchesTheClosedForm) {
   // Inner tube bore 0.8 mm, 20 kPa, blood 3.5 mPa s, 139 mm:
-  // Q = pi (0.4e-3)^4 2e4 / (8 3.5e-3 0.139) = 4.1316e-7 m^3/s (0.41 mL/s).
+  // Q = pi (0.4e-3)^4 2e4 / (8 3.5e-3 0.139) = 4.1328e-7 m^3/s (0.41 mL/s).
   const double q = PoiseuilleFlow(0.4e-3, 2e4, 3.5e-3, 0.139);
   const double expected = std::numbers::pi * std::pow(0.4e-3, 4) * 2e4 / (8 * 3.5e-3 * 0.139);
   EXPECT_NEAR(q, expected, kRelTol * expected);
-  EXPECT_NEAR(q, 4.1316e-7, 1e-10);  // the hand value above, to its 5 digits
+  EXPECT_NEAR(q, 4.1328e-7, 1e-11);  // the hand value above, to its 5 digits
 }
 
 TEST(Suction, ScalesWithRadiusToTheFourth) {

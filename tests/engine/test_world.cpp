@@ -121,11 +121,12 @@ TEST(World, MovingPhantomKeepsItsLiquid) {
   World w(c, scenario, 0);
   scenes::Phantom phantom(scenario.phantom);
   const Eigen::Isometry3d X_W_P0 = w.X_W_phantom();
-  while (w.time_s() < 1.0) {
+  // A quarter period: the phantom is at its full 3 mm excursion.
+  while (w.time_s() < 0.5) {
     const WorldStepInfo& info = w.Step();
     ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
   }
-  EXPECT_GT((w.X_W_phantom().translation() - X_W_P0.translation()).norm(), 1e-4);  // it moved
+  EXPECT_NEAR((w.X_W_phantom().translation() - X_W_P0.translation()).norm(), 3e-3, 1e-5);  // it moved
   const Eigen::Isometry3d X_P_W = w.X_W_phantom().inverse();
   const auto& s = w.fluid_state();
   for (std::int64_t i = 0; i < s.size(); ++i) {
