@@ -1,8 +1,7 @@
 #pragma once
 // The two hooks the `ctcr-suction` program links from the real simulation
-// (experiments/trial.cpp, the lead's). Until that file exists,
-// trial_unavailable.cpp provides versions that fail with a reason, so the
-// runner, its tests and the report build without engine/ and controller/.
+// (experiments/trial.cpp); the runner library takes them as functions, so its
+// tests drive it with a deterministic fake and need no engine/ or controller/.
 
 #include <string>
 
