@@ -65,9 +65,14 @@ TEST(Plan, QuickTable2OverridesEveryIncludedPlanAndKeepsTheRest) {
   auto full = LoadPlanFile(Plan("table2.yaml"));
   ASSERT_EQ(plans.size(), full.size());
   for (std::size_t i = 0; i < plans.size(); ++i) {
-    EXPECT_EQ(plans[i].trial.sim_time_cap_s, 90.0);
+    EXPECT_EQ(plans[i].trial.sim_time_cap_s, 30.0);
+    EXPECT_EQ(plans[i].trial.world.resolution, "spacing");  // a nested override
+    EXPECT_EQ(plans[i].trial.world.particle_spacing_mm, 1.0);
     EXPECT_EQ(plans[i].trials.size(), full[i].trials.size());
-    EXPECT_NE(full[i].trial.sim_time_cap_s, 90.0) << "the override must not come from the leaf";
+    EXPECT_NE(full[i].trial.sim_time_cap_s, 30.0) << "the override must not come from the leaf";
+    EXPECT_EQ(full[i].trial.world.resolution, "scenario");
+    // Keys the override does not name keep the included plan's values.
+    EXPECT_EQ(plans[i].trial.world.dt_s, full[i].trial.world.dt_s);
   }
 }
 
