@@ -33,6 +33,7 @@ from pathlib import Path
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 from IPython.display import display, Markdown
 %matplotlib inline
@@ -192,7 +193,7 @@ else:
     print("no contact events")
 if timelines:
     allc = pd.concat([df.assign(trial_id=t) for t, df in timelines.items()])
-    allc = allc.dropna(subset=["min_clearance_mm"])
+    allc = allc[np.isfinite(pd.to_numeric(allc["min_clearance_mm"], errors="coerce"))]  # inf: not computed
     if len(allc):
         fig, ax = plt.subplots(figsize=(7, 3.5))
         ax.hist(allc["min_clearance_mm"], bins=40)
@@ -260,7 +261,7 @@ def execute_to_html(notebook: Path, timeout_s: int) -> int:
         cmd = [NBCONVERT, "--to", "html", "--execute",
                f"--ExecutePreprocessor.timeout={timeout_s}",
                "--ExecutePreprocessor.kernel_name=python3",
-               "--output", notebook.stem, str(notebook)]
+               "--output", notebook.stem, str(notebook.resolve())]  # cwd is its folder
         return subprocess.run(cmd, env=env, cwd=str(notebook.parent)).returncode
 
 
