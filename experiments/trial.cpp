@@ -57,6 +57,17 @@ std::array<double, 6> JointArray(const robot::Joints& q) {
 
 std::string TubeName(engine::CollisionTube t) { return engine::ToString(t); }
 
+/// Calibration and joints beside a saved frame.
+engine::render::DatasetFrameInfo FrameInfo(const engine::World& w) {
+  engine::render::DatasetFrameInfo info;
+  info.stamp_s = w.time_s();
+  info.intrinsics = w.camera().intrinsics;
+  info.X_W_camera = w.camera().X_W_camera;
+  info.X_B_camera = w.X_B_camera();
+  info.joints = JointArray(w.joints());
+  return info;
+}
+
 /// The scenario with the trial's seeded placement jitter applied.
 scenes::ScenarioSpec JitteredScenario(const TrialConfig& cfg, const TrialSpec& spec) {
   scenes::ScenarioSpec s = scenes::LoadScenario(spec.scenario);
@@ -203,13 +214,7 @@ TrialRecord RunTrial(const TrialConfig& config, const TrialSpec& spec, const Pro
     writer = std::make_unique<engine::render::DatasetWriter>(config.frames_dir);
     hooks.labels = true;
     hooks.on_frame = [&](const engine::render::RenderOutput& out, const engine::World& w) {
-      engine::render::DatasetFrameInfo info;
-      info.stamp_s = w.time_s();
-      info.intrinsics = w.camera().intrinsics;
-      info.X_W_camera = w.camera().X_W_camera;
-      info.X_B_camera = w.X_B_camera();
-      info.joints = JointArray(w.joints());
-      writer->Add(out, info);
+      writer->Add(out, FrameInfo(w));
     };
   }
   TrialRecord rec = RunLoop(config, spec, progress, hooks);
@@ -228,13 +233,7 @@ DatasetResult WriteDataset(const TrialConfig& config, const TrialSpec& spec,
   hooks.on_frame = [&](const engine::render::RenderOutput& out, const engine::World& w) {
     if (w.time_s() + 1e-9 < next_t) return;
     next_t += period;
-    engine::render::DatasetFrameInfo info;
-    info.stamp_s = w.time_s();
-    info.intrinsics = w.camera().intrinsics;
-    info.X_W_camera = w.camera().X_W_camera;
-    info.X_B_camera = w.X_B_camera();
-    info.joints = JointArray(w.joints());
-    writer.Add(out, info);
+    writer.Add(out, FrameInfo(w));
   };
   const TrialRecord rec = RunLoop(config, spec, progress, hooks);
   result.status = rec.status == "failed" ? "failed" : "finished";
