@@ -93,6 +93,14 @@ struct PhantomMotionConfig {
   bool moving() const { return amplitude_mm[0] != 0 || amplitude_mm[1] != 0 || amplitude_mm[2] != 0; }
 };
 
+/// The paper camera tilted 20 deg toward the robot (renderer convention: positive
+/// tilt places the camera away from the robot).
+inline render::PaperCameraConfig FacingTheRobot() {
+  render::PaperCameraConfig c;
+  c.tilt_deg = 20.0;
+  return c;
+}
+
 struct WorldConfig {
   double dt_s = 0.004;  ///< fixed world step, s (the fluid sub-steps inside)
   std::string resolution = "scenario";  ///< particle spacing: scenario preset or `spacing`
@@ -104,7 +112,10 @@ struct WorldConfig {
   SuctionConfig suction;
   PhantomMotionConfig phantom_motion;
   fluid::FluidParams fluid;
-  render::PaperCameraConfig camera;
+  /// The camera looks at the phantom from the side opposite the robot, so the
+  /// tubes come into view from the right (a camera on the robot's side sits
+  /// under the tubes, which then cross its image plane and enter from the left).
+  render::PaperCameraConfig camera = FacingTheRobot();
   render::RenderConfig render;
   double camera_rate_hz = 30.0;
 
