@@ -201,6 +201,22 @@ double LookupTable::Cost(int k, const Eigen::Vector3d& p_B_target, const Joints&
   return task_mm + cfg_.joint_distance_weight * std::sqrt(joint2);
 }
 
+namespace {
+/// The hit for sample best_k (none when best_k < 0).
+TableHit MakeHit(const Eigen::Matrix<double, Eigen::Dynamic, 9, Eigen::RowMajor>& samples,
+                 int best_k, double best_c, const Eigen::Vector3d& p_B_target) {
+  TableHit hit;
+  if (best_k < 0) return hit;
+  hit.found = true;
+  hit.index = best_k;
+  hit.q = samples.row(best_k).head<6>().transpose();
+  hit.p_B_tip = samples.row(best_k).tail<3>().transpose();
+  hit.task_distance_m = (hit.p_B_tip - p_B_target).norm();
+  hit.cost = best_c;
+  return hit;
+}
+}  // namespace
+
 TableHit LookupTable::Query(const Eigen::Vector3d& p_B_target, const Joints& q_current,
                             int window_cells, const std::vector<int>& exclude) const {
   const int w = window_cells < 0 ? cfg_.window_cells : window_cells;
@@ -226,15 +242,7 @@ TableHit LookupTable::Query(const Eigen::Vector3d& p_B_target, const Joints& q_c
           }
         }
       }
-  TableHit hit;
-  if (best_k < 0) return hit;
-  hit.found = true;
-  hit.index = best_k;
-  hit.q = samples_.row(best_k).head<6>().transpose();
-  hit.p_B_tip = samples_.row(best_k).tail<3>().transpose();
-  hit.task_distance_m = (hit.p_B_tip - p_B_target).norm();
-  hit.cost = best_c;
-  return hit;
+  return MakeHit(samples_, best_k, best_c, p_B_target);
 }
 
 TableHit LookupTable::QueryBruteForce(const Eigen::Vector3d& p_B_target, const Joints& q_current,
@@ -255,15 +263,7 @@ TableHit LookupTable::QueryBruteForce(const Eigen::Vector3d& p_B_target, const J
       best_k = k;
     }
   }
-  TableHit hit;
-  if (best_k < 0) return hit;
-  hit.found = true;
-  hit.index = best_k;
-  hit.q = samples_.row(best_k).head<6>().transpose();
-  hit.p_B_tip = samples_.row(best_k).tail<3>().transpose();
-  hit.task_distance_m = (hit.p_B_tip - p_B_target).norm();
-  hit.cost = best_c;
-  return hit;
+  return MakeHit(samples_, best_k, best_c, p_B_target);
 }
 
 TableHit LookupTable::QueryWidening(const Eigen::Vector3d& p_B_target, const Joints& q_current) const {
