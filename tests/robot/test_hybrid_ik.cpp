@@ -117,14 +117,18 @@ TEST(HybridIk, UnreachableTargetsReturnTheClosestValidJoints) {
     for (Eigen::Index k = 0; k < table->samples().rows(); ++k)
       best_sample = std::min(best_sample, (table->samples().row(k).tail<3>().transpose() - target).norm());
     EXPECT_LE(res.residual, best_sample + 0.1e-3) << "target " << target.transpose();
-    // ... and locally optimal: no small valid joint move gets closer by more than 0.05 mm.
+    // ... and locally optimal: no small valid joint move gets much closer. The solver
+    // stops once 10 iterations gain less than 0.1% of the residual (hybrid_ik.cpp), so a
+    // neighbour may be closer by about that much; twice it, plus 0.05 mm, leaves room for
+    // builds whose floating point differs (-O2 with sanitizers measured 0.061 mm at 59 mm).
+    const double local_margin_m = 2.0 * 1e-3 * res.residual + 0.05e-3;
     for (int j = 0; j < 6; ++j)
       for (double s : {-1.0, 1.0}) {
         Joints q = res.q;
         q[j] += s * (j < 3 ? 0.02 : 0.2e-3);
         q = ProjectToLimits(model, q);
         const double r = (SolveFk(model, q, nullptr, FkOutput::kTipOnly).X_B_tip.translation() - target).norm();
-        EXPECT_GE(r, res.residual - 0.05e-3) << "joint " << j << " target " << target.transpose();
+        EXPECT_GE(r, res.residual - local_margin_m) << "joint " << j << " target " << target.transpose();
       }
   }
 }
