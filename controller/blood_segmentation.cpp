@@ -31,7 +31,8 @@ ImageMask RedRatioMask(const Frame& frame, double red_ratio_threshold, int min_r
 }
 
 BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
-                            const BloodSegmentationConfig& config) {
+                            const BloodSegmentationConfig& config,
+                            const TargetExclusion& exclude) {
   BloodDetection out;
   ImageMask raw = RedRatioMask(frame, config.red_ratio_threshold, config.min_rgb_sum);
   cv::Mat mask = detail::MaskView(raw);
@@ -45,29 +46,39 @@ BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
   for (const auto& r : regions) out.liquid_px += r.area_px;
   out.liquid_fraction =
       static_cast<double>(out.liquid_px) / (static_cast<double>(frame.width) * frame.height);
-  if (regions.empty()) return out;
 
-  const detail::Component& target = regions.front();
-  out.found = true;
-  out.target_area_px = target.area_px;
-  out.centroid_px = {target.centroid_px.x, target.centroid_px.y};
-  const cv::Point t = config.target_point == "innermost"
-                          ? detail::InnermostPixelOf(labels, target)
-                          : detail::NearestPixelOf(labels, target, target.centroid_px);
-  out.target_px = {t.x, t.y};
-
-  // Local median first (the surface is tilted in view, so the region median
-  // is off by the tilt); the whole region's median when the window is a hole.
-  // Only the region's own pixels count, so a tube in front of the pool does not.
-  const int w = config.depth_window_px;
   const cv::Rect whole(0, 0, frame.width, frame.height);
-  double z = detail::MedianDepthOf(labels, target, frame, (2 * w + 1) * (2 * w + 1),
-                                   cv::Rect(t.x - w, t.y - w, 2 * w + 1, 2 * w + 1));
-  if (z <= 0.0) z = detail::MedianDepthOf(labels, target, frame, kRegionDepthSamples, whole);
-  if (z > 0.0) {
-    out.has_depth = true;
-    out.target_depth_m = z;
-    out.p_B_target = UnprojectToBase(calib, t.x, t.y, z);
+  const int w = config.depth_window_px;
+  for (const detail::Component& region : regions) {  // largest first
+    const cv::Point t = config.target_point == "innermost"
+                            ? detail::InnermostPixelOf(labels, region)
+                            : detail::NearestPixelOf(labels, region, region.centroid_px);
+    // Local median first (the surface is tilted in view, so the region median
+    // is off by the tilt); the whole region's median when the window is a hole.
+    // Only the region's own pixels count, so a tube in front of the pool does not.
+    double z = detail::MedianDepthOf(labels, region, frame, (2 * w + 1) * (2 * w + 1),
+                                     cv::Rect(t.x - w, t.y - w, 2 * w + 1, 2 * w + 1));
+    if (z <= 0.0) z = detail::MedianDepthOf(labels, region, frame, kRegionDepthSamples, whole);
+    const Eigen::Vector3d p_B = z > 0.0 ? UnprojectToBase(calib, t.x, t.y, z)
+                                        : Eigen::Vector3d::Zero();
+    bool excluded = false;
+    if (z > 0.0)  // a depth hole cannot be placed, so it is never excluded
+      for (const Eigen::Vector3d& q : exclude.p_B)
+        excluded = excluded || (q - p_B).norm() <= exclude.radius_m;
+    if (excluded) {
+      ++out.excluded_regions;
+      continue;
+    }
+    out.found = true;
+    out.target_area_px = region.area_px;
+    out.centroid_px = {region.centroid_px.x, region.centroid_px.y};
+    out.target_px = {t.x, t.y};
+    if (z > 0.0) {
+      out.has_depth = true;
+      out.target_depth_m = z;
+      out.p_B_target = p_B;
+    }
+    break;
   }
   return out;
 }

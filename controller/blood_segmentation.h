@@ -4,6 +4,7 @@
 // its centre from the mask lifted to 3-D with depth and calibration.
 
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -43,11 +44,20 @@ struct BloodSegmentationConfig {
   }
 };
 
+/// Places the decision unit has given up on (it could not remove the liquid
+/// there): a region whose target point lies within radius_m of one of them is
+/// skipped, and the next largest region becomes the target.
+struct TargetExclusion {
+  std::vector<Eigen::Vector3d> p_B;  ///< m, base frame
+  double radius_m = 0.0;             ///< m
+};
+
 struct BloodDetection {
   ImageMask liquid;          ///< every kept liquid region (cleaned)
   int liquid_px = 0;         ///< pixels in `liquid`
   double liquid_fraction = 0.0;  ///< liquid_px / image pixels
   int region_count = 0;      ///< kept regions
+  int excluded_regions = 0;  ///< kept regions skipped as targets (TargetExclusion)
   bool found = false;        ///< a target region exists
   int target_area_px = 0;
   Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();  ///< centroid of the target region
@@ -61,7 +71,9 @@ struct BloodDetection {
 ImageMask RedRatioMask(const Frame& frame, double red_ratio_threshold, int min_rgb_sum);
 
 /// The full blood pipeline on one frame. The frame must pass CheckFrame().
+/// Regions are tried largest first; excluded ones are counted, not targeted.
 BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
-                            const BloodSegmentationConfig& config);
+                            const BloodSegmentationConfig& config,
+                            const TargetExclusion& exclude = {});
 
 }  // namespace ctcr::controller

@@ -157,7 +157,10 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
     last_stamp_s_ = frame->stamp_s;
     d.stamp_s = frame->stamp_s;
     const std::string fault = CheckPlausible(*frame, config_);
-    if (fault.empty()) blood = SegmentBlood(*frame, calib_, config_.blood);
+    if (fault.empty())
+      blood = SegmentBlood(*frame, calib_, config_.blood,
+                           TargetExclusion{memory_.given_up_B,
+                                           config_.decision.give_up_radius_mm * 1e-3});
     if (!fault.empty()) {
       det.frame_status = FrameStatus::kImplausible;
       det.frame_problem = fault;
@@ -201,6 +204,7 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
     det.liquid_px = blood.liquid_px;
     det.liquid_fraction = blood.liquid_fraction;
     det.region_count = blood.region_count;
+    det.excluded_regions = blood.excluded_regions;
     det.liquid_found = blood.found;
     det.target_area_px = blood.target_area_px;
     det.target_px = blood.target_px;
@@ -220,6 +224,7 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
     obs.liquid_found = det.liquid_found;
     obs.target_has_depth = det.target_has_depth;
     obs.p_B_target = det.p_B_target;
+    obs.excluded_regions = blood.excluded_regions;
     obs.green_visible = det.green_visible;
     obs.yellow_visible = det.yellow_visible;
     obs.liquid_px_around_tip = det.liquid_px_around_tip;

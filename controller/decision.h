@@ -51,6 +51,7 @@ struct Detections {
   int liquid_px = 0;
   double liquid_fraction = 0.0;
   int region_count = 0;
+  int excluded_regions = 0;  ///< regions at given-up places (not targets)
   bool liquid_found = false;
   int target_area_px = 0;
   Eigen::Vector2d target_px = Eigen::Vector2d::Zero();

@@ -51,6 +51,20 @@ DecisionOutput EnterHoming(const DecisionConfig& c, const Observation& o, Decisi
   return GoHome(m, why + "; going home");
 }
 
+/// Records that the visit to the current target failed; returns a note for
+/// the reason when the place is now given up.
+std::string NoteFailedVisit(const DecisionConfig& c, DecisionMemory& m) {
+  if (!m.have_target) return "";
+  const double radius_m = c.give_up_radius_mm * 1e-3;
+  int visits = 1;
+  for (const Eigen::Vector3d& p : m.failed_visits_B)
+    if ((p - m.p_B_target).norm() <= radius_m) ++visits;
+  m.failed_visits_B.push_back(m.p_B_target);
+  if (visits < c.max_failed_visits) return "";
+  m.given_up_B.push_back(m.p_B_target);
+  return "; place given up after " + std::to_string(visits) + " failed visits";
+}
+
 DecisionOutput MoveTowardTarget(const DecisionConfig& c, const Observation& o, DecisionMemory& m,
                                 std::string prefix) {
   const Eigen::Vector3d p_B_approach = m.p_B_target - o.down_B * (c.hover_height_mm * 1e-3);
@@ -66,7 +80,8 @@ DecisionOutput MoveTowardTarget(const DecisionConfig& c, const Observation& o, D
   if (++m.move_steps > c.max_move_steps)
     return EnterHoming(c, o, m, false,
                        "target not reached in " + std::to_string(c.max_move_steps) +
-                           " steps (" + Mm(dist) + " left): unreachable");
+                           " steps (" + Mm(dist) + " left): unreachable" +
+                           NoteFailedVisit(c, m));
   return Step(m, delta, std::min(c.move_step_mm * 1e-3, dist),
               prefix + "moving to the liquid, " + Mm(dist) + " to the approach point");
 }
@@ -88,8 +103,12 @@ DecisionOutput Homing(const DecisionConfig& c, const Observation& o, DecisionMem
   ++m.confirm_count;
   if (m.confirm_count >= c.confirm_frames) {
     m.state = ControlState::kFinishSuction;
+    const std::string left =
+        o.excluded_regions > 0 ? " (only given-up places hold liquid: " +
+                                     std::to_string(o.excluded_regions) + " regions)"
+                               : "";
     return Hold(m, "no liquid in " + std::to_string(m.confirm_count) +
-                       " fresh frames at home: suction finished");
+                       " fresh frames at home" + left + ": suction finished");
   }
   return Hold(m, "no liquid at home, confirming (" + std::to_string(m.confirm_count) + "/" +
                      std::to_string(c.confirm_frames) + ")");
@@ -127,7 +146,8 @@ DecisionOutput SuctionHold(const DecisionConfig& c, const Observation& o, Decisi
   } else if (++m.stalled_hold_streak > c.max_stalled_hold_frames) {
     return EnterHoming(c, o, m, true,
                        "suction stalled: the liquid around the tip did not shrink for " +
-                           std::to_string(c.max_stalled_hold_frames) + " frames");
+                           std::to_string(c.max_stalled_hold_frames) + " frames" +
+                           NoteFailedVisit(c, m));
   }
   return Hold(m, why);
 }

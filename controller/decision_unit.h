@@ -11,6 +11,7 @@
 //   Homing --(at home, no liquid in N fresh frames)--> Finish Suction (final).
 
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -41,6 +42,12 @@ struct DecisionConfig {
   /// for this many frames: the sink cannot reach it from here (tip on the
   /// floor, liquid behind a rim): the region counts as done.
   int max_stalled_hold_frames = 45;
+  /// Visits to one place that end without clearing it (suction stalled, or the
+  /// approach point unreachable) before the place is given up: the target
+  /// selection skips it, and liquid left only there counts as none at home.
+  /// Without it a few particles the sink cannot reach keep a trial to its cap.
+  int max_failed_visits = 2;
+  double give_up_radius_mm = 2.0;       ///< failed visits this close count as one place (mm)
   bool rehome_between_regions = true;   ///< paper: home after each region; false: go straight on
 
   template <class A>
@@ -78,6 +85,10 @@ struct DecisionConfig {
       "Fresh frames to wait for the previous motion to finish before acting anyway");
     a("max_stalled_hold_frames", max_stalled_hold_frames, 1, 100000,
       "Suction holds without the liquid around the tip shrinking before the region counts as done");
+    a("max_failed_visits", max_failed_visits, 1, 100000,
+      "Visits to one place ending stalled or unreachable before the place is given up");
+    a("give_up_radius_mm", give_up_radius_mm, 0.01, 50.0,
+      "Failed visits this close count as one place; given-up places are skipped (mm)");
     a("rehome_between_regions", rehome_between_regions,
       "Go home after each region (paper); false: lift and go straight to the next region");
   }
@@ -93,6 +104,7 @@ struct Observation {
   bool liquid_found = false;
   bool target_has_depth = false;
   Eigen::Vector3d p_B_target = Eigen::Vector3d::Zero();  ///< m
+  int excluded_regions = 0;  ///< liquid regions skipped because their place was given up
   // Tip.
   bool green_visible = false;
   bool yellow_visible = false;
@@ -118,6 +130,8 @@ struct DecisionMemory {
   int hold_best_px = 0;        ///< fewest liquid px around the tip during those holds
   int move_steps = 0;
   bool home_commanded = false; ///< the last motion command was go-home
+  std::vector<Eigen::Vector3d> failed_visits_B;  ///< targets of visits that failed, m
+  std::vector<Eigen::Vector3d> given_up_B;       ///< places given up (TargetExclusion), m
   // Counters for the trial record (never reset).
   int actions = 0;             ///< kStep and kGoHome commands issued
   int homing_count = 0;        ///< entries into Homing after the start

@@ -63,6 +63,34 @@ TEST(BloodSegmentation, LargestRegionIsTheTarget) {
   EXPECT_GE(IntersectionOverUnion(b.liquid, f.liquid), kMinDiscIoU);
 }
 
+TEST(BloodSegmentation, GivenUpPlacesAreSkippedForTheNextRegion) {
+  SyntheticScene s;
+  s.liquid.push_back(LiquidDisc{-0.008, 0.100, 0.002, 0.016, true});  // small
+  s.liquid.push_back(LiquidDisc{0.006, 0.085, 0.004, 0.018, true});   // large
+  const auto f = Paint(s, 0.0);
+  const BloodDetection all = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{});
+  ASSERT_TRUE(all.found);
+  // The large region's place given up: the small one is the target.
+  const TargetExclusion large{{all.p_B_target}, 1.0e-3};
+  const BloodDetection b = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{}, large);
+  ASSERT_TRUE(b.found);
+  EXPECT_EQ(b.excluded_regions, 1);
+  EXPECT_EQ(b.region_count, 2);
+  EXPECT_NEAR(b.p_B_target.x(), 0.016, 1e-6);
+  EXPECT_NEAR(b.p_B_target.y(), -0.008, kLiftTol_m);
+  EXPECT_NEAR(b.p_B_target.z(), 0.100, kLiftTol_m);
+  // Both given up: no target, but the liquid is still reported.
+  TargetExclusion both = large;
+  both.p_B.push_back(b.p_B_target);
+  const BloodDetection none = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{}, both);
+  EXPECT_FALSE(none.found);
+  EXPECT_EQ(none.excluded_regions, 2);
+  EXPECT_EQ(none.liquid_px, all.liquid_px);
+  // A place farther than the radius from every target excludes nothing.
+  const TargetExclusion far{{all.p_B_target + Eigen::Vector3d(0, 0.003, 0)}, 1.0e-3};
+  EXPECT_EQ(SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{}, far).excluded_regions, 0);
+}
+
 TEST(BloodSegmentation, SpecklesAndTinyRegionsAreDropped) {
   SyntheticScene s;
   auto f = Paint(s, 0.0);

@@ -255,6 +255,59 @@ TEST(DecisionUnit, SuctionHoldThatRemovesNothingGivesTheRegionUp) {
   EXPECT_NE(out.reason.find("suction stalled"), std::string::npos) << out.reason;
 }
 
+/// Runs one stalled Suction visit at the memory's target until it homes.
+DecisionOutput StallUntilHoming(const DecisionConfig& c, DecisionMemory& m) {
+  DecisionOutput out;
+  for (int frames = 0; frames < 1000; ++frames) {
+    out = Decide(c, InLiquid(false, true, 100), m);
+    if (out.state != ControlState::kSuctionLiquid) break;
+  }
+  return out;
+}
+
+TEST(DecisionUnit, RepeatedlyFailedPlaceIsGivenUpAndFinishes) {
+  DecisionConfig c;
+  c.max_stalled_hold_frames = 3;
+  c.max_failed_visits = 2;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  const Eigen::Vector3d p_B_place = m.p_B_target;
+  // First failed visit: counted, not yet given up.
+  DecisionOutput out = StallUntilHoming(c, m);
+  ASSERT_EQ(out.state, ControlState::kHoming);
+  EXPECT_EQ(m.failed_visits_B.size(), 1u);
+  EXPECT_TRUE(m.given_up_B.empty());
+  // Back to the same place (within the radius): the second failure gives it up.
+  m.state = ControlState::kSuctionLiquid;
+  m.have_target = true;
+  m.p_B_target = p_B_place + Eigen::Vector3d(0.0, 0.5 * c.give_up_radius_mm * 1e-3, 0.0);
+  out = StallUntilHoming(c, m);
+  ASSERT_EQ(out.state, ControlState::kHoming);
+  ASSERT_EQ(m.given_up_B.size(), 1u);
+  EXPECT_NE(out.reason.find("given up after 2 failed visits"), std::string::npos) << out.reason;
+  // At home the vision skips the place (controller), so only excluded liquid is
+  // left: Finish Suction after the confirm frames, and the reason says why.
+  Observation home = AtHome();
+  home.excluded_regions = 1;
+  for (int i = 0; i < c.confirm_frames; ++i) out = Decide(c, home, m);
+  EXPECT_EQ(out.state, ControlState::kFinishSuction);
+  EXPECT_NE(out.reason.find("given-up places"), std::string::npos) << out.reason;
+}
+
+TEST(DecisionUnit, FailedVisitsAtDifferentPlacesAreNotGivenUp) {
+  DecisionConfig c;
+  c.max_stalled_hold_frames = 3;
+  c.max_failed_visits = 2;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  const Eigen::Vector3d p_B_first = m.p_B_target;
+  StallUntilHoming(c, m);
+  m.state = ControlState::kSuctionLiquid;
+  m.have_target = true;
+  m.p_B_target = p_B_first + Eigen::Vector3d(0.0, 2.0 * c.give_up_radius_mm * 1e-3, 0.0);
+  StallUntilHoming(c, m);
+  EXPECT_EQ(m.failed_visits_B.size(), 2u);
+  EXPECT_TRUE(m.given_up_B.empty());
+}
+
 TEST(DecisionUnit, SuctionOnlyYellowHoldsAndSucks) {
   DecisionConfig c;
   DecisionMemory m = InState(ControlState::kSuctionLiquid);
