@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <string>
 
 namespace {
 using namespace ctcr::engine::render;
@@ -89,8 +90,12 @@ RenderScene BowlScene() {
   return scene;
 }
 
+// Args: labels (0/1), cull hidden particles (0/1; 0 is the reference that
+// draws all of them).
 void BM_RenderBowl(benchmark::State& state) {
-  Renderer renderer;
+  RenderConfig config;
+  config.liquid_cull_hidden = state.range(1) != 0;
+  Renderer renderer(config);
   const RenderScene scene = BowlScene();
   const CameraModel cam =
       MakePaperCamera(PaperCameraConfig{}, Eigen::Vector3d(0, 0, -0.005), Eigen::Vector3d::UnitX());
@@ -106,9 +111,16 @@ void BM_RenderBowl(benchmark::State& state) {
   }
   state.counters["particles"] = static_cast<double>(scene.liquids[0].p_W.size());
   if (req.labels) state.counters["liquid_px"] = static_cast<double>(liquid_px);
-  state.SetLabel(req.labels ? "rgb+depth+labels" : "rgb+depth");
+  state.SetLabel(std::string(req.labels ? "rgb+depth+labels" : "rgb+depth") +
+                 (config.liquid_cull_hidden ? "" : ", all particles drawn"));
 }
-BENCHMARK(BM_RenderBowl)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderBowl)
+    ->ArgNames({"labels", "cull"})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

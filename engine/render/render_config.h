@@ -50,6 +50,10 @@ struct RenderConfig {
   /// multiple of the particle radius; 0 = off.
   double liquid_smoothing_scale = 2.0;
   int liquid_smoothing_max_px = 6;  ///< cap of the smoothing half-width, px
+  /// Skip the liquid particles that nearer ones hide at every pixel they could
+  /// reach (most of a pool: the liquid is opaque). The frame is bit-identical
+  /// either way; false draws every particle (the reference, and slower).
+  bool liquid_cull_hidden = true;
   std::array<double, 3> tube_rgb = {0.62, 0.63, 0.66};  ///< metallic grey
   double tube_specular = 0.9;
   double tube_shininess = 60.0;
@@ -79,6 +83,8 @@ struct RenderConfig {
       "Screen-space liquid depth smoothing radius / particle radius (0 = off)");
     a("liquid_smoothing_max_px", liquid_smoothing_max_px, 0, 32,
       "Largest smoothing half-width (px)");
+    a("liquid_cull_hidden", liquid_cull_hidden,
+      "Skip liquid particles hidden by nearer ones (same frame, faster; false draws all)");
     a("tube_rgb", tube_rgb, 0.0, 1.0, "Tube colour (metallic)");
     a("tube_specular", tube_specular, 0.0, 4.0, "Tube highlight weight");
     a("tube_shininess", tube_shininess, 1.0, 1000.0, "Tube Blinn-Phong exponent");

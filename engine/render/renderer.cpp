@@ -1,6 +1,7 @@
 #include "engine/render/renderer.h"
 
 #include "engine/render/gl_context.h"
+#include "engine/render/liquid_cull.h"
 #include "engine/render/sensor_noise.h"
 #include "engine/render/shaders.h"
 #include "engine/render/tube_mesh.h"
@@ -72,6 +73,10 @@ struct Renderer::Impl {
   GLuint tex_liquid_z = 0, tex_liquid_depth = 0, tex_smooth[2] = {0, 0};
   std::map<const TriMesh*, GpuMesh> meshes;
   detail::TubeMesh tube_mesh;  // reused buffer
+  detail::LiquidCuller culler;  // reused buffers
+  std::vector<detail::LiquidCullInput> cull_in;
+  std::vector<std::vector<Eigen::Vector3f>> drawn_p_W;  // per liquid: the particles drawn
+  GLint max_point_size = 1;
 
   explicit Impl(const RenderConfig& c) : config(c) {
     const GlFunctions& gl = ctx.gl();
@@ -85,6 +90,9 @@ struct Renderer::Impl {
     gl.glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &rb_max);
     gl.glGetIntegerv(GL_MAX_VIEWPORT_DIMS, vp);
     max_size = std::min({tex_max, rb_max, vp[0], vp[1]});
+    GLint point_range[2] = {1, 1};
+    gl.glGetIntegerv(GL_POINT_SIZE_RANGE, point_range);
+    max_point_size = std::max(1, point_range[1]);
 
     gl.glGenVertexArrays(1, &vao_empty);
     // Liquid point sprites: one centre per vertex.
@@ -369,17 +377,33 @@ struct Renderer::Impl {
                    static_cast<float>(k.cx), static_cast<float>(k.cy));
     gl.glEnable(GL_PROGRAM_POINT_SIZE);
     gl.glBindVertexArray(vao_impostor);
-    for (const LiquidParticles& liq : scene.liquids) {
-      if (liq.p_W.empty()) continue;
-      if (!(liq.radius_m > 0.0f) || !std::isfinite(liq.radius_m))
+    for (const LiquidParticles& liq : scene.liquids)
+      if (!liq.p_W.empty() && (!(liq.radius_m > 0.0f) || !std::isfinite(liq.radius_m)))
         throw std::invalid_argument("RenderScene.liquids: radius_m = " +
                                     std::to_string(liq.radius_m) + " must be > 0");
+    if (config.liquid_cull_hidden) {
+      cull_in.clear();
+      for (const LiquidParticles& liq : scene.liquids)
+        cull_in.push_back({&liq.p_W, liq.radius_m * config.liquid_radius_scale});
+      detail::LiquidCullView view;
+      view.k = k;
+      view.X_C_W = X_C_W;
+      view.near_m = config.near_m;
+      view.far_m = config.far_m;
+      view.max_point_size_px = max_point_size;
+      culler.Cull(cull_in, view, drawn_p_W);
+    }
+    for (std::size_t s = 0; s < scene.liquids.size(); ++s) {
+      const LiquidParticles& liq = scene.liquids[s];
+      if (liq.p_W.empty()) continue;
       const double r = liq.radius_m * config.liquid_radius_scale;
       max_r = std::max(max_r, r);
+      const std::vector<Eigen::Vector3f>& drawn = config.liquid_cull_hidden ? drawn_p_W[s] : liq.p_W;
+      if (drawn.empty()) continue;
       const Eigen::Matrix3f R = X_C_W.linear().cast<float>();
       const Eigen::Vector3f t = X_C_W.translation().cast<float>();
       const float f = static_cast<float>(std::max(k.fx, k.fy)), rf = static_cast<float>(r);
-      for (const Eigen::Vector3f& p_W : liq.p_W) {
+      for (const Eigen::Vector3f& p_W : drawn) {
         const Eigen::Vector3f c = R * p_W + t;
         if (!c.allFinite())
           throw std::invalid_argument("RenderScene.liquids: a particle position is not finite");
@@ -395,9 +419,9 @@ struct Renderer::Impl {
       }
       gl.glUniform1f(U(prog_impostor, "u_radius"), static_cast<float>(r));
       gl.glBindBuffer(GL_ARRAY_BUFFER, vbo_centres);
-      gl.glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(liq.p_W.size() * 3 * sizeof(float)),
-                      liq.p_W.data(), GL_STREAM_DRAW);
-      gl.glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(liq.p_W.size()));
+      gl.glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(drawn.size() * 3 * sizeof(float)),
+                      drawn.data(), GL_STREAM_DRAW);
+      gl.glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(drawn.size()));
     }
     return max_r;
   }
