@@ -9,3 +9,6 @@ target_include_directories(ctcr_fluid PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctcr_fluid PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)
 
 add_project_bench(bench_fluid SOURCES bench/bench_fluid.cpp LIBS ctcr::fluid)
+# Stability / cost probe (plain program): chooses dt_max by measurement (README).
+add_executable(fluid_probe bench/fluid_probe.cpp)
+target_link_libraries(fluid_probe PRIVATE ctcr::fluid)

@@ -1,0 +1,178 @@
+// Stability and cost probe for the fluid solver (not a test): runs one bench scene
+// for a number of 4 ms world steps with a chosen dt_max / CFL and prints, per step
+// block, density errors, sub-steps, iterations and speed, then CPU time per thread.
+// Used to choose the default dt_max (fluid/README.md, "Benchmark").
+//   ./build-fluid/fluid/fluid_probe --scene bowl --dt_max_ms 2 --steps 250
+// Scenes: box05 (3 cm box, 1.41 mL, 0.5 mm), box025 (same, 0.25 mm), bowl (r 1.3 cm,
+// 1.5 mL, 0.5 mm), slosh (the bowl tilted and shaken: a moving-boundary case).
+
+#include <sys/resource.h>
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "fluid/fluid.h"
+#include "fluid/seeding.h"
+#include "fluid/shapes.h"
+
+namespace {
+using namespace ctcr::fluid;
+
+struct Scene {
+  std::unique_ptr<FluidModel> model;
+  FluidState state;
+};
+
+double ThreadCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+double ProcessCpuS() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+Scene MakeScene(const std::string& name, FluidParams p) {
+  Scene s;
+  if (name == "box05" || name == "box025") {
+    p.particle_spacing_m = name == "box05" ? 5e-4 : 2.5e-4;
+    const double L = 0.03;
+    BoxCavitySdf box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(L, L, L), true};
+    RigidBoundaryDesc d{"box", box, Eigen::Vector3d::Constant(-2e-3),
+                        Eigen::Vector3d(L + 2e-3, L + 2e-3, L + 2e-3), 0.0};
+    s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
+    SeedRequest r{box, Eigen::Vector3d::Zero(), Eigen::Vector3d(L, L, L)};
+    r.spacing_m = p.particle_spacing_m;
+    r.target_volume_m3 = 1.41e-6;
+    s.state = MakeState(*s.model, SeedLattice(r).positions_W);
+  } else {
+    p.particle_spacing_m = 5e-4;
+    const double R = 0.013;
+    BowlSdf bowl{Eigen::Vector3d(0, 0, 0), R};
+    RigidBoundaryDesc d{"bowl", bowl, Eigen::Vector3d(-R - 2e-3, -R - 2e-3, -R - 2e-3),
+                        Eigen::Vector3d(R + 2e-3, R + 2e-3, 4e-3), 0.0};
+    s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
+    SeedRequest r{bowl, Eigen::Vector3d::Constant(-R), Eigen::Vector3d(R, R, 0.0)};
+    r.spacing_m = p.particle_spacing_m;
+    r.target_volume_m3 = 1.5e-6;
+    s.state = MakeState(*s.model, SeedLattice(r).positions_W);
+  }
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scene = "bowl";
+  double dt_max_ms = 0.5, cfl = 0.4, world_ms = 4.0;
+  int steps = 100, threads = 2, every = 25, settle = 0;
+  double clearance = -1.0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i], v = argv[i + 1];
+    if (k == "--scene") scene = v;
+    else if (k == "--dt_max_ms") dt_max_ms = std::atof(v.c_str());
+    else if (k == "--cfl") cfl = std::atof(v.c_str());
+    else if (k == "--world_ms") world_ms = std::atof(v.c_str());
+    else if (k == "--steps") steps = std::atoi(v.c_str());
+    else if (k == "--threads") threads = std::atoi(v.c_str());
+    else if (k == "--every") every = std::atoi(v.c_str());
+    else if (k == "--settle_steps") settle = std::atoi(v.c_str());
+    else if (k == "--clearance") clearance = std::atof(v.c_str());
+    else {
+      std::fprintf(stderr, "unknown option %s\n", k.c_str());
+      return 2;
+    }
+  }
+  FluidParams p = BloodParams();
+  p.thread_count = threads;
+  p.cfl_number = cfl;
+  p.dt_max_s = dt_max_ms * 1e-3;
+  if (clearance >= 0.0) p.wall_clearance_factor = clearance;
+  Scene sc = MakeScene(scene, p);
+  RelaxSeededState(*sc.model, sc.state, 10);
+  const bool slosh = scene == "slosh";
+  StepInputs in;
+  in.dt_s = world_ms * 1e-3;
+  if (settle > 0) {  // settle at a 0.5 ms cap first, then go on with the chosen cap
+    FluidParams q = p;
+    q.dt_max_s = 5e-4;
+    Scene small = MakeScene(scene, q);
+    small.state = sc.state;
+    for (int k = 0; k < settle; ++k) Step(*small.model, small.state, in);
+    sc.state = small.state;
+  }
+  std::printf("scene %s particles %lld dt_max %.2f ms cfl %.2f threads %d\n", scene.c_str(),
+              static_cast<long long>(sc.state.size()), dt_max_ms, cfl, threads);
+  double cpu_main = 0, cpu_all = 0, wall = 0, psteps = 0, dt_sum = 0, worst = 0;
+  int64_t subs = 0, iters = 0;
+  double blk_max = 0, blk_mean = 0, blk_v = 0;
+  int blk_iters = 0, blk_subs = 0;
+  for (int k = 0; k < steps; ++k) {
+    if (slosh) {  // rock the bowl +-10 degrees about x at 2 Hz
+      const double t = (k + 1) * in.dt_s, a = 0.1745 * std::sin(2 * M_PI * 2.0 * t);
+      BoundaryPose pose;
+      pose.X_W_body = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX());
+      pose.w_W = Eigen::Vector3d(0.1745 * 2 * M_PI * 2.0 * std::cos(2 * M_PI * 2.0 * t), 0, 0);
+      in.bodies = {pose};
+    }
+    const double c0 = ThreadCpuS(), a0 = ProcessCpuS();
+    const auto t0 = std::chrono::steady_clock::now();
+    const StepResult r = Step(*sc.model, sc.state, in);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    cpu_main += ThreadCpuS() - c0;
+    cpu_all += ProcessCpuS() - a0;
+    if (r.status != FluidStatus::kOk) {
+      std::printf("step %d status %s: %s\n", k, ToString(r.status), r.message.c_str());
+      return 1;
+    }
+    psteps += double(r.particles) * r.substeps;
+    subs += r.substeps;
+    iters += r.solver_iterations;
+    dt_sum += r.mean_dt_s * r.substeps;
+    blk_max = std::max(blk_max, r.max_density_error);
+    blk_mean = std::max(blk_mean, r.mean_density_error);
+    blk_v = std::max(blk_v, r.max_speed_m_per_s);
+    blk_iters += r.solver_iterations;
+    blk_subs += r.substeps;
+    if (k >= 25) worst = std::max(worst, r.max_density_error);
+    if ((k + 1) % every == 0) {
+      // Where the densest particle sits (density is from the last sub-step's start).
+      const auto& rho = sc.state.density_kg_per_m3;
+      int64_t im = 0;
+      for (int64_t i = 1; i < int64_t(rho.size()); ++i)
+        if (rho[i] > rho[im]) im = i;
+      std::printf(
+          "t %.3f s  max_err %.4f  mean_err %.5f  vmax %.3f m/s  subs %d  iters/sub %.1f  "
+          "densest at (%.2f %.2f %.2f) mm\n",
+          (k + 1) * in.dt_s, blk_max, blk_mean, blk_v, blk_subs, double(blk_iters) / blk_subs,
+          1e3 * sc.state.x[im], 1e3 * sc.state.y[im], 1e3 * sc.state.z[im]);
+      blk_max = blk_mean = blk_v = 0;
+      blk_iters = blk_subs = 0;
+    }
+  }
+  double load[3] = {0, 0, 0};
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = -1;
+    std::fclose(f);
+  }
+  const double sim = steps * in.dt_s;
+  std::printf(
+      "RESULT scene %s dt_max %.2f ms: mean dt %.3f ms, iters/sub %.2f, worst max_err after "
+      "0.1 s %.4f\n  us/particle-step: main-thread CPU %.3f, process CPU %.3f (sum of threads), "
+      "wall %.3f\n  s per sim s: main-thread CPU %.2f, process CPU %.2f, wall %.2f  "
+      "(load average %.2f %.2f %.2f)\n",
+      scene.c_str(), dt_max_ms, 1e3 * dt_sum / double(subs), double(iters) / double(subs), worst,
+      1e6 * cpu_main / psteps, 1e6 * cpu_all / psteps, 1e6 * wall / psteps, cpu_main / sim,
+      cpu_all / sim, wall / sim, load[0], load[1], load[2]);
+  return 0;
+}
