@@ -11,6 +11,8 @@ PACKAGES=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   # configuration, CLI, tests, benchmarks
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
+  # trial videos (ffmpeg CLI; its ffprobe checks them in the tests)
+  ffmpeg
   # notebooks (run under Debian's own python3)
   python3 python3-nbformat python3-nbconvert jupyter-nbconvert python3-ipykernel
   python3-matplotlib python3-pandas

@@ -7,9 +7,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 
 namespace ctcr::engine::render {
@@ -129,13 +129,31 @@ void DatasetWriter::WriteManifest() const {
 }
 
 bool DatasetWriter::WriteVideo(double fps) const {
-  if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0) return false;
-  const std::string cmd = "ffmpeg -loglevel error -y -framerate " + std::to_string(fps) + " -i '" +
-                          (fs::path(folder_) / "rgb" / "%06d.png").string() +
-                          "' -pix_fmt yuv420p '" + (fs::path(folder_) / "video.mp4").string() + "'";
-  if (std::system(cmd.c_str()) != 0)
-    throw std::runtime_error("DatasetWriter::WriteVideo: ffmpeg failed: " + cmd);
-  return true;
+  VideoOptions options;
+  options.fps = fps;
+  return !WriteVideo(options).empty();
+}
+
+std::string DatasetWriter::WriteVideo(const VideoOptions& options) const {
+  if (manifest_.frames.empty() || FindProgram(options.program).empty()) return "";
+  const fs::path path =
+      fs::path(folder_) / (options.codec == VideoCodec::kMjpeg ? "video.avi" : "video.mp4");
+  std::unique_ptr<VideoWriter> video;
+  cv::Mat rgb;
+  for (const DatasetFrameRecord& r : manifest_.frames) {
+    const fs::path png = fs::path(folder_) / r.rgb;
+    const cv::Mat bgr = cv::imread(png.string(), cv::IMREAD_COLOR);
+    if (bgr.empty()) throw std::runtime_error("DatasetWriter::WriteVideo: cannot read " + png.string());
+    if (!video) video = std::make_unique<VideoWriter>(path.string(), bgr.cols, bgr.rows, options);
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    RenderOutput frame;
+    frame.width = rgb.cols;
+    frame.height = rgb.rows;
+    frame.rgb.assign(rgb.data, rgb.data + rgb.total() * 3);
+    video->Add(frame);  // throws on a frame of another size
+  }
+  video->Close();
+  return path.string();
 }
 
 DatasetManifest ReadDatasetManifest(const std::string& folder) {

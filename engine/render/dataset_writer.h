@@ -12,10 +12,12 @@
 //                                      "X_B_camera": [16, row-major],
 //                                      "joints": [alpha_i, alpha_m, alpha_o (rad),
 //                                                 beta_i, beta_m, beta_o (m)] } ] }
+//   video.mp4          optional, WriteVideo(): the RGB frames as H.264
 // The manifest is rewritten atomically (temp file + rename) after every frame,
 // so a reader never sees a half-written one.
 
 #include "engine/render/render_types.h"
+#include "engine/render/video_writer.h"
 
 #include <array>
 #include <string>
@@ -59,10 +61,15 @@ class DatasetWriter {
   int frame_count() const { return static_cast<int>(manifest_.frames.size()); }
   const std::string& folder() const { return folder_; }
 
-  /// Encodes the rgb/ frames as folder/video.mp4 with ffmpeg when it is on
-  /// PATH. Returns false (and writes nothing) when ffmpeg is missing.
-  /// @throws std::runtime_error if ffmpeg runs and fails.
+  /// Encodes the rgb/ frames written so far, in order, as folder/video.mp4
+  /// (H.264) at `fps` through the ffmpeg program (see video_writer.h).
+  /// Returns false, writing nothing, when ffmpeg is not on PATH (the PNGs
+  /// stay the record; tools/bootstrap.sh installs ffmpeg) or there is no frame.
+  /// @throws std::runtime_error if a frame cannot be read back or ffmpeg fails.
   bool WriteVideo(double fps) const;
+  /// As above with the codec and encoder given: folder/video.mp4 for H.264,
+  /// folder/video.avi for Motion JPEG. @return the file written, "" when not.
+  std::string WriteVideo(const VideoOptions& options) const;
 
  private:
   void WriteManifest() const;

@@ -8,3 +8,5 @@ add_project_test(test_render_dataset SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_rend
                  LIBS ctcr::engine LABELS unit TIMEOUT 60)
 add_project_test(test_render_liquid_cull SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_render_liquid_cull.cpp
                  LIBS ctcr::engine LABELS physics TIMEOUT 120)
+add_project_test(test_render_video SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_render_video.cpp
+                 LIBS ctcr::engine LABELS unit TIMEOUT 60)
