@@ -58,6 +58,10 @@ struct RenderConfig {
   double tube_specular = 0.9;
   double tube_shininess = 60.0;
   int tube_sides = 24;  ///< facets around a tube (shading is smooth)
+  /// Skip the back faces of closed, consistently oriented meshes (the
+  /// phantoms) when the eye is outside them: they cannot show, and a software
+  /// rasteriser pays for every triangle. false draws them (the reference).
+  bool cull_closed_back_faces = true;
   std::array<double, 3> green_rgb = {0.10, 0.75, 0.20};
   std::array<double, 3> yellow_rgb = {0.95, 0.85, 0.10};
   double green_ring_offset_mm = 0.0;  ///< tip -> start of the green ring, mm of arc
@@ -89,6 +93,8 @@ struct RenderConfig {
     a("tube_specular", tube_specular, 0.0, 4.0, "Tube highlight weight");
     a("tube_shininess", tube_shininess, 1.0, 1000.0, "Tube Blinn-Phong exponent");
     a("tube_sides", tube_sides, 6, 128, "Facets around the tube");
+    a("cull_closed_back_faces", cull_closed_back_faces,
+      "Skip back faces of closed meshes seen from outside (same frame, faster; false draws all)");
     a("green_rgb", green_rgb, 0.0, 1.0, "Green (distal) marker colour");
     a("yellow_rgb", yellow_rgb, 0.0, 1.0, "Yellow (proximal) marker colour");
     a("green_ring_offset_mm", green_ring_offset_mm, 0.0, 100.0,

@@ -49,10 +49,36 @@ void Rgb(const GlFunctions& gl, GLint loc, const std::array<double, 3>& c) {
   gl.glUniform3f(loc, static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]));
 }
 
+/// +1 if the mesh is closed and consistently oriented with faces counter-
+/// clockwise seen from outside (every directed edge once, its reverse once,
+/// positive volume), -1 if so but facing inward, 0 otherwise (open, non-
+/// manifold, degenerate, or vertices split along edges).
+int ClosedOrientation(const TriMesh& m) {
+  if (m.triangles.empty()) return 0;
+  std::vector<std::uint64_t> edges;
+  edges.reserve(3 * m.triangles.size());
+  double volume6 = 0.0;
+  for (const auto& t : m.triangles) {
+    if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) return 0;
+    for (int e = 0; e < 3; ++e)
+      edges.push_back(std::uint64_t{t[e]} << 32 | t[(e + 1) % 3]);
+    const Eigen::Vector3d a = m.vertices_M[t[0]].cast<double>(), b = m.vertices_M[t[1]].cast<double>(),
+                          c = m.vertices_M[t[2]].cast<double>();
+    volume6 += a.dot(b.cross(c));
+  }
+  std::sort(edges.begin(), edges.end());
+  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return 0;
+  for (std::uint64_t e : edges)
+    if (!std::binary_search(edges.begin(), edges.end(), (e << 32) | (e >> 32))) return 0;
+  return volume6 > 0.0 ? 1 : (volume6 < 0.0 ? -1 : 0);
+}
+
 struct GpuMesh {
   GLuint vao = 0, vbo = 0, ebo = 0;
   GLsizei index_count = 0;
   bool has_normals = false;
+  int orientation = 0;  ///< ClosedOrientation: back faces of a closed mesh can be culled
+  Eigen::AlignedBox3d box_M;  ///< bounds of the vertices, m
   std::shared_ptr<const TriMesh> keep;  // holds the key alive, so no pointer reuse
   bool used = false;
 };
@@ -234,6 +260,8 @@ struct Renderer::Impl {
     GpuMesh g;
     g.keep = mesh;
     g.has_normals = normals;
+    g.orientation = ClosedOrientation(m);
+    for (const Eigen::Vector3f& p : m.vertices_M) g.box_M.extend(p.cast<double>());
     g.index_count = static_cast<GLsizei>(3 * m.triangles.size());
     std::vector<float> buf;
     buf.reserve(nv * 6);
@@ -279,7 +307,26 @@ struct Renderer::Impl {
     ctx.gl().glUniform3f(U(prog, "u_light"), L.x(), L.y(), L.z());
   }
 
-  void DrawSolids(const RenderScene& scene, const Eigen::Isometry3d& X_C_W, const Mat4f& clip) {
+  /// Front-face winding for culling the back faces of `g` placed at X_C_M,
+  /// or 0 where they may show. The back faces of a closed mesh hide behind
+  /// its front faces for any eye outside the mesh, unless the near plane
+  /// cuts the mesh open: so only for an eye farther from the mesh's box than
+  /// the near plane's corners (then nothing changes but the work, except a
+  /// tie exactly on a silhouette edge). Window y runs along image rows, a
+  /// mirror of the camera's view: faces counter-clockwise from outside come
+  /// out clockwise in window coordinates.
+  GLenum FrontFace(const GpuMesh& g, const Eigen::Isometry3d& X_C_M, const CameraIntrinsics& k) const {
+    if (!config.cull_closed_back_faces || g.orientation == 0 || g.box_M.isEmpty()) return 0;
+    const double tx = 0.5 * k.width / k.fx + 1.0, ty = 0.5 * k.height / k.fy + 1.0;
+    const double near_reach = config.near_m * std::sqrt(1.0 + tx * tx + ty * ty);
+    const Eigen::Vector3d p_M_eye = X_C_M.inverse().translation();
+    if (g.box_M.exteriorDistance(p_M_eye) <= 2.0 * near_reach) return 0;
+    const bool mirrored = X_C_M.linear().determinant() < 0.0;
+    return (g.orientation > 0) != mirrored ? GL_CW : GL_CCW;
+  }
+
+  void DrawSolids(const RenderScene& scene, const Eigen::Isometry3d& X_C_W, const Mat4f& clip,
+                  const CameraIntrinsics& k) {
     const GlFunctions& gl = ctx.gl();
     const RenderConfig& c = config;
     gl.glUseProgram(prog_surface);
@@ -315,7 +362,14 @@ struct Renderer::Impl {
         SetMaterial(prog_surface, c.phantom_rgb, 0.3, 0.7, 0.08, 12.0);
       }
       gl.glBindVertexArray(g.vao);
+      const GLenum front = FrontFace(g, X_C_W * inst.X_W_mesh, k);
+      if (front != 0) {
+        gl.glEnable(GL_CULL_FACE);
+        gl.glCullFace(GL_BACK);
+        gl.glFrontFace(front);
+      }
       gl.glDrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
+      gl.glDisable(GL_CULL_FACE);
     }
 
     // Tubes, one draw per body so each can switch its markers on or off.
@@ -469,7 +523,7 @@ struct Renderer::Impl {
     gl.glClearBufferfv(GL_COLOR, 1, zero4);
     gl.glClearBufferfv(GL_COLOR, 2, zero4);
     gl.glClearBufferfv(GL_DEPTH, 0, &one);
-    DrawSolids(scene, X_C_W, clip);
+    DrawSolids(scene, X_C_W, clip, k);
     // Liquid front surface (nearest sphere per pixel).
     gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_liquid);
     gl.glClearBufferfv(GL_COLOR, 0, zero4);

@@ -2,6 +2,8 @@
 // markers, determinism, sensor effects and clear errors.
 #include "engine/render/paper_camera.h"
 #include "engine/render/renderer.h"
+#include "scenes/phantom.h"
+#include "scenes/scenario.h"
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -299,6 +301,82 @@ TEST(Render, SameSceneRendersBitIdentically) {
   RenderOutput no_labels = a.Render(s.scene, s.k, s.X_W_C, RenderRequest{false});
   EXPECT_TRUE(no_labels.labels.empty());
   EXPECT_EQ(no_labels.rgb, o1.rgb);
+}
+
+// The Bowl phantom's closed mesh (coarser than the world's, same topology).
+std::shared_ptr<TriMesh> PhantomMesh(bool flip_faces) {
+  const scenes::Phantom phantom(scenes::LoadScenario("bowl").phantom);
+  const scenes::TriangleMesh m = phantom.Mesh(0.75e-3);
+  auto out = std::make_shared<TriMesh>();
+  for (const auto& v : m.vertices) out->vertices_M.push_back(v.cast<float>());
+  for (const auto& t : m.triangles)
+    out->triangles.push_back({std::uint32_t(t[0]), std::uint32_t(flip_faces ? t[2] : t[1]),
+                              std::uint32_t(flip_faces ? t[1] : t[2])});
+  return out;
+}
+
+// Where a front and a back face meet on a silhouette fold, the two are at
+// the same depth to rounding and the reference may show either (shaded by its
+// own normal); culling shows the front one. That is one pixel here and there
+// (at most 1 in these 30 views when measured), at equal depth to ~1e-6 m.
+constexpr int kFoldTiePixels = 3;
+constexpr double kFoldTieDepth_m = 1e-5;
+
+TEST(Render, CullingBackFacesOfClosedMeshesChangesOnlyFoldTies) {
+  RenderConfig all;
+  all.cull_closed_back_faces = false;
+  Renderer culled{RenderConfig{}}, reference(all);
+  const CameraIntrinsics k = PaperIntrinsics(PaperCameraConfig{});
+  Eigen::Isometry3d mirror = Eigen::Isometry3d::Identity();
+  mirror.linear() = Eigen::Vector3d(1.0, -1.0, 1.0).asDiagonal();  // a reflection flips the winding
+  Eigen::Isometry3d turned = Eigen::Isometry3d::Identity();
+  turned.rotate(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()));
+  turned.translation() << 0.002, -0.001, 0.0;
+  int frames = 0;
+  for (bool flip : {false, true}) {       // outward and inward-facing triangles
+    const auto mesh = PhantomMesh(flip);
+    for (const Eigen::Isometry3d& X_W_M : {Eigen::Isometry3d::Identity(), turned, mirror}) {
+      // Eyes: the paper's view, a grazing one, one inside the cavity and one
+      // inside the solid (where back faces are what shows), and one whose
+      // near plane cuts the cube open.
+      std::vector<Eigen::Isometry3d> eyes;
+      for (double tilt : {-20.0, -75.0}) {
+        PaperCameraConfig pc;
+        pc.tilt_deg = tilt;
+        eyes.push_back(MakePaperCamera(pc, Eigen::Vector3d(0, 0, -0.005), Eigen::Vector3d::UnitX())
+                           .X_W_camera);
+      }
+      eyes.push_back(LookAt({0.0, 0.0, -0.004}, {0.01, 0.0, -0.01}, Eigen::Vector3d::UnitZ()));
+      eyes.push_back(LookAt({0.012, 0.012, -0.025}, {0.0, 0.0, -0.01}, Eigen::Vector3d::UnitZ()));
+      eyes.push_back(LookAt({0.0135, 0.0, 0.003}, {0.0135, 0.0, -0.01}, Eigen::Vector3d::UnitX()));
+      for (std::size_t e = 0; e < eyes.size(); ++e) {
+        RenderScene scene;
+        MeshInstance inst;
+        inst.mesh = mesh;
+        inst.X_W_mesh = X_W_M;
+        scene.meshes.push_back(inst);
+        const RenderOutput a = culled.Render(scene, k, eyes[e]);
+        const RenderOutput b = reference.Render(scene, k, eyes[e]);
+        const std::string what = "flip " + std::to_string(flip) + " eye " + std::to_string(e);
+        EXPECT_EQ(a.labels, b.labels) << what;
+        int differ = 0;
+        double worst_dz = 0.0;
+        for (std::size_t i = 0; i < a.depth_m.size(); ++i) {
+          if (a.depth_m[i] == b.depth_m[i] && a.rgb[3 * i] == b.rgb[3 * i] &&
+              a.rgb[3 * i + 1] == b.rgb[3 * i + 1] && a.rgb[3 * i + 2] == b.rgb[3 * i + 2])
+            continue;
+          ++differ;
+          worst_dz = std::max(worst_dz, double(std::abs(a.depth_m[i] - b.depth_m[i])));
+        }
+        EXPECT_LE(differ, kFoldTiePixels) << what;
+        EXPECT_LE(worst_dz, kFoldTieDepth_m) << what;
+        EXPECT_GT(std::count(b.labels.begin(), b.labels.end(), std::uint8_t(Label::kPhantom)), 1000)
+            << what << ": the phantom should fill part of the view";
+        ++frames;
+      }
+    }
+  }
+  EXPECT_EQ(frames, 30);
 }
 
 TEST(Render, SensorEffectsAreSeededAndOffByDefault) {
