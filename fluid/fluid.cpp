@@ -35,6 +35,10 @@ constexpr int64_t kChunk = 256;       // particles per work chunk (fixed: determ
 constexpr int kMaxContacts = 4;       // wall contacts kept per particle
 constexpr int kTableSize = 1025;      // samples of the wall tables over [-h, h]
 constexpr int kMinNeighboursDivergence = 15;  // free-surface particles skip the divergence solve
+// Trilinear interpolation of a 1-Lipschitz SDF has partial derivatives <= 1 (so gradient
+// <= sqrt 3), plus 1 for the distance outside the baked box: 3 bounds both.
+constexpr double kBakedLipschitz = 3.0;
+constexpr double kClearSlackM = 1e-9;  // m, float rounding of the baked grid
 
 void RequireRange(const char* key, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi))
@@ -228,7 +232,11 @@ struct Workspace {
   std::vector<std::vector<int32_t>> chunk_count;
   // Per particle.
   std::vector<double> rho, cfac, inv_diag, q, dq, qdiv, err, nx, ny, nz, ax, ay, az;
+  std::vector<double> r, z, pv, Ap;  // PCG vectors
+  std::vector<char> active;          // PCG active set
   std::vector<int32_t> n_contacts;
+  std::vector<double> body_dist;  // m, least baked distance to a body at the sub-step start
+  std::vector<BodyLoad> load_partial;  // per chunk and body (AddLoads)
   std::vector<Contact> contacts;
   std::vector<double> partial;  // per-chunk reduction slots
 };
@@ -521,11 +529,13 @@ void Solver::Contacts(const Poses& poses) {
   const int64_t n = N();
   w.n_contacts.assign(n, 0);
   w.contacts.resize(n * kMaxContacts);
+  w.body_dist.resize(n);
   const int nb = m_.body_count();
   For([&](int64_t i0, int64_t i1, int64_t) {
     for (int64_t i = i0; i < i1; ++i) {
       const Eigen::Vector3d p(s_.x[i], s_.y[i], s_.z[i]);
       int nc = 0;
+      double dmin = std::numeric_limits<double>::infinity();
       // d: distance (adhesion, normal); dv, gv_W: volume distance and its gradient.
       auto add = [&](double d, const Eigen::Vector3d& n_W, const Eigen::Vector3d& v_b, int id,
                      double dv, const Eigen::Vector3d& gv_W) {
@@ -543,6 +553,7 @@ void Solver::Contacts(const Poses& poses) {
         Eigen::Vector3d n_B;
         const Eigen::Vector3d p_B = poses.X_body_W[b] * p;
         const double d = m_.BodyDistance(b, p_B, &n_B);
+        dmin = std::min(dmin, d);
         if (d + m_.wall_shift_ >= h_) continue;
         Eigen::Vector3d gv_B;
         const double dv = m_.bodies_[b]->VolumeDistance(p_B, &gv_B);
@@ -556,6 +567,7 @@ void Solver::Contacts(const Poses& poses) {
         add(d, n_W, poses.capsules[k].v_W, nb + static_cast<int>(k), d, n_W);
       }
       w.n_contacts[i] = nc;
+      w.body_dist[i] = dmin;
     }
   });
 }
@@ -701,80 +713,95 @@ int Solver::PressureSolve(bool divergence, double dt) {
   if (!divergence) {
     // Warm start from the last sub-step's pressure (physical, so no dt rescale).
     q.resize(n);
-    for (int64_t i = 0; i < n; ++i) q[i] = s_.pressure_pa[i] / (w.cfac[i] * w.rho[i] * w.rho[i]);
+    For([&](int64_t i0, int64_t i1, int64_t) {
+      for (int64_t i = i0; i < i1; ++i) q[i] = s_.pressure_pa[i] / (w.cfac[i] * w.rho[i] * w.rho[i]);
+    });
     apply_velocity(q);
   } else {
     q.assign(n, 0.0);
   }
-  // Right-hand side b = (relative compression) / dt^2 on the active set.
+  // Right-hand side b = (relative compression) / dt^2 on the active set; the same
+  // pass starts the PCG (r = b, z = M^-1 r, p = z) and its first reductions. Each
+  // reduction is summed per chunk in index order, then over chunks in order.
   std::vector<double>& b = w.err;
-  b.assign(n, 0.0);
-  w.dq.assign(n, 0.0);  // the increment being solved for
-  std::vector<double> r(n, 0.0), z(n, 0.0), pv(n, 0.0), Ap(n, 0.0);
-  std::vector<char> active(n, 0);
-  For([&](int64_t i0, int64_t i1, int64_t) {
+  std::vector<double>& r = w.r;
+  std::vector<double>& z = w.z;
+  std::vector<double>& pv = w.pv;
+  std::vector<double>& Ap = w.Ap;
+  std::vector<char>& active = w.active;
+  b.resize(n); r.resize(n); z.resize(n); pv.resize(n); Ap.resize(n); active.resize(n);
+  w.dq.resize(n);  // the increment being solved for
+  w.partial.assign(2 * chunks, 0.0);  // [0, chunks): r.z; [chunks, 2 chunks): sum max(r, 0)
+  For([&](int64_t i0, int64_t i1, int64_t ch) {
+    double rz = 0.0, rpos = 0.0;
     for (int64_t i = i0; i < i1; ++i) {
       const double div = div_of(s_.vx, s_.vy, s_.vz, true, i);
       double e;
+      char act;
       if (divergence) {
         const int64_t nn = w.nbr_start[i + 1] - w.nbr_start[i];
         e = (nn < kMinNeighboursDivergence && w.n_contacts[i] == 0) ? 0.0 : dt * div;
-        active[i] = e > 0.0;
+        act = e > 0.0;
       } else {
         e = w.rho[i] + dt * div - rho0_;
-        active[i] = e > 0.0 || q[i] > 0.0;
+        act = e > 0.0 || q[i] > 0.0;
       }
-      if (w.inv_diag[i] == 0.0) active[i] = 0;
-      b[i] = active[i] ? e / (dt * dt) : 0.0;
+      if (w.inv_diag[i] == 0.0) act = 0;
+      active[i] = act;
+      b[i] = act ? e / (dt * dt) : 0.0;
+      r[i] = b[i];
+      z[i] = r[i] * w.inv_diag[i];
+      pv[i] = z[i];
+      w.dq[i] = 0.0;
+      rz += r[i] * z[i];
+      rpos += std::max(r[i], 0.0);
     }
+    w.partial[ch] = rz;
+    w.partial[chunks + ch] = rpos;
   });
-  auto dot = [&](const std::vector<double>& a, const std::vector<double>& c) {
-    w.partial.assign(chunks, 0.0);
-    For([&](int64_t i0, int64_t i1, int64_t ch) {
-      double s = 0.0;
-      for (int64_t i = i0; i < i1; ++i) s += a[i] * c[i];
-      w.partial[ch] = s;
-    });
-    return SumPartials(chunks);
+  auto sum_partials = [&](int64_t offset) {
+    double acc = 0.0;
+    for (int64_t c = 0; c < chunks; ++c) acc += w.partial[offset + c];
+    return acc;
   };
-  auto residual_norm = [&]() {  // mean compression (positive residual) / rho0
-    w.partial.assign(chunks, 0.0);
-    For([&](int64_t i0, int64_t i1, int64_t ch) {
-      double s = 0.0;
-      for (int64_t i = i0; i < i1; ++i) s += std::max(r[i], 0.0);
-      w.partial[ch] = s;
-    });
-    return SumPartials(chunks) * dt * dt / (double(n) * rho0_);
-  };
-  auto matvec = [&](const std::vector<double>& x, std::vector<double>& out) {
-    jt(x);
-    For([&](int64_t i0, int64_t i1, int64_t) {
-      for (int64_t i = i0; i < i1; ++i) out[i] = active[i] ? div_of(w.ax, w.ay, w.az, false, i) : 0.0;
-    });
-  };
-  r = b;
-  for (int64_t i = 0; i < n; ++i) z[i] = r[i] * w.inv_diag[i];
-  pv = z;
-  double rz = dot(r, z);
+  // Mean compression (positive residual) / rho0.
+  auto mean_compression = [&](double sum_rpos) { return sum_rpos * dt * dt / (double(n) * rho0_); };
+  double rz = sum_partials(0);
+  double res = mean_compression(sum_partials(chunks));
+  const bool debug = std::getenv("CTCR_FLUID_DEBUG") != nullptr;
   int it = 0;
   for (; it < p_.max_solver_iterations; ++it) {
-    const double res = residual_norm();
-    if (std::getenv("CTCR_FLUID_DEBUG"))
-      std::fprintf(stderr, "%s it %d res %.3e dt %.2e\n", divergence ? "div" : "den", it, res, dt);
+    if (debug) std::fprintf(stderr, "%s it %d res %.3e dt %.2e\n", divergence ? "div" : "den", it, res, dt);
     if (res <= tol && it >= p_.min_solver_iterations) break;
     if (rz <= 0.0) break;
-    matvec(pv, Ap);
-    const double pAp = dot(pv, Ap);
+    // Ap = M p (J^T, then J on the active set), with p.Ap in the same pass.
+    jt(pv);
+    w.partial.assign(2 * chunks, 0.0);
+    For([&](int64_t i0, int64_t i1, int64_t ch) {
+      double pap = 0.0;
+      for (int64_t i = i0; i < i1; ++i) {
+        Ap[i] = active[i] ? div_of(w.ax, w.ay, w.az, false, i) : 0.0;
+        pap += pv[i] * Ap[i];
+      }
+      w.partial[ch] = pap;
+    });
+    const double pAp = sum_partials(0);
     if (!(pAp > 0.0)) break;
     const double alpha = rz / pAp;
-    For([&](int64_t i0, int64_t i1, int64_t) {
+    For([&](int64_t i0, int64_t i1, int64_t ch) {
+      double rz_c = 0.0, rpos = 0.0;
       for (int64_t i = i0; i < i1; ++i) {
         w.dq[i] += alpha * pv[i];
         r[i] -= alpha * Ap[i];
         z[i] = r[i] * w.inv_diag[i];
+        rz_c += r[i] * z[i];
+        rpos += std::max(r[i], 0.0);
       }
+      w.partial[ch] = rz_c;
+      w.partial[chunks + ch] = rpos;
     });
-    const double rz_new = dot(r, z);
+    const double rz_new = sum_partials(0);
+    res = mean_compression(sum_partials(chunks));
     const double beta = rz_new / rz;
     rz = rz_new;
     For([&](int64_t i0, int64_t i1, int64_t) {
@@ -782,14 +809,18 @@ int Solver::PressureSolve(bool divergence, double dt) {
     });
   }
   // Pressure stays non-negative (no tension): apply only the admissible increment.
-  for (int64_t i = 0; i < n; ++i) {
-    const double qn = std::max(q[i] + w.dq[i], 0.0);
-    w.dq[i] = qn - q[i];
-    q[i] = qn;
-  }
+  For([&](int64_t i0, int64_t i1, int64_t) {
+    for (int64_t i = i0; i < i1; ++i) {
+      const double qn = std::max(q[i] + w.dq[i], 0.0);
+      w.dq[i] = qn - q[i];
+      q[i] = qn;
+    }
+  });
   apply_velocity(w.dq);
   if (!divergence)
-    for (int64_t i = 0; i < n; ++i) s_.pressure_pa[i] = w.cfac[i] * q[i] * w.rho[i] * w.rho[i];
+    For([&](int64_t i0, int64_t i1, int64_t) {
+      for (int64_t i = i0; i < i1; ++i) s_.pressure_pa[i] = w.cfac[i] * q[i] * w.rho[i] * w.rho[i];
+    });
   AddLoads(q, dt, 1.0);
   return it;
 }
@@ -797,14 +828,31 @@ int Solver::PressureSolve(bool divergence, double dt) {
 // Reaction of the wall pressure on the bodies: the liquid got -dt q rho0 grad_psi per unit mass.
 void Solver::AddLoads(const std::vector<double>& qv, double dt, double scale) {
   Workspace& w = *w_;
-  for (int64_t i = 0; i < N(); ++i) {
-    if (qv[i] == 0.0) continue;
-    for (int k = 0; k < w.n_contacts[i]; ++k) {
-      const Contact& ct = w.contacts[i * kMaxContacts + k];
-      AddImpulse(ct.id, scale * mass_ * dt * qv[i] * rho0_ * ct.grad_psi,
-                 Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]));
+  // Per chunk and body: impulse and its moment about the body origin (start pose),
+  // summed over chunks in order (loads are bit-identical for any thread count).
+  const int ids = m_.body_count() + 1;
+  const int64_t chunks = Chunks();
+  w.load_partial.assign(size_t(chunks) * ids, BodyLoad{});
+  For([&](int64_t i0, int64_t i1, int64_t c) {
+    BodyLoad* acc = &w.load_partial[size_t(c) * ids];
+    for (int64_t i = i0; i < i1; ++i) {
+      if (qv[i] == 0.0) continue;
+      for (int k = 0; k < w.n_contacts[i]; ++k) {
+        const Contact& ct = w.contacts[i * kMaxContacts + k];
+        const Eigen::Vector3d J = scale * mass_ * dt * qv[i] * rho0_ * ct.grad_psi;
+        const int id = std::min(ct.id, ids - 1);
+        acc[id].force_W += J;
+        if (id < ids - 1)
+          acc[id].torque_W += (Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]) -
+                               start_.X_W_body[id].translation()).cross(J);
+      }
     }
-  }
+  });
+  for (int64_t c = 0; c < chunks; ++c)
+    for (int id = 0; id < ids; ++id) {
+      impulses_[id].force_W += w.load_partial[size_t(c) * ids + id].force_W;
+      impulses_[id].torque_W += w.load_partial[size_t(c) * ids + id].torque_W;
+    }
 }
 
 void Solver::AddImpulse(int id, const Eigen::Vector3d& J, const Eigen::Vector3d& p_W) {
@@ -911,13 +959,27 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
   // Per-chunk projection impulses, summed in chunk order (determinism).
   struct Hit { int id; Eigen::Vector3d J, p; };
   std::vector<std::vector<Hit>> J(chunks);
+  Workspace& w = *w_;
   For([&](int64_t i0, int64_t i1, int64_t c) {
     for (int64_t i = i0; i < i1; ++i) {
+      const Eigen::Vector3d p0(s_.x[i], s_.y[i], s_.z[i]);
       Eigen::Vector3d p(s_.x[i] + dt * s_.vx[i], s_.y[i] + dt * s_.vy[i], s_.z[i] + dt * s_.vz[i]);
       Eigen::Vector3d v(s_.vx[i], s_.vy[i], s_.vz[i]);
+      // Skip the body queries where the distance at the sub-step start, less the
+      // body-frame motion times the baked distance's Lipschitz bound, clears the wall:
+      // such a query could not project (results identical, a third of the queries).
+      bool near_body = nb > 0;
+      if (near_body) {
+        double move = 0.0;
+        for (int b = 0; b < nb; ++b)
+          move = std::max(move, (end.X_body_W[b] * p - start_.X_body_W[b] * p0).norm());
+        near_body = w.body_dist[i] - kBakedLipschitz * move < clear + kClearSlackM;
+      }
+      bool moved = false;
       for (int pass = 0; pass < 2; ++pass) {  // two passes settle corners
         auto fix = [&](double d, const Eigen::Vector3d& n, const Eigen::Vector3d& vb, int id) {
           if (d >= clear) return;
+          moved = true;
           p += (clear - d) * n;
           const double vn = (v - vb).dot(n);
           if (vn < 0.0) {
@@ -925,7 +987,7 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
             J[c].push_back({id, mass_ * vn * n, p});  // impulse on the wall
           }
         };
-        for (int b = 0; b < nb; ++b) {
+        for (int b = 0; b < nb && (near_body || moved); ++b) {
           Eigen::Vector3d n_B;
           const double d = m_.BodyDistance(b, end.X_body_W[b] * p, &n_B);
           if (d >= clear) continue;
