@@ -227,6 +227,10 @@ struct Workspace {
   std::vector<int64_t> nbr_start;
   std::vector<int32_t> nbr;
   std::vector<float> grad;  // 3 per pair: grad_i W_ij (1/m^4)
+  std::vector<double> wgt;  // per pair: W_ij (1/m^3)
+  std::vector<float> fx, fy, fz;  // m, positions relative to the particles' box (screening)
+  std::vector<std::vector<double>> chunk_w;
+  std::vector<std::vector<float>> chunk_r2;
   std::vector<std::vector<int32_t>> chunk_nbr;
   std::vector<std::vector<float>> chunk_grad;
   std::vector<std::vector<int32_t>> chunk_count;
@@ -459,13 +463,29 @@ void Solver::SortAndNeighbours() {
   const int64_t chunks = Chunks();
   w.chunk_nbr.resize(chunks);
   w.chunk_grad.resize(chunks);
+  w.chunk_w.resize(chunks);
+  w.chunk_r2.resize(chunks);
+  // Float positions relative to the box corner for the screening pass; the margin
+  // covers their rounding (relative 1e-7 of a few cm against h^2), so the neighbour
+  // set equals the exact double test's.
+  w.fx.resize(n); w.fy.resize(n); w.fz.resize(n);
+  For([&](int64_t i0, int64_t i1, int64_t) {
+    for (int64_t i = i0; i < i1; ++i) {
+      w.fx[i] = static_cast<float>(s_.x[i] - lo.x());
+      w.fy[i] = static_cast<float>(s_.y[i] - lo.y());
+      w.fz[i] = static_cast<float>(s_.z[i] - lo.z());
+    }
+  });
+  const float h2_screen = static_cast<float>(h_ * h_ * (1.0 + 1e-3));
   w.chunk_count.resize(chunks);
   const double h2 = h_ * h_;
   For([&](int64_t i0, int64_t i1, int64_t c) {
     auto& nb = w.chunk_nbr[c];
     auto& gr = w.chunk_grad[c];
+    auto& wt = w.chunk_w[c];
     auto& cnt = w.chunk_count[c];
-    nb.clear(); gr.clear(); cnt.assign(i1 - i0, 0);
+    auto& r2f = w.chunk_r2[c];
+    nb.clear(); gr.clear(); wt.clear(); cnt.assign(i1 - i0, 0);
     uint64_t last_key = ~0ull;
     int64_t ranges[9][2];
     for (int64_t i = i0; i < i1; ++i) {
@@ -485,9 +505,22 @@ void Solver::SortAndNeighbours() {
           }
       }
       const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
+      const float fxi = w.fx[i], fyi = w.fy[i], fzi = w.fz[i];
       int32_t count = 0;
-      for (int r = 0; r < 9; ++r)
-        for (int64_t j = ranges[r][0]; j < ranges[r][1]; ++j) {
+      for (int r = 0; r < 9; ++r) {
+        // Candidates screened in float (vectorised), then tested exactly in double.
+        const int64_t j0 = ranges[r][0], len = ranges[r][1] - j0;
+        if (int64_t(r2f.size()) < len) r2f.resize(len);
+        const float* fx = &w.fx[j0];
+        const float* fy = &w.fy[j0];
+        const float* fz = &w.fz[j0];
+        for (int64_t t = 0; t < len; ++t) {
+          const float dx = fxi - fx[t], dy = fyi - fy[t], dz = fzi - fz[t];
+          r2f[t] = dx * dx + dy * dy + dz * dz;
+        }
+        for (int64_t t = 0; t < len; ++t) {
+          if (r2f[t] >= h2_screen) continue;
+          const int64_t j = j0 + t;
           const double dx = xi - s_.x[j], dy = yi - s_.y[j], dz = zi - s_.z[j];
           const double r2 = dx * dx + dy * dy + dz * dz;
           if (r2 >= h2 || j == i) continue;
@@ -497,8 +530,10 @@ void Solver::SortAndNeighbours() {
           gr.push_back(static_cast<float>(f * dx));
           gr.push_back(static_cast<float>(f * dy));
           gr.push_back(static_cast<float>(f * dz));
+          wt.push_back(k_.W(rr));
           ++count;
         }
+      }
       cnt[i - i0] = count;
     }
   });
@@ -516,11 +551,14 @@ void Solver::SortAndNeighbours() {
   w.nbr_start[n] = total;
   w.nbr.resize(total);
   w.grad.resize(3 * total);
+  w.wgt.resize(total);
   For([&](int64_t, int64_t, int64_t c) {
     std::memcpy(w.nbr.data() + chunk_base[c], w.chunk_nbr[c].data(),
                 w.chunk_nbr[c].size() * sizeof(int32_t));
     std::memcpy(w.grad.data() + 3 * chunk_base[c], w.chunk_grad[c].data(),
                 w.chunk_grad[c].size() * sizeof(float));
+    std::memcpy(w.wgt.data() + chunk_base[c], w.chunk_w[c].data(),
+                w.chunk_w[c].size() * sizeof(double));
   });
 }
 
@@ -581,20 +619,14 @@ void Solver::DensityAndFactor() {
   const int64_t chunks = Chunks();
   w.partial.assign(2 * chunks, 0.0);
   const double w0 = k_.W(0.0);
-  const double h2 = h_ * h_;
   For([&](int64_t i0, int64_t i1, int64_t c) {
     double sum_err = 0.0, max_err = 0.0;
     for (int64_t i = i0; i < i1; ++i) {
       double ws = w0;
-      double sx = 0, sy = 0, sz = 0, s2 = 0, xg = 0;
-      const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
+      double sx = 0, sy = 0, sz = 0, s2 = 0;
       for (int64_t e = w.nbr_start[i]; e < w.nbr_start[i + 1]; ++e) {
-        const int32_t j = w.nbr[e];
-        const double dx = xi - s_.x[j], dy = yi - s_.y[j], dz = zi - s_.z[j];
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 < h2) ws += k_.W(std::sqrt(r2));
+        ws += w.wgt[e];
         const float* g = &w.grad[3 * e];
-        xg += dx * g[0] + dy * g[1] + dz * g[2];
         sx += g[0]; sy += g[1]; sz += g[2];
         s2 += double(g[0]) * g[0] + double(g[1]) * g[1] + double(g[2]) * g[2];
       }
@@ -608,11 +640,9 @@ void Solver::DensityAndFactor() {
         rho += rho0_ * ct.psi;
       }
       w.rho[i] = rho;
-      // Local gradient consistency -1/3 sum V_j x_ij . grad W_ij (V_j ~ m / rho0); the
-      // solver pressure times it is the physical pressure (see the model's pressure_scale_).
-      const double cf = -xg * mass_ / (3.0 * rho0_);
-      (void)cf;  // measured ~1 in the settled bulk, yet the pressure slope is ~1.1 rho g
-      w.cfac[i] = m_.pressure_scale_;  // lattice value; see README (pressure gradient)
+      // The solver pressure times the lattice gradient consistency is the physical
+      // pressure (see the model's pressure_scale_).
+      w.cfac[i] = m_.pressure_scale_;
       const double den = sx * sx + sy * sy + sz * sz + s2;
       w.inv_diag[i] = den > 1e-30 ? 1.0 / den : 0.0;
       const double e = std::max(rho - rho0_, 0.0) / rho0_;
