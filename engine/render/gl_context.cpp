@@ -2,6 +2,14 @@
 
 #include <stdexcept>
 
+// Mesa's OSMesa keeps the framebuffers OSMesaMakeCurrent creates in a global
+// list that nothing frees (osmesa.c), so every process that renders ends with
+// a few hundred bytes LeakSanitizer reports. Suppress exactly that library;
+// this file is linked into every program that renders.
+#if defined(__SANITIZE_ADDRESS__)
+extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
+#endif
+
 namespace ctcr::engine::render::detail {
 namespace {
 constexpr int kPlaceholderSize = 4;  // px; the real targets are framebuffer objects
