@@ -1,10 +1,21 @@
-// Frame time of the renderer at 540x540 for a Bowl-like scene: a 3 cm cube
-// with a hemispherical cavity, ~12k liquid particles of 0.25 mm radius and a
-// 100 mm tube. For the "one core" figure run with LP_NUM_THREADS=0 (Mesa's
-// llvmpipe then rasterises on the calling thread):
-//   LP_NUM_THREADS=0 build/engine/bench_render
+// Frame time of the renderer at 540x540 for the Bowl:
+//  - BM_RenderBowl: a synthetic Bowl-like scene, a 3 cm cube with a
+//    hemispherical cavity (3.5k triangles), ~14k liquid particles of 0.25 mm
+//    radius on a lattice and a 100 mm tube;
+//  - BM_RenderTrialBowl: what a trial renders, the world's own scene at its
+//    start (default config): the phantom's closed mesh (184k triangles), the
+//    seeded liquid (12k particles), the robot's tube, the trial camera.
+// Arg opt: 0 draws everything every frame (the reference the savings are
+// tested against); 1 culls hidden liquid particles and closed meshes' back
+// faces (what a frame costs when the phantom or the camera moves); 2 also
+// reuses the meshes' pass of the previous frame (a static phantom under a
+// fixed camera, as in most trials).
+// For the "one core" figure run with LP_NUM_THREADS=0 (Mesa's llvmpipe then
+// rasterises on the calling thread; the CPU column is that thread's time):
+//   LP_NUM_THREADS=0 taskset -c 0 build/engine/bench_render
 #include "engine/render/paper_camera.h"
 #include "engine/render/renderer.h"
+#include "engine/world.h"
 
 #include <benchmark/benchmark.h>
 
@@ -90,11 +101,19 @@ RenderScene BowlScene() {
   return scene;
 }
 
-// Args: labels (0/1), cull hidden particles (0/1; 0 is the reference that
-// draws all of them).
+void SetOptimisations(RenderConfig& c, int opt) {
+  c.liquid_cull_hidden = c.cull_closed_back_faces = opt >= 1;
+  c.reuse_unchanged_meshes = opt >= 2;
+}
+
+std::string Label(const RenderRequest& req, int opt) {
+  static const char* kOpt[] = {"all drawn", "culled", "culled, mesh pass reused"};
+  return std::string(req.labels ? "rgb+depth+labels" : "rgb+depth") + ", " + kOpt[opt];
+}
+
 void BM_RenderBowl(benchmark::State& state) {
   RenderConfig config;
-  config.liquid_cull_hidden = state.range(1) != 0;
+  SetOptimisations(config, static_cast<int>(state.range(1)));
   Renderer renderer(config);
   const RenderScene scene = BowlScene();
   const CameraModel cam =
@@ -111,15 +130,36 @@ void BM_RenderBowl(benchmark::State& state) {
   }
   state.counters["particles"] = static_cast<double>(scene.liquids[0].p_W.size());
   if (req.labels) state.counters["liquid_px"] = static_cast<double>(liquid_px);
-  state.SetLabel(std::string(req.labels ? "rgb+depth+labels" : "rgb+depth") +
-                 (config.liquid_cull_hidden ? "" : ", all particles drawn"));
+  state.SetLabel(Label(req, static_cast<int>(state.range(1))));
 }
 BENCHMARK(BM_RenderBowl)
-    ->ArgNames({"labels", "cull"})
-    ->Args({0, 1})
-    ->Args({1, 1})
-    ->Args({0, 0})
-    ->Args({1, 0})
+    ->ArgNames({"labels", "opt"})
+    ->ArgsProduct({{0, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond);
+
+void BM_RenderTrialBowl(benchmark::State& state) {
+  static const ctcr::engine::World* world = [] {
+    return new ctcr::engine::World(ctcr::engine::WorldConfig{}, ctcr::scenes::LoadScenario("bowl"), 0);
+  }();  // built once (seconds): the fluid is seeded and relaxed
+  const RenderScene scene = world->MakeRenderScene();
+  const CameraModel& cam = world->camera();
+  RenderConfig config = ctcr::engine::WorldConfig{}.render;
+  SetOptimisations(config, static_cast<int>(state.range(1)));
+  Renderer renderer(config);
+  const RenderRequest req{state.range(0) != 0};
+  RenderOutput out;
+  renderer.RenderInto(scene, cam.intrinsics, cam.X_W_camera, req, out);  // upload, JIT
+  for (auto _ : state) {
+    renderer.RenderInto(scene, cam.intrinsics, cam.X_W_camera, req, out);
+    benchmark::DoNotOptimize(out.rgb.data());
+  }
+  state.counters["particles"] = static_cast<double>(scene.liquids.at(0).p_W.size());
+  state.counters["triangles"] = static_cast<double>(scene.meshes.at(0).mesh->triangles.size());
+  state.SetLabel(Label(req, static_cast<int>(state.range(1))));
+}
+BENCHMARK(BM_RenderTrialBowl)
+    ->ArgNames({"labels", "opt"})
+    ->ArgsProduct({{0, 1}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -13,7 +13,7 @@
 namespace ctcr::engine::render::detail {
 
 #define CTCR_GL_FUNCTIONS(X)                                                                    \
-  X(glGetError) X(glGetString) X(glFrontFace) X(glCullFace) X(glGetIntegerv) X(glEnable) X(glDisable) X(glViewport) X(glScissor)        \
+  X(glGetError) X(glGetString) X(glFrontFace) X(glCullFace) X(glBlitFramebuffer) X(glGetIntegerv) X(glEnable) X(glDisable) X(glViewport) X(glScissor)        \
   X(glClear) X(glClearColor) X(glDepthFunc) X(glDepthMask) X(glFinish) X(glPixelStorei)       \
   X(glReadPixels) X(glReadBuffer) X(glGenTextures) X(glDeleteTextures) X(glBindTexture)       \
   X(glTexImage2D) X(glTexParameteri) X(glActiveTexture) X(glDrawArrays) X(glDrawElements)     \

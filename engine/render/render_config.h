@@ -62,6 +62,10 @@ struct RenderConfig {
   /// phantoms) when the eye is outside them: they cannot show, and a software
   /// rasteriser pays for every triangle. false draws them (the reference).
   bool cull_closed_back_faces = true;
+  /// Reuse the meshes' pass of the previous frame when the meshes, their
+  /// poses and materials and the camera are all the same (a fixed camera on a
+  /// static phantom): a copy of the same pixels. false draws them every frame.
+  bool reuse_unchanged_meshes = true;
   std::array<double, 3> green_rgb = {0.10, 0.75, 0.20};
   std::array<double, 3> yellow_rgb = {0.95, 0.85, 0.10};
   double green_ring_offset_mm = 0.0;  ///< tip -> start of the green ring, mm of arc
@@ -95,6 +99,8 @@ struct RenderConfig {
     a("tube_sides", tube_sides, 6, 128, "Facets around the tube");
     a("cull_closed_back_faces", cull_closed_back_faces,
       "Skip back faces of closed meshes seen from outside (same frame, faster; false draws all)");
+    a("reuse_unchanged_meshes", reuse_unchanged_meshes,
+      "Reuse the last frame's mesh pass when meshes, poses and camera repeat (same frame, faster)");
     a("green_rgb", green_rgb, 0.0, 1.0, "Green (distal) marker colour");
     a("yellow_rgb", yellow_rgb, 0.0, 1.0, "Yellow (proximal) marker colour");
     a("green_ring_offset_mm", green_ring_offset_mm, 0.0, 100.0,

@@ -83,6 +83,14 @@ struct GpuMesh {
   bool used = false;
 };
 
+/// What the meshes' pass drew, to reuse its targets when a frame repeats it
+/// (a fixed camera on a static phantom: every frame of most trials).
+struct MeshPassKey {
+  std::vector<MeshInstance> meshes;  ///< holds the meshes alive: no pointer reuse
+  Eigen::Matrix4d X_C_W = Eigen::Matrix4d::Zero();
+  CameraIntrinsics k;
+};
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -97,9 +105,14 @@ struct Renderer::Impl {
   GLuint fbo_scene = 0, fbo_liquid = 0, fbo_smooth[2] = {0, 0};
   GLuint tex_scene_rgb = 0, tex_scene_z = 0, tex_scene_label = 0, tex_scene_depth = 0;
   GLuint tex_liquid_z = 0, tex_liquid_depth = 0, tex_smooth[2] = {0, 0};
+  // The meshes' pass of the last frame that drew one (see MeshPassKey).
+  GLuint fbo_meshes = 0;
+  GLuint tex_meshes_rgb = 0, tex_meshes_z = 0, tex_meshes_label = 0, tex_meshes_depth = 0;
   std::map<const TriMesh*, GpuMesh> meshes;
   detail::TubeMesh tube_mesh;  // reused buffer
   detail::LiquidCuller culler;  // reused buffers
+  MeshPassKey mesh_pass;
+  bool mesh_pass_valid = false;
   std::vector<detail::LiquidCullInput> cull_in;
   std::vector<std::vector<Eigen::Vector3f>> drawn_p_W;  // per liquid: the particles drawn
   GLint max_point_size = 1;
@@ -172,11 +185,14 @@ struct Renderer::Impl {
   void ReleaseTargets() {
     if (width == 0) return;
     const GlFunctions& gl = ctx.gl();
-    GLuint fbos[] = {fbo_scene, fbo_liquid, fbo_smooth[0], fbo_smooth[1]};
-    gl.glDeleteFramebuffers(4, fbos);
-    GLuint texs[] = {tex_scene_rgb, tex_scene_z,      tex_scene_label, tex_scene_depth,
-                     tex_liquid_z,  tex_liquid_depth, tex_smooth[0],   tex_smooth[1]};
-    gl.glDeleteTextures(8, texs);
+    GLuint fbos[] = {fbo_scene, fbo_liquid, fbo_smooth[0], fbo_smooth[1], fbo_meshes};
+    gl.glDeleteFramebuffers(5, fbos);
+    GLuint texs[] = {tex_scene_rgb,  tex_scene_z,      tex_scene_label, tex_scene_depth,
+                     tex_liquid_z,   tex_liquid_depth, tex_smooth[0],   tex_smooth[1],
+                     tex_meshes_rgb, tex_meshes_z,     tex_meshes_label, tex_meshes_depth};
+    gl.glDeleteTextures(12, texs);
+    mesh_pass_valid = false;
+    mesh_pass = MeshPassKey{};
     width = height = 0;
   }
 
@@ -229,6 +245,10 @@ struct Renderer::Impl {
     tex_liquid_z = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
     tex_liquid_depth = MakeTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT, w, h);
     for (auto& t : tex_smooth) t = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
+    tex_meshes_rgb = MakeTexture(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, w, h);
+    tex_meshes_z = MakeTexture(GL_R32F, GL_RED, GL_FLOAT, w, h);
+    tex_meshes_label = MakeTexture(GL_R8, GL_RED, GL_UNSIGNED_BYTE, w, h);
+    tex_meshes_depth = MakeTexture(GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT, w, h);
     width = w;  // from here ReleaseTargets frees them if a check below throws
     height = h;
     ctx.Check(("allocating " + std::to_string(w) + "x" + std::to_string(h) + " render targets").c_str());
@@ -236,6 +256,7 @@ struct Renderer::Impl {
     fbo_liquid = MakeFbo({tex_liquid_z}, tex_liquid_depth, "liquid");
     fbo_smooth[0] = MakeFbo({tex_smooth[0]}, 0, "smooth0");
     fbo_smooth[1] = MakeFbo({tex_smooth[1]}, 0, "smooth1");
+    fbo_meshes = MakeFbo({tex_meshes_rgb, tex_meshes_z, tex_meshes_label}, tex_meshes_depth, "meshes");
     gl.glBindFramebuffer(GL_FRAMEBUFFER, 0);
     ctx.Check("creating framebuffers");
   }
@@ -307,6 +328,45 @@ struct Renderer::Impl {
     ctx.gl().glUniform3f(U(prog, "u_light"), L.x(), L.y(), L.z());
   }
 
+  static bool SameMaterial(const Material& a, const Material& b) {
+    return a.rgb == b.rgb && a.ambient == b.ambient && a.diffuse == b.diffuse &&
+           a.specular == b.specular && a.shininess == b.shininess;
+  }
+
+  bool MeshPassRepeats(const RenderScene& scene, const Eigen::Isometry3d& X_C_W,
+                       const CameraIntrinsics& k) const {
+    if (!mesh_pass_valid || mesh_pass.meshes.size() != scene.meshes.size()) return false;
+    const CameraIntrinsics& c = mesh_pass.k;
+    if (c.width != k.width || c.height != k.height || c.fx != k.fx || c.fy != k.fy ||
+        c.cx != k.cx || c.cy != k.cy || mesh_pass.X_C_W != X_C_W.matrix())
+      return false;
+    for (std::size_t i = 0; i < scene.meshes.size(); ++i) {
+      const MeshInstance& a = mesh_pass.meshes[i];
+      const MeshInstance& b = scene.meshes[i];
+      if (a.mesh != b.mesh || a.X_W_mesh.matrix() != b.X_W_mesh.matrix() || a.label != b.label ||
+          a.use_material != b.use_material || (a.use_material && !SameMaterial(a.material, b.material)))
+        return false;
+    }
+    return true;
+  }
+
+  /// Copies the three colour targets and the depth of one framebuffer to
+  /// another (same formats and size: an exact copy).
+  void CopyTargets(GLuint from, GLuint to) {
+    const GlFunctions& gl = ctx.gl();
+    gl.glBindFramebuffer(GL_READ_FRAMEBUFFER, from);
+    gl.glBindFramebuffer(GL_DRAW_FRAMEBUFFER, to);
+    const GLenum all[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    for (GLenum buf : all) {
+      gl.glReadBuffer(buf);
+      gl.glDrawBuffers(1, &buf);
+      gl.glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+    gl.glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    gl.glDrawBuffers(3, all);
+    gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_scene);
+  }
+
   /// Front-face winding for culling the back faces of `g` placed at X_C_M,
   /// or 0 where they may show. The back faces of a closed mesh hide behind
   /// its front faces for any eye outside the mesh, unless the near plane
@@ -325,8 +385,9 @@ struct Renderer::Impl {
     return (g.orientation > 0) != mirrored ? GL_CW : GL_CCW;
   }
 
+  /// Draws the meshes and/or the tubes (the tubes after the meshes).
   void DrawSolids(const RenderScene& scene, const Eigen::Isometry3d& X_C_W, const Mat4f& clip,
-                  const CameraIntrinsics& k) {
+                  const CameraIntrinsics& k, bool meshes, bool tubes) {
     const GlFunctions& gl = ctx.gl();
     const RenderConfig& c = config;
     gl.glUseProgram(prog_surface);
@@ -335,7 +396,7 @@ struct Renderer::Impl {
     const GLint loc_model = U(prog_surface, "u_cam_from_model");
     const GLint loc_label = U(prog_surface, "u_label");
     const GLint loc_rings = U(prog_surface, "u_rings");
-    for (const MeshInstance& inst : scene.meshes) {
+    for (const MeshInstance& inst : meshes ? scene.meshes : std::vector<MeshInstance>{}) {
       if (!inst.mesh) throw std::invalid_argument("RenderScene.meshes: a MeshInstance has no mesh");
       if (!inst.X_W_mesh.matrix().allFinite())
         throw std::invalid_argument("RenderScene.meshes: X_W_mesh is not finite");
@@ -373,7 +434,7 @@ struct Renderer::Impl {
     }
 
     // Tubes, one draw per body so each can switch its markers on or off.
-    if (scene.tubes.empty()) return;
+    if (!tubes || scene.tubes.empty()) return;
     const Mat4f V = ToGl(X_C_W);
     gl.glUniformMatrix4fv(loc_model, 1, GL_FALSE, V.data());
     gl.glUniform1i(loc_label, static_cast<int>(Label::kTube));
@@ -517,13 +578,31 @@ struct Renderer::Impl {
     const float bg[4] = {static_cast<float>(config.background_rgb[0]),
                          static_cast<float>(config.background_rgb[1]),
                          static_cast<float>(config.background_rgb[2]), 1.0f};
-    // Solids.
+    // Solids: the meshes (or the copy of the same pass of an earlier frame:
+    // the same pixels, bit for bit), then the tubes.
     gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_scene);
-    gl.glClearBufferfv(GL_COLOR, 0, bg);
-    gl.glClearBufferfv(GL_COLOR, 1, zero4);
-    gl.glClearBufferfv(GL_COLOR, 2, zero4);
-    gl.glClearBufferfv(GL_DEPTH, 0, &one);
-    DrawSolids(scene, X_C_W, clip, k);
+    const bool reuse = config.reuse_unchanged_meshes && !scene.meshes.empty();
+    const bool repeat = reuse && MeshPassRepeats(scene, X_C_W, k);
+    if (repeat) {
+      CopyTargets(fbo_meshes, fbo_scene);
+      for (const MeshInstance& inst : scene.meshes)
+        if (auto it = meshes.find(inst.mesh.get()); it != meshes.end()) it->second.used = true;
+    } else {
+      gl.glClearBufferfv(GL_COLOR, 0, bg);
+      gl.glClearBufferfv(GL_COLOR, 1, zero4);
+      gl.glClearBufferfv(GL_COLOR, 2, zero4);
+      gl.glClearBufferfv(GL_DEPTH, 0, &one);
+      mesh_pass_valid = false;
+      DrawSolids(scene, X_C_W, clip, k, /*meshes=*/true, /*tubes=*/false);
+      if (reuse) {
+        CopyTargets(fbo_scene, fbo_meshes);
+        mesh_pass.meshes = scene.meshes;
+        mesh_pass.X_C_W = X_C_W.matrix();
+        mesh_pass.k = k;
+        mesh_pass_valid = true;
+      }
+    }
+    DrawSolids(scene, X_C_W, clip, k, /*meshes=*/false, /*tubes=*/true);
     // Liquid front surface (nearest sphere per pixel).
     gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo_liquid);
     gl.glClearBufferfv(GL_COLOR, 0, zero4);

@@ -379,6 +379,46 @@ TEST(Render, CullingBackFacesOfClosedMeshesChangesOnlyFoldTies) {
   EXPECT_EQ(frames, 30);
 }
 
+TEST(Render, ReusedMeshPassGivesTheFramesOfDrawingItAgain) {
+  RenderConfig off;
+  off.reuse_unchanged_meshes = false;
+  Renderer reusing{RenderConfig{}}, drawing(off);
+  MixedScene s;
+  RenderScene scene = s.scene;
+  Eigen::Isometry3d X_W_C = s.X_W_C;
+  auto expect_same = [&](const std::string& what) {
+    const RenderOutput a = reusing.Render(scene, s.k, X_W_C);
+    const RenderOutput b = drawing.Render(scene, s.k, X_W_C);
+    EXPECT_EQ(a.rgb, b.rgb) << what;
+    EXPECT_EQ(a.labels, b.labels) << what;
+    ASSERT_EQ(a.depth_m.size(), b.depth_m.size()) << what;
+    EXPECT_EQ(0, std::memcmp(a.depth_m.data(), b.depth_m.data(), a.depth_m.size() * sizeof(float)))
+        << what;
+  };
+  expect_same("first frame");
+  expect_same("the same frame again");
+  for (auto& p : scene.tubes[0].p_W_backbone) p += Eigen::Vector3d(0.0, 0.0, 0.002);
+  expect_same("tube moved");
+  for (auto& p : scene.liquids[0].p_W) p += Eigen::Vector3f(0.001f, 0.0f, 0.0f);
+  expect_same("liquid moved");
+  X_W_C.translate(Eigen::Vector3d(0.0, 0.0, 0.01));
+  expect_same("camera moved towards the wall");
+  scene.meshes[0].X_W_mesh.translate(X_W_C.linear() * Eigen::Vector3d(0.0, 0.0, 0.02));
+  expect_same("wall moved back");
+  scene.meshes[0].use_material = true;
+  scene.meshes[0].material.rgb = {0.2f, 0.5f, 0.9f};
+  expect_same("wall painted");
+  scene.meshes[0].label = Label::kTube;
+  expect_same("wall relabelled");
+  scene.meshes[0].mesh = std::make_shared<TriMesh>(*scene.meshes[0].mesh);
+  expect_same("same geometry in a new mesh");
+  scene.meshes.clear();
+  expect_same("no meshes");
+  scene = s.scene;
+  X_W_C = s.X_W_C;
+  expect_same("back to the first frame");
+}
+
 TEST(Render, SensorEffectsAreSeededAndOffByDefault) {
   const auto k = SmallCamera();
   const auto X_W_C = CameraPose();
