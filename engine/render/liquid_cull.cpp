@@ -80,9 +80,13 @@ void LiquidCuller::Cull(const std::vector<LiquidCullInput>& sets, const LiquidCu
   // Pixels [lo, hi] within `half` of `centre`, clipped to the image; false
   // when none.
   auto range = [](double centre, double half, int size, int& lo, int& hi) {
-    lo = std::max(0, static_cast<int>(std::ceil(centre - half)));
-    hi = std::min(size - 1, static_cast<int>(std::floor(centre + half)));
-    return lo <= hi;
+    // In double first: a sprite far off the image may lie beyond int's range.
+    const double l = std::max(0.0, std::ceil(centre - half));
+    const double u = std::min(size - 1.0, std::floor(centre + half));
+    if (!(l <= u)) return false;  // also false for NaN
+    lo = static_cast<int>(l);
+    hi = static_cast<int>(u);
+    return true;
   };
 
   // Front to back by centre depth: a sphere is tested against the spheres

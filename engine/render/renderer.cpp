@@ -527,10 +527,13 @@ struct Renderer::Impl {
         const float ext = f * rf * (1.0f + c.head<2>().norm() / zr) / zr + 2.0f;
         const float u = static_cast<float>(k.fx) * c.x() / c.z() + static_cast<float>(k.cx);
         const float v = static_cast<float>(k.fy) * c.y() / c.z() + static_cast<float>(k.cy);
-        box.x0 = std::min(box.x0, static_cast<int>(std::floor(std::max(u - ext, -1.0f))));
-        box.y0 = std::min(box.y0, static_cast<int>(std::floor(std::max(v - ext, -1.0f))));
-        box.x1 = std::max(box.x1, static_cast<int>(std::ceil(std::min(u + ext, k.width + 1.0f))));
-        box.y1 = std::max(box.y1, static_cast<int>(std::ceil(std::min(v + ext, k.height + 1.0f))));
+        // Clamped to just beyond the image before the cast (a far sprite's
+        // coordinates may exceed int's range).
+        const float wx = k.width + 1.0f, hy = k.height + 1.0f;
+        box.x0 = std::min(box.x0, static_cast<int>(std::floor(std::clamp(u - ext, -1.0f, wx))));
+        box.y0 = std::min(box.y0, static_cast<int>(std::floor(std::clamp(v - ext, -1.0f, hy))));
+        box.x1 = std::max(box.x1, static_cast<int>(std::ceil(std::clamp(u + ext, -1.0f, wx))));
+        box.y1 = std::max(box.y1, static_cast<int>(std::ceil(std::clamp(v + ext, -1.0f, hy))));
       }
       gl.glUniform1f(U(prog_impostor, "u_radius"), static_cast<float>(r));
       gl.glBindBuffer(GL_ARRAY_BUFFER, vbo_centres);
