@@ -231,6 +231,8 @@ struct Workspace {
   std::vector<float> fx, fy, fz;  // m, positions relative to the particles' box (screening)
   std::vector<std::vector<double>> chunk_w;
   std::vector<std::vector<float>> chunk_r2;
+  std::vector<std::vector<int32_t>> chunk_cand;
+  std::vector<std::vector<double>> chunk_pair;
   std::vector<std::vector<int32_t>> chunk_nbr;
   std::vector<std::vector<float>> chunk_grad;
   std::vector<std::vector<int32_t>> chunk_count;
@@ -465,6 +467,9 @@ void Solver::SortAndNeighbours() {
   w.chunk_grad.resize(chunks);
   w.chunk_w.resize(chunks);
   w.chunk_r2.resize(chunks);
+  w.chunk_cand.resize(chunks);
+  w.chunk_pair.resize(chunks);
+  const double inv_h = 1.0 / h_, kw = k_.k, l_h = k_.l / h_, l_h2 = k_.l / (h_ * h_);
   // Float positions relative to the box corner for the screening pass; the margin
   // covers their rounding (relative 1e-7 of a few cm against h^2), so the neighbour
   // set equals the exact double test's.
@@ -485,6 +490,8 @@ void Solver::SortAndNeighbours() {
     auto& wt = w.chunk_w[c];
     auto& cnt = w.chunk_count[c];
     auto& r2f = w.chunk_r2[c];
+    auto& cand = w.chunk_cand[c];
+    auto& pair_buf = w.chunk_pair[c];
     nb.clear(); gr.clear(); wt.clear(); cnt.assign(i1 - i0, 0);
     uint64_t last_key = ~0ull;
     int64_t ranges[9][2];
@@ -506,11 +513,12 @@ void Solver::SortAndNeighbours() {
       }
       const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
       const float fxi = w.fx[i], fyi = w.fy[i], fzi = w.fz[i];
-      int32_t count = 0;
+      // 1. Candidates screened in float (vectorised) over the 9 cell runs.
+      int64_t m = 0;
       for (int r = 0; r < 9; ++r) {
-        // Candidates screened in float (vectorised), then tested exactly in double.
         const int64_t j0 = ranges[r][0], len = ranges[r][1] - j0;
         if (int64_t(r2f.size()) < len) r2f.resize(len);
+        if (int64_t(cand.size()) < m + len) cand.resize(2 * (m + len));
         const float* fx = &w.fx[j0];
         const float* fy = &w.fy[j0];
         const float* fz = &w.fz[j0];
@@ -518,22 +526,64 @@ void Solver::SortAndNeighbours() {
           const float dx = fxi - fx[t], dy = fyi - fy[t], dz = fzi - fz[t];
           r2f[t] = dx * dx + dy * dy + dz * dz;
         }
-        for (int64_t t = 0; t < len; ++t) {
-          if (r2f[t] >= h2_screen) continue;
-          const int64_t j = j0 + t;
-          const double dx = xi - s_.x[j], dy = yi - s_.y[j], dz = zi - s_.z[j];
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          if (r2 >= h2 || j == i) continue;
-          const double rr = std::sqrt(r2);
-          const double f = rr > 0.0 ? k_.dW(rr) / rr : 0.0;
-          nb.push_back(static_cast<int32_t>(j));
-          gr.push_back(static_cast<float>(f * dx));
-          gr.push_back(static_cast<float>(f * dy));
-          gr.push_back(static_cast<float>(f * dz));
-          wt.push_back(k_.W(rr));
-          ++count;
+        int32_t* out = cand.data();
+        for (int64_t t = 0; t < len; ++t) {  // branch-free compaction
+          out[m] = static_cast<int32_t>(j0 + t);
+          m += r2f[t] < h2_screen;
         }
       }
+      // 2. Exact test, kernel weight and gradient, branch-free.
+      if (int64_t(pair_buf.size()) < 8 * m) pair_buf.resize(8 * m);
+      double* __restrict out_w = pair_buf.data();
+      double* __restrict out_gx = out_w + m;
+      double* __restrict out_gy = out_gx + m;
+      double* __restrict out_gz = out_gy + m;
+      double* __restrict out_ok = out_gz + m;
+      double* __restrict cdx = out_ok + m;
+      double* __restrict cdy = cdx + m;
+      double* __restrict cdz = cdy + m;
+      const int32_t* __restrict cj = cand.data();
+      for (int64_t t = 0; t < m; ++t) {  // gather
+        const int64_t j = cj[t];
+        cdx[t] = xi - s_.x[j];
+        cdy[t] = yi - s_.y[j];
+        cdz[t] = zi - s_.z[j];
+      }
+      for (int64_t t = 0; t < m; ++t) {
+        const double dx = cdx[t], dy = cdy[t], dz = cdz[t];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        const double rr = std::sqrt(r2);
+        const double q = rr * inv_h;
+        const double a = 1.0 - q;
+        const bool inner = q <= 0.5;
+        // Cubic spline: dW/dr / r and W, inner (q <= 1/2) and outer pieces.
+        const double f = inner ? l_h2 * (3.0 * q - 2.0) : -l_h * a * a / (rr > 0.0 ? rr : 1.0);
+        out_w[t] = inner ? kw * (6.0 * q * q * (q - 1.0) + 1.0) : 2.0 * kw * a * a * a;
+        out_gx[t] = f * dx;
+        out_gy[t] = f * dy;
+        out_gz[t] = f * dz;
+        out_ok[t] = r2 < h2 ? 1.0 : 0.0;
+      }
+      // 3. Append the neighbours.
+      const size_t base = nb.size();
+      nb.resize(base + m);
+      gr.resize(3 * (base + m));
+      wt.resize(base + m);
+      int32_t* __restrict o_nb = nb.data() + base;
+      float* __restrict o_gr = gr.data() + 3 * base;
+      double* __restrict o_w = wt.data() + base;
+      int32_t count = 0;
+      for (int64_t t = 0; t < m; ++t) {  // branch-free append
+        o_nb[count] = cj[t];
+        o_gr[3 * count] = static_cast<float>(out_gx[t]);
+        o_gr[3 * count + 1] = static_cast<float>(out_gy[t]);
+        o_gr[3 * count + 2] = static_cast<float>(out_gz[t]);
+        o_w[count] = out_w[t];
+        count += (out_ok[t] != 0.0) & (cj[t] != i);
+      }
+      nb.resize(base + count);
+      gr.resize(3 * (base + count));
+      wt.resize(base + count);
       cnt[i - i0] = count;
     }
   });
