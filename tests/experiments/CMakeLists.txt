@@ -19,12 +19,14 @@ set(_nb_dir ${CMAKE_CURRENT_BINARY_DIR}/notebook_results)
 add_test(NAME experiments_fake_results
   COMMAND ${CMAKE_COMMAND} -E env CTCR_SOURCE_DIR=${PROJECT_SOURCE_DIR}
           $<TARGET_FILE:make_fake_results> ${_nb_dir})
-set_tests_properties(experiments_fake_results PROPERTIES LABELS e2e TIMEOUT 60
+ctcr_scaled_timeout(_timeout_experiments_fake_results 60)
+set_tests_properties(experiments_fake_results PROPERTIES LABELS e2e TIMEOUT ${_timeout_experiments_fake_results}
   FIXTURES_SETUP fake_results)
 add_test(NAME test_export_notebook
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_export_notebook.py
           ${PROJECT_SOURCE_DIR}/notebooks_export/export_notebook.py ${_nb_dir})
-set_tests_properties(test_export_notebook PROPERTIES LABELS e2e TIMEOUT 240
+ctcr_scaled_timeout(_timeout_test_export_notebook 240)
+set_tests_properties(test_export_notebook PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_export_notebook}
   FIXTURES_REQUIRED fake_results)
 
 # The real closed loop (engine + controller) through the `ctcr-suction` program.
@@ -32,11 +34,13 @@ add_test(NAME test_closed_loop_removal
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_closed_loop.py removal
           $<TARGET_FILE:ctcr-suction> ${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_bowl.yaml
           ${CMAKE_CURRENT_BINARY_DIR}/closed_loop_removal)
-set_tests_properties(test_closed_loop_removal PROPERTIES LABELS e2e TIMEOUT 900
+ctcr_scaled_timeout(_timeout_test_closed_loop_removal 900)
+set_tests_properties(test_closed_loop_removal PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_closed_loop_removal}
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME test_closed_loop_determinism
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_closed_loop.py determinism
           $<TARGET_FILE:ctcr-suction> ${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_short.yaml
           ${CMAKE_CURRENT_BINARY_DIR}/closed_loop_determinism)
-set_tests_properties(test_closed_loop_determinism PROPERTIES LABELS e2e TIMEOUT 900
+ctcr_scaled_timeout(_timeout_test_closed_loop_determinism 900)
+set_tests_properties(test_closed_loop_determinism PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_closed_loop_determinism}
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -9,15 +9,18 @@ add_project_test(test_hybrid_ik SOURCES test_hybrid_ik.cpp LIBS ctcr::robot LABE
 # The same executable, full size: 2000 targets from home with the default
 # 100000-sample table (issue 3). ~5 s CPU, so it stays in the default suite.
 add_test(NAME test_hybrid_ik_2000 COMMAND test_hybrid_ik --gtest_filter=HybridIkSlow.*)
-set_tests_properties(test_hybrid_ik_2000 PROPERTIES LABELS physics TIMEOUT 600)
+ctcr_scaled_timeout(_timeout_test_hybrid_ik_2000 600)
+set_tests_properties(test_hybrid_ik_2000 PROPERTIES LABELS physics TIMEOUT ${_timeout_test_hybrid_ik_2000})
 add_project_test(test_fk_rows SOURCES test_fk_rows.cpp LIBS ctcr_robot_tools LABELS unit)
 
 # The ctcr_fk tool itself: reference rows print the conventions' tips; a file
 # with malformed rows reports them, prints the good rows and exits non-zero.
 add_test(NAME ctcr_fk_reference_rows COMMAND ctcr_fk ${PROJECT_SOURCE_DIR}/robot/data/reference_rows.txt
   --tubes ${PROJECT_SOURCE_DIR}/robot/data/table1.yaml)
-set_tests_properties(ctcr_fk_reference_rows PROPERTIES LABELS e2e TIMEOUT 60
+ctcr_scaled_timeout(_timeout_ctcr_fk_reference_rows 60)
+set_tests_properties(ctcr_fk_reference_rows PROPERTIES LABELS e2e TIMEOUT ${_timeout_ctcr_fk_reference_rows}
   PASS_REGULAR_EXPRESSION "^12\\.53[0-9]+ 0\\.000000 97\\.2[0-9]+ ")
 add_test(NAME ctcr_fk_malformed_rows COMMAND ${CMAKE_COMMAND} -DFK=$<TARGET_FILE:ctcr_fk>
   -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/malformed_rows.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fk_malformed.cmake)
-set_tests_properties(ctcr_fk_malformed_rows PROPERTIES LABELS e2e TIMEOUT 60)
+ctcr_scaled_timeout(_timeout_ctcr_fk_malformed_rows 60)
+set_tests_properties(ctcr_fk_malformed_rows PROPERTIES LABELS e2e TIMEOUT ${_timeout_ctcr_fk_malformed_rows})
