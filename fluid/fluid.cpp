@@ -91,20 +91,15 @@ FluidModel::FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc>
     for (int j = -n; j <= n; ++j)
       for (int l = -n; l <= n; ++l) lattice_sum += k.W(s * std::sqrt(double(i * i + j * j + l * l)));
   mass_kg_ = params_.rest_density_kg_per_m3 / lattice_sum;
-  // The symmetric SPH pressure gradient sum_j V (p_i + p_j) grad W_ij turns a linear
-  // pressure field into c times its true gradient on the lattice, with
-  // c = -1/3 sum_j V x_ij . grad W_ij (0.84 for the cubic spline at h = 2 s), so the
-  // solver's pressure values are 1/c times the physical pressure. pressure_pa
-  // reports physical pressure: solver value times c.
-  double c = 0.0;
-  for (int i = -n; i <= n; ++i)
-    for (int j = -n; j <= n; ++j)
-      for (int l = -n; l <= n; ++l) {
-        const Eigen::Vector3d x = s * Eigen::Vector3d(i, j, l);
-        const double r = x.norm();
-        if (r > 0.0) c -= x.dot(k.dW(r) * x / r) / (3.0 * lattice_sum);  // V = m / rho0
-      }
-  pressure_scale_ = c;
+  // Physical pressure = solver pressure (q rho^2) times the gradient consistency c of
+  // the SPH pressure force in the liquid as it is. The continuum kernel has c = 1
+  // exactly (-1/3 int r W'(r) dV = 1); the cubic lattice gives 1.02, but liquid that has
+  // settled under gravity is not a cubic lattice: measured in the 4 x 4 x 8 mm column
+  // (tests/fluid/test_hydrostatic), the solver pressure balances gravity with a slope of
+  // 1.02 rho g, i.e. c = 0.98 in force balance, so the lattice value over-corrected it
+  // to 1.04 rho g (and the local -1/3 sum V x.grad W, 1.08 there, to 1.10). The
+  // continuum value is the consistent choice.
+  pressure_scale_ = 1.0;
 
   // Wall tables over d in [-h, h]: psi(d) = integral of W over the half space
   // beyond the plane at distance d; dpsi = -A(|d|) with A(z) the kernel
@@ -144,6 +139,43 @@ FluidModel::FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc>
     wall_adhesion_table_[t] = wall_adhesion_table_[mid];
   }
   for (int t = 0; t < kTableSize; ++t) wall_volume_slope_[t] = -area[t];
+
+  // Hydrostatic wall pressure (Adami et al. 2012): the wall carries the particle's
+  // pressure extrapolated with the hydrostatic gradient, p_b = p_i + rho g . (x_b - x_i).
+  // Its gradient part, sum_b V_b rho0 (p_b - p_i) / rho_i^2 grad W_ib, integrated over
+  // the solid half space below a particle at height d, is -(rho0 / rho_i) B(d) g with
+  // B = -int y y^T W'(r) / r dV = b_t (I - n n^T) + b_n n n^T (B = I in full space).
+  // Without it a wall particle feels only the pressure gradient of its half
+  // neighbourhood, the bulk carries the rest: measured, the hydrostatic slope in a
+  // 4 mm wide column read 1.10 rho g (its wall ring holds 44% of the particles).
+  wall_hydro_t_.assign(kHydroTableSize, 0.0);
+  wall_hydro_n_.assign(kHydroTableSize, 0.0);
+  hydro_step_ = 2.0 * h_ / (kHydroTableSize - 1);
+  {
+    const int nq = 96;
+    for (int t = 0; t < kHydroTableSize; ++t) {
+      const double d = -h_ + t * hydro_step_;
+      const double z0 = -h_, z1 = std::min(-d, h_);  // solid: z < -d, particle at 0
+      if (z1 <= z0) continue;
+      double bn = 0.0, bt = 0.0;
+      const double dz = (z1 - z0) / nq;
+      for (int a = 0; a < nq; ++a) {
+        const double z = z0 + (a + 0.5) * dz;
+        const double rmax = std::sqrt(std::max(h_ * h_ - z * z, 0.0));
+        const double dr = rmax / nq;
+        for (int b = 0; b < nq; ++b) {
+          const double rho = (b + 0.5) * dr;
+          const double r = std::sqrt(rho * rho + z * z);
+          if (r <= 0.0 || r >= h_) continue;
+          const double f = -k.dW(r) / r * dz * dr;  // >= 0
+          bn += 2.0 * std::numbers::pi * rho * z * z * f;
+          bt += std::numbers::pi * rho * rho * rho * f;  // x^2 averaged over the angle
+        }
+      }
+      wall_hydro_n_[t] = bn;
+      wall_hydro_t_[t] = bt;
+    }
+  }
 
   // Lattice layers 1 and 2 beside a flat wall (at s/2 and 3s/2) miss psi1 and psi2
   // of their neighbourhood; fit shift and scale of the continuous psi to them.
@@ -196,6 +228,15 @@ double FluidModel::WallPsi(double d) const {
   return wall_scale_ * ((1 - fr) * wall_volume_table_[t] + fr * wall_volume_table_[t + 1]);
 }
 
+void FluidModel::WallHydro(double ds, double* t, double* n) const {
+  double u = (ds + h_) / hydro_step_;
+  u = std::clamp(u, 0.0, double(kHydroTableSize - 1) - 1e-9);
+  const int i = static_cast<int>(u);
+  const double f = u - i;
+  *t = (1 - f) * wall_hydro_t_[i] + f * wall_hydro_t_[i + 1];
+  *n = (1 - f) * wall_hydro_n_[i] + f * wall_hydro_n_[i + 1];
+}
+
 const std::string& FluidModel::body_name(int i) const { return bodies_.at(i)->name; }
 
 double FluidModel::BodyDistance(int i, const Eigen::Vector3d& p_B, Eigen::Vector3d* n_B) const {
@@ -211,6 +252,7 @@ struct Contact {
   Eigen::Vector3d v_b;       // m/s, wall velocity at the particle
   Eigen::Vector3d n;         // unit normal, out of the solid
   double adhesion;           // integrated adhesion kernel
+  double hydro_t, hydro_n;   // hydrostatic wall pressure matrix (FluidModel::WallHydro)
   double psi;                // wall volume fraction
   int id;                    // body index, or body_count() + capsule index
 };
@@ -635,6 +677,12 @@ void Solver::Contacts(const Poses& poses) {
         c.n = n_W;
         c.adhesion = Table(m_.wall_adhesion_table_, d);
         c.psi = m_.wall_scale_ * Table(m_.wall_volume_table_, ds);
+        // No nearer than the first lattice layer: a particle the clearance holds closer
+        // still misses only that layer's share of its neighbourhood. With the raw
+        // distance the wall ring was over-supported (hydrostatic slope 0.95 rho g and a
+        // wall-driven circulation with 100x the settled kinetic energy).
+        m_.WallHydro(std::max(ds, 0.5 * p_.particle_spacing_m + m_.wall_shift_), &c.hydro_t,
+                     &c.hydro_n);
         c.id = id;
       };
       for (int b = 0; b < nb; ++b) {
@@ -690,8 +738,7 @@ void Solver::DensityAndFactor() {
         rho += rho0_ * ct.psi;
       }
       w.rho[i] = rho;
-      // The solver pressure times the lattice gradient consistency is the physical
-      // pressure (see the model's pressure_scale_).
+      // Solver pressure times the gradient consistency (FluidModel constructor).
       w.cfac[i] = m_.pressure_scale_;
       const double den = sx * sx + sy * sy + sz * sz + s2;
       w.inv_diag[i] = den > 1e-30 ? 1.0 / den : 0.0;
@@ -966,7 +1013,8 @@ void Solver::NonPressure(double dt, const Poses& poses) {
     });
   }
   w.ax.resize(n); w.ay.resize(n); w.az.resize(n);
-  w.partial.assign(Chunks() * 3, 0.0);
+  struct Hit { int id; Eigen::Vector3d J, p; };
+  std::vector<std::vector<Hit>> hits(Chunks());
   For([&](int64_t i0, int64_t i1, int64_t c) {
     for (int64_t i = i0; i < i1; ++i) {
       const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
@@ -994,9 +1042,20 @@ void Solver::NonPressure(double dt, const Poses& poses) {
       double vx = vxi + dt * (g_.x() + visc * ax + tx);
       double vy = vyi + dt * (g_.y() + visc * ay + ty);
       double vz = vzi + dt * (g_.z() + visc * az + tz);
+      // Hydrostatic part of the wall pressure, -(rho0 / rho_i) B g (FluidModel).
+      for (int k = 0; k < w.n_contacts[i]; ++k) {
+        const Contact& ct = w.contacts[i * kMaxContacts + k];
+        const double gn = g_.dot(ct.n);
+        const Eigen::Vector3d a =
+            -(rho0_ / w.rho[i]) * (ct.hydro_t * (g_ - gn * ct.n) + ct.hydro_n * gn * ct.n);
+        vx += dt * a.x(); vy += dt * a.y(); vz += dt * a.z();
+        hits[c].push_back({ct.id, -mass_ * dt * a, Eigen::Vector3d(xi, yi, zi)});
+      }
       w.ax[i] = vx; w.ay[i] = vy; w.az[i] = vz;
     }
   });
+  for (auto& list : hits)
+    for (const Hit& hit : list) AddImpulse(hit.id, hit.J, hit.p);
   // Adhesion toward walls (Akinci 2013), with its reaction on the walls.
   if (beta_ > 0.0) {
     for (int64_t i = 0; i < n; ++i)

@@ -71,6 +71,11 @@ class FluidModel {
   // two lattice layers beside a flat wall sit exactly at rest density.
   double wall_shift_ = 0.0, wall_scale_ = 1.0;
   double pressure_scale_ = 1.0;  // physical / solver pressure (gradient consistency, fluid.cpp)
+  static constexpr int kHydroTableSize = 257;
+  std::vector<double> wall_hydro_t_, wall_hydro_n_;  // hydrostatic wall pressure vs distance
+  double hydro_step_ = 0.0;
+  /// Hydrostatic wall pressure coefficients (tangential, normal) at shifted distance ds.
+  void WallHydro(double ds, double* t, double* n) const;
   double WallPsi(double d) const;
 
   FluidParams params_;

@@ -60,12 +60,8 @@ TEST(Hydrostatic, ColumnAtRest) {
   const double slope = (cnt * szp - sz * sp) / (cnt * szz - sz * sz);
   const double rho_g = p.rest_density_kg_per_m3 * 9.81;
   std::printf("dp/dz %.1f Pa/m vs -rho g %.1f\n", slope, -rho_g);
-  // KNOWN DEFECT (fluid/README.md): the reported pressure slope is 1.13 rho g; it
-  // should be within 10%. Asserted at 15% until the pressure report is fixed.
-  constexpr double kPressureGradientTolNow = 0.15;
-  EXPECT_NEAR(-slope / rho_g, 1.0, kPressureGradientTolNow);
-  if (std::abs(-slope / rho_g - 1.0) > kPressureGradientTol)
-    std::printf("WARNING: pressure gradient outside the issue's 10%% band\n");
+  // Measured 1.00-1.04 rho g over the last 0.1 s (hydrostatic wall pressure, fluid.cpp).
+  EXPECT_NEAR(-slope / rho_g, 1.0, kPressureGradientTol);
 
   // Total wall force (averaged over the last 0.1 s) equals the weight.
   force_avg /= force_n;
