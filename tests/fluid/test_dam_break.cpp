@@ -42,34 +42,12 @@ void RunDamBreak(double a, double spacing) {
   }
 }
 
-// KNOWN FAILURE (disabled so the default suite stays green; see fluid/README.md):
-// measured fronts lead the data by +7% to +11% (Z = 1.31, 1.85, 2.47, 3.19, 3.88),
-// over the 10% band at T = 1.43. Run with --gtest_also_run_disabled_tests.
-TEST(DamBreak, DISABLED_MartinMoyceFrontAtDecimetreScale) { RunDamBreak(0.05, 2.5e-3); }
+// Measured (2026-12-15): Z = 1.272, 1.787, 2.373, 3.044, 3.702, i.e. +4, +7, +2, +1.5,
+// +1% against the data (before the hydrostatic wall pressure: +7..+11%).
+TEST(DamBreak, MartinMoyceFrontAtDecimetreScale) { RunDamBreak(0.05, 2.5e-3); }
+// Twice the column at the same spacing (4x the particles, ~1 min): run by hand with
+// --gtest_also_run_disabled_tests.
 TEST(DamBreakSlow, DISABLED_MartinMoyceFrontFine) { RunDamBreak(0.1, 2.5e-3); }
-
-// What the default suite does hold: the front leads the data (SPH without a gate
-// does) but by no more than 15%, and never trails it by more than 5%.
-TEST(DamBreak, FrontLeadsDataByAtMostFifteenPercent) {
-  constexpr double kLeadMax = 0.15, kLagMax = 0.05;  // measured lead +7..+11%
-  FluidParams p = WaterParams();
-  const double a = 0.05, spacing = 2.5e-3;
-  p.particle_spacing_m = spacing;
-  p.adhesion = 0.0;
-  p.dt_max_s = 1e-3;
-  const double width = 4 * spacing;
-  auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(5 * a, width, 3 * a), Eigen::Vector3d(a, width, 2 * a));
-  const double t_scale = std::sqrt(a / (2 * 9.81));
-  const double data[5][2] = {{0.84, 1.22}, {1.43, 1.67}, {1.98, 2.33}, {2.51, 3.00}, {2.98, 3.67}};
-  StepInputs in;
-  for (const auto& tz : data) {
-    in.dt_s = tz[0] * t_scale - sc.state.time_s;
-    ASSERT_EQ(Step(*sc.model, sc.state, in).status, FluidStatus::kOk);
-    const double ratio = Front(sc.state, spacing) / a / tz[1];
-    EXPECT_LT(ratio, 1.0 + kLeadMax) << "T = " << tz[0];
-    EXPECT_GT(ratio, 1.0 - kLagMax) << "T = " << tz[0];
-  }
-}
 
 }  // namespace
 }  // namespace ctcr::fluid
