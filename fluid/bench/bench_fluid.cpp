@@ -2,12 +2,18 @@
 // hemispherical bowl (radius 1.3 cm) holding 1.5 mL at 0.5 mm, blood, 2 threads.
 // Each benchmark iteration is one engine step of 4 ms (sub-stepped inside).
 // Counters: us_per_particle_step (wall time / particles / fluid sub-steps),
-// mean_dt_ms, wall_s_per_sim_s, particles, iters_per_substep.
+// cpu_main_us_per_particle_step (the calling thread's CPU time, CLOCK_THREAD_CPUTIME_ID),
+// cpu_all_us_per_particle_step (process CPU, all threads, getrusage), mean_dt_ms,
+// wall_s_per_sim_s, cpu_main_s_per_sim_s, particles, iters_per_substep, load_avg_1min.
+// On a shared machine the wall figures follow the load; CPU per thread does less.
 //   ./build-fluid/fluid/bench_fluid   (iterations fixed per case)
 
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
+#include <time.h>
 
 #include <chrono>
+#include <cstdio>
 
 #include "fluid/fluid.h"
 #include "fluid/seeding.h"
@@ -54,18 +60,43 @@ Scene MakeBowl(double spacing, int threads) {
   return s;
 }
 
+double ThreadCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+double ProcessCpuS() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+double LoadAverage() {
+  double l = -1.0;
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &l) != 1) l = -1.0;
+    std::fclose(f);
+  }
+  return l;
+}
+
 void Run(benchmark::State& bs, Scene sc) {
   StepInputs in;
   in.dt_s = 0.004;
   // Relax the seeded lattice and settle 20 ms first: a fresh pool is not what a trial runs on.
   RelaxSeededState(*sc.model, sc.state, 10);
   for (int i = 0; i < 5; ++i) Step(*sc.model, sc.state, in);
-  double wall = 0, sim = 0, particle_steps = 0, dt_sum = 0;
+  double wall = 0, sim = 0, particle_steps = 0, dt_sum = 0, cpu_main = 0, cpu_all = 0;
   int64_t subs = 0, iters = 0;
   for (auto _ : bs) {
+    const double c0 = ThreadCpuS(), a0 = ProcessCpuS();
     const auto t0 = std::chrono::steady_clock::now();
     const StepResult r = Step(*sc.model, sc.state, in);
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    cpu_main += ThreadCpuS() - c0;
+    cpu_all += ProcessCpuS() - a0;
     sim += in.dt_s;
     subs += r.substeps;
     iters += r.solver_iterations;
@@ -75,6 +106,10 @@ void Run(benchmark::State& bs, Scene sc) {
   }
   bs.counters["particles"] = double(sc.state.size());
   bs.counters["us_per_particle_step"] = 1e6 * wall / particle_steps;
+  bs.counters["cpu_main_us_per_particle_step"] = 1e6 * cpu_main / particle_steps;
+  bs.counters["cpu_all_us_per_particle_step"] = 1e6 * cpu_all / particle_steps;
+  bs.counters["cpu_main_s_per_sim_s"] = cpu_main / sim;
+  bs.counters["load_avg_1min"] = LoadAverage();
   bs.counters["mean_dt_ms"] = 1e3 * dt_sum / double(subs);
   bs.counters["wall_s_per_sim_s"] = wall / sim;
   bs.counters["iters_per_substep"] = double(iters) / double(subs);

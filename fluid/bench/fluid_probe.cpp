@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
   double dt_max_ms = 0.5, cfl = 0.4, world_ms = 4.0;
   int steps = 100, threads = 2, every = 25, settle = 0;
   double clearance = -1.0;
+  int min_iters = -1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--scene") scene = v;
@@ -88,6 +89,7 @@ int main(int argc, char** argv) {
     else if (k == "--every") every = std::atoi(v.c_str());
     else if (k == "--settle_steps") settle = std::atoi(v.c_str());
     else if (k == "--clearance") clearance = std::atof(v.c_str());
+    else if (k == "--min_iters") min_iters = std::atoi(v.c_str());
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -98,6 +100,7 @@ int main(int argc, char** argv) {
   p.cfl_number = cfl;
   p.dt_max_s = dt_max_ms * 1e-3;
   if (clearance >= 0.0) p.wall_clearance_factor = clearance;
+  if (min_iters >= 1) p.min_solver_iterations = min_iters;
   Scene sc = MakeScene(scene, p);
   RelaxSeededState(*sc.model, sc.state, 10);
   const bool slosh = scene == "slosh";
