@@ -24,7 +24,7 @@ struct FluidParams {
   double density_tolerance = 1.0e-4;        // mean relative compression the pressure solve accepts
   double divergence_tolerance = 1.0e-3;     // mean relative compression rate * dt accepted
   int max_solver_iterations = 50;           // per pressure / divergence solve
-  int min_solver_iterations = 2;
+  int min_solver_iterations = 1;            // 2 ran 11% more iterations for the same density errors (README)
   int thread_count = 2;                     // worker threads (results do not depend on it)
   std::array<double, 3> gravity_m_per_s2 = {0.0, 0.0, -9.81};  // m/s^2, world frame
   double blowup_speed_m_per_s = 50.0;       // m/s; a faster particle flags status blowup
