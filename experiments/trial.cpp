@@ -6,6 +6,7 @@
 #include <deque>
 #include <cmath>
 #include <filesystem>
+#include <exception>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -218,7 +219,16 @@ TrialRecord RunTrial(const TrialConfig& config, const TrialSpec& spec, const Pro
     };
   }
   TrialRecord rec = RunLoop(config, spec, progress, hooks);
-  if (writer) writer->WriteVideo(config.world.camera_rate_hz);
+  if (writer) {
+    // The PNGs are the record and the video a convenience: a missing ffmpeg or
+    // a failed encode is noted in the reason, never a lost trial.
+    try {
+      if (!writer->WriteVideo(config.world.camera_rate_hz))
+        rec.reason += "; no video (ffmpeg not on PATH or no frame), frames kept as PNGs";
+    } catch (const std::exception& e) {
+      rec.reason += std::string("; video failed: ") + e.what();
+    }
+  }
   return rec;
 }
 
