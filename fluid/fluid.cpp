@@ -284,6 +284,9 @@ struct Workspace {
   std::vector<char> active;          // PCG active set
   std::vector<int32_t> n_contacts;
   std::vector<double> body_dist;  // m, least baked distance to a body at the sub-step start
+  // m, lower bound of body_dist at the next sub-step start (Integrate), per particle;
+  // empty when unknown. Contacts skips the queries it rules out of wall reach.
+  std::vector<double> body_lb;
   std::vector<BodyLoad> load_partial;  // per chunk and body (AddLoads)
   std::vector<Contact> contacts;
   std::vector<double> partial;  // per-chunk reduction slots
@@ -494,6 +497,7 @@ void Solver::SortAndNeighbours() {
     permute(s_.x); permute(s_.y); permute(s_.z);
     permute(s_.vx); permute(s_.vy); permute(s_.vz);
     permute(s_.pressure_pa);
+    if (int64_t(w.body_lb.size()) == n) permute(w.body_lb);
   }
   w.cell_key.clear();
   w.cell_start.clear();
@@ -661,11 +665,15 @@ void Solver::Contacts(const Poses& poses) {
   w.contacts.resize(n * kMaxContacts);
   w.body_dist.resize(n);
   const int nb = m_.body_count();
+  const bool have_lb = int64_t(w.body_lb.size()) == n;
   For([&](int64_t i0, int64_t i1, int64_t) {
     for (int64_t i = i0; i < i1; ++i) {
       const Eigen::Vector3d p(s_.x[i], s_.y[i], s_.z[i]);
       int nc = 0;
       double dmin = std::numeric_limits<double>::infinity();
+      // Out of every body's reach by its carried bound: no query, keep the bound.
+      const bool far = have_lb && w.body_lb[i] + m_.wall_shift_ >= h_;
+      if (far) dmin = w.body_lb[i];
       // d: distance (adhesion, normal); dv, gv_W: volume distance and its gradient.
       auto add = [&](double d, const Eigen::Vector3d& n_W, const Eigen::Vector3d& v_b, int id,
                      double dv, const Eigen::Vector3d& gv_W) {
@@ -685,7 +693,7 @@ void Solver::Contacts(const Poses& poses) {
                      &c.hydro_n);
         c.id = id;
       };
-      for (int b = 0; b < nb; ++b) {
+      for (int b = 0; b < nb && !far; ++b) {
         Eigen::Vector3d n_B;
         const Eigen::Vector3d p_B = poses.X_body_W[b] * p;
         const double d = m_.BodyDistance(b, p_B, &n_B);
@@ -1099,6 +1107,7 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
   struct Hit { int id; Eigen::Vector3d J, p; };
   std::vector<std::vector<Hit>> J(chunks);
   Workspace& w = *w_;
+  w.body_lb.resize(N());
   For([&](int64_t i0, int64_t i1, int64_t c) {
     for (int64_t i = i0; i < i1; ++i) {
       const Eigen::Vector3d p0(s_.x[i], s_.y[i], s_.z[i]);
@@ -1108,11 +1117,11 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
       // body-frame motion times the baked distance's Lipschitz bound, clears the wall:
       // such a query could not project (results identical, a third of the queries).
       bool near_body = nb > 0;
+      double move_i = 0.0;
       if (near_body) {
-        double move = 0.0;
         for (int b = 0; b < nb; ++b)
-          move = std::max(move, (end.X_body_W[b] * p - start_.X_body_W[b] * p0).norm());
-        near_body = w.body_dist[i] - kBakedLipschitz * move < clear + kClearSlackM;
+          move_i = std::max(move_i, (end.X_body_W[b] * p - start_.X_body_W[b] * p0).norm());
+        near_body = w.body_dist[i] - kBakedLipschitz * move_i < clear + kClearSlackM;
       }
       bool moved = false;
       for (int pass = 0; pass < 2; ++pass) {  // two passes settle corners
@@ -1141,6 +1150,9 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
       }
       s_.x[i] = p.x(); s_.y[i] = p.y(); s_.z[i] = p.z();
       s_.vx[i] = v.x(); s_.vy[i] = v.y(); s_.vz[i] = v.z();
+      if (nb > 0)
+        w.body_lb[i] = (near_body || moved) ? -std::numeric_limits<double>::infinity()
+                                            : w.body_dist[i] - kBakedLipschitz * move_i;
     }
   });
   for (auto& list : J)
@@ -1180,9 +1192,11 @@ int64_t Solver::SinkRemove(double dt) {
     s_.x[o] = s_.x[i]; s_.y[o] = s_.y[i]; s_.z[o] = s_.z[i];
     s_.vx[o] = s_.vx[i]; s_.vy[o] = s_.vy[i]; s_.vz[o] = s_.vz[i];
     s_.pressure_pa[o] = s_.pressure_pa[i];
+    if (int64_t(w_->body_lb.size()) == n) w_->body_lb[o] = w_->body_lb[i];
     ++o;
   }
   for (auto* a : {&s_.x, &s_.y, &s_.z, &s_.vx, &s_.vy, &s_.vz, &s_.pressure_pa}) a->resize(o);
+  if (int64_t(w_->body_lb.size()) == n) w_->body_lb.resize(o);
   s_.removed_count += total;
   return total;
 }
@@ -1222,6 +1236,7 @@ int64_t Solver::Emit(double dt) {
     }
   }
   s_.emitted_count += total;
+  if (total > 0) w_->body_lb.clear();  // new particles: no bound yet
   return total;
 }
 
@@ -1230,6 +1245,8 @@ StepResult Solver::Run() {
   const double T = in_.dt_s;
   const int nb = m_.body_count();
   impulses_.assign(nb + 1, BodyLoad{});
+  // Distance bounds carry over only where this step starts at the last step's end pose.
+  if (!s_.has_prev || int(s_.prev_bodies.size()) != nb) w_->body_lb.clear();
   double t = 0.0;
   double dt_sum = 0.0;
   res.min_dt_s = std::numeric_limits<double>::infinity();
