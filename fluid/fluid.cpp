@@ -94,11 +94,10 @@ FluidModel::FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc>
   // Physical pressure = solver pressure (q rho^2) times the gradient consistency c of
   // the SPH pressure force in the liquid as it is. The continuum kernel has c = 1
   // exactly (-1/3 int r W'(r) dV = 1); the cubic lattice gives 1.02, but liquid that has
-  // settled under gravity is not a cubic lattice: measured in the 4 x 4 x 8 mm column
-  // (tests/fluid/test_hydrostatic), the solver pressure balances gravity with a slope of
-  // 1.02 rho g, i.e. c = 0.98 in force balance, so the lattice value over-corrected it
-  // to 1.04 rho g (and the local -1/3 sum V x.grad W, 1.08 there, to 1.10). The
-  // continuum value is the consistent choice.
+  // settled under gravity is not a cubic lattice: in the 4 x 4 x 8 mm column
+  // (tests/fluid/test_hydrostatic) the solver pressure's slope measured 1.00-1.06 rho g
+  // (force-balance c ~0.97), so the lattice value would only add 2% of error (and the
+  // local -1/3 sum V x.grad W, 1.08 there, 8%). The continuum value is the consistent one.
   pressure_scale_ = 1.0;
 
   // Wall tables over d in [-h, h]: psi(d) = integral of W over the half space

@@ -42,11 +42,11 @@ void RunDamBreak(double a, double spacing) {
   }
 }
 
-// Measured (2026-12-15): Z = 1.272, 1.787, 2.373, 3.044, 3.702, i.e. +4, +7, +2, +1.5,
-// +1% against the data (before the hydrostatic wall pressure: +7..+11%).
+// Measured (2026-12-15): Z = 1.267, 1.786, 2.396, 3.050, 3.702, i.e. +4, +7, +3, +2, +1%
+// against the data (before the hydrostatic wall pressure, fluid.cpp: +7..+11%).
 TEST(DamBreak, MartinMoyceFrontAtDecimetreScale) { RunDamBreak(0.05, 2.5e-3); }
-// Twice the column at the same spacing (4x the particles, ~1 min): run by hand with
-// --gtest_also_run_disabled_tests.
+// Twice the column at the same spacing (4x the particles, ~30 s): run by hand with
+// --gtest_also_run_disabled_tests. Measured +7, +9, +5, +4, +3%.
 TEST(DamBreakSlow, DISABLED_MartinMoyceFrontFine) { RunDamBreak(0.1, 2.5e-3); }
 
 }  // namespace
