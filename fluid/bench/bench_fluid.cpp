@@ -9,77 +9,27 @@
 //   ./build-fluid/fluid/bench_fluid   (iterations fixed per case)
 
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
-#include <time.h>
 
 #include <chrono>
-#include <cstdio>
 
-#include "fluid/fluid.h"
-#include "fluid/seeding.h"
-#include "fluid/shapes.h"
+#include "fluid/bench/bench_scenes.h"
 
 namespace {
 using namespace ctcr::fluid;
-
-struct Scene {
-  std::unique_ptr<FluidModel> model;
-  FluidState state;
-};
+using namespace ctcr::fluid::bench;
 
 Scene MakeBox(double spacing, int threads) {
   FluidParams p = BloodParams();
   p.particle_spacing_m = spacing;
   p.thread_count = threads;
-  const double L = 0.03;
-  BoxCavitySdf box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(L, L, L), true};
-  RigidBoundaryDesc d{"box", box, Eigen::Vector3d::Constant(-2e-3), Eigen::Vector3d(L + 2e-3, L + 2e-3, L + 2e-3), 0.0};
-  Scene s;
-  s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
-  SeedRequest r{box, Eigen::Vector3d::Zero(), Eigen::Vector3d(L, L, L)};
-  r.spacing_m = spacing;
-  r.target_volume_m3 = 1.41e-6;
-  s.state = MakeState(*s.model, SeedLattice(r).positions_W);
-  return s;
+  return bench::MakeBox(p);
 }
 
 Scene MakeBowl(double spacing, int threads) {
   FluidParams p = BloodParams();
   p.particle_spacing_m = spacing;
   p.thread_count = threads;
-  const double R = 0.013;
-  BowlSdf bowl{Eigen::Vector3d(0, 0, 0), R};
-  RigidBoundaryDesc d{"bowl", bowl, Eigen::Vector3d(-R - 2e-3, -R - 2e-3, -R - 2e-3),
-                      Eigen::Vector3d(R + 2e-3, R + 2e-3, 4e-3), 0.0};
-  Scene s;
-  s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
-  SeedRequest r{bowl, Eigen::Vector3d::Constant(-R), Eigen::Vector3d(R, R, 0.0)};
-  r.spacing_m = spacing;
-  r.target_volume_m3 = 1.5e-6;
-  s.state = MakeState(*s.model, SeedLattice(r).positions_W);
-  return s;
-}
-
-double ThreadCpuS() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-double ProcessCpuS() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-double LoadAverage() {
-  double l = -1.0;
-  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = -1.0;
-    std::fclose(f);
-  }
-  return l;
+  return bench::MakeBowl(p);
 }
 
 void Run(benchmark::State& bs, Scene sc) {
@@ -109,7 +59,9 @@ void Run(benchmark::State& bs, Scene sc) {
   bs.counters["cpu_main_us_per_particle_step"] = 1e6 * cpu_main / particle_steps;
   bs.counters["cpu_all_us_per_particle_step"] = 1e6 * cpu_all / particle_steps;
   bs.counters["cpu_main_s_per_sim_s"] = cpu_main / sim;
-  bs.counters["load_avg_1min"] = LoadAverage();
+  double load[3];
+  LoadAverage(load);
+  bs.counters["load_avg_1min"] = load[0];
   bs.counters["mean_dt_ms"] = 1e3 * dt_sum / double(subs);
   bs.counters["wall_s_per_sim_s"] = wall / sim;
   bs.counters["iters_per_substep"] = double(iters) / double(subs);

@@ -6,68 +6,25 @@
 // Scenes: box05 (3 cm box, 1.41 mL, 0.5 mm), box025 (same, 0.25 mm), bowl (r 1.3 cm,
 // 1.5 mL, 0.5 mm), slosh (the bowl tilted and shaken: a moving-boundary case).
 
-#include <sys/resource.h>
-#include <time.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
-#include <memory>
 #include <string>
 
-#include "fluid/fluid.h"
-#include "fluid/seeding.h"
-#include "fluid/shapes.h"
+#include "fluid/bench/bench_scenes.h"
 
 namespace {
 using namespace ctcr::fluid;
-
-struct Scene {
-  std::unique_ptr<FluidModel> model;
-  FluidState state;
-};
-
-double ThreadCpuS() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-double ProcessCpuS() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
+using namespace ctcr::fluid::bench;
 
 Scene MakeScene(const std::string& name, FluidParams p) {
-  Scene s;
   if (name == "box05" || name == "box025") {
     p.particle_spacing_m = name == "box05" ? 5e-4 : 2.5e-4;
-    const double L = 0.03;
-    BoxCavitySdf box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(L, L, L), true};
-    RigidBoundaryDesc d{"box", box, Eigen::Vector3d::Constant(-2e-3),
-                        Eigen::Vector3d(L + 2e-3, L + 2e-3, L + 2e-3), 0.0};
-    s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
-    SeedRequest r{box, Eigen::Vector3d::Zero(), Eigen::Vector3d(L, L, L)};
-    r.spacing_m = p.particle_spacing_m;
-    r.target_volume_m3 = 1.41e-6;
-    s.state = MakeState(*s.model, SeedLattice(r).positions_W);
-  } else {
-    p.particle_spacing_m = 5e-4;
-    const double R = 0.013;
-    BowlSdf bowl{Eigen::Vector3d(0, 0, 0), R};
-    RigidBoundaryDesc d{"bowl", bowl, Eigen::Vector3d(-R - 2e-3, -R - 2e-3, -R - 2e-3),
-                        Eigen::Vector3d(R + 2e-3, R + 2e-3, 4e-3), 0.0};
-    s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
-    SeedRequest r{bowl, Eigen::Vector3d::Constant(-R), Eigen::Vector3d(R, R, 0.0)};
-    r.spacing_m = p.particle_spacing_m;
-    r.target_volume_m3 = 1.5e-6;
-    s.state = MakeState(*s.model, SeedLattice(r).positions_W);
+    return MakeBox(p);
   }
-  return s;
+  p.particle_spacing_m = 5e-4;
+  return MakeBowl(p);
 }
 
 }  // namespace
@@ -163,11 +120,8 @@ int main(int argc, char** argv) {
       blk_iters = blk_subs = 0;
     }
   }
-  double load[3] = {0, 0, 0};
-  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = -1;
-    std::fclose(f);
-  }
+  double load[3];
+  LoadAverage(load);
   const double sim = steps * in.dt_s;
   std::printf(
       "RESULT scene %s dt_max %.2f ms: mean dt %.3f ms, iters/sub %.2f, worst max_err after "

@@ -1,0 +1,75 @@
+#pragma once
+// Scenes and clocks shared by bench_fluid and fluid_probe (benchmarks only).
+
+#include <sys/resource.h>
+#include <time.h>
+
+#include <cstdio>
+#include <memory>
+
+#include "fluid/fluid.h"
+#include "fluid/seeding.h"
+#include "fluid/shapes.h"
+
+namespace ctcr::fluid::bench {
+
+struct Scene {
+  std::unique_ptr<FluidModel> model;
+  FluidState state;
+};
+
+/// 3 cm open box holding 1.41 mL (p.particle_spacing_m and thread_count as given).
+inline Scene MakeBox(const FluidParams& p) {
+  const double L = 0.03;
+  BoxCavitySdf box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(L, L, L), true};
+  RigidBoundaryDesc d{"box", box, Eigen::Vector3d::Constant(-2e-3),
+                      Eigen::Vector3d(L + 2e-3, L + 2e-3, L + 2e-3), 0.0};
+  Scene s;
+  s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
+  SeedRequest r{box, Eigen::Vector3d::Zero(), Eigen::Vector3d(L, L, L)};
+  r.spacing_m = p.particle_spacing_m;
+  r.target_volume_m3 = 1.41e-6;
+  s.state = MakeState(*s.model, SeedLattice(r).positions_W);
+  return s;
+}
+
+/// Hemispherical bowl (radius 1.3 cm, the Bowl phantom's cavity) holding 1.5 mL.
+inline Scene MakeBowl(const FluidParams& p) {
+  const double R = 0.013;
+  BowlSdf bowl{Eigen::Vector3d(0, 0, 0), R};
+  RigidBoundaryDesc d{"bowl", bowl, Eigen::Vector3d(-R - 2e-3, -R - 2e-3, -R - 2e-3),
+                      Eigen::Vector3d(R + 2e-3, R + 2e-3, 4e-3), 0.0};
+  Scene s;
+  s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
+  SeedRequest r{bowl, Eigen::Vector3d::Constant(-R), Eigen::Vector3d(R, R, 0.0)};
+  r.spacing_m = p.particle_spacing_m;
+  r.target_volume_m3 = 1.5e-6;
+  s.state = MakeState(*s.model, SeedLattice(r).positions_W);
+  return s;
+}
+
+/// CPU time of the calling thread, s.
+inline double ThreadCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+/// CPU time of the process (all threads), s.
+inline double ProcessCpuS() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+/// 1-, 5- and 15-minute load averages (-1 where unreadable).
+inline void LoadAverage(double out[3]) {
+  out[0] = out[1] = out[2] = -1.0;
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf %lf %lf", &out[0], &out[1], &out[2]) != 3) out[0] = -1.0;
+    std::fclose(f);
+  }
+}
+
+}  // namespace ctcr::fluid::bench
