@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <numbers>
 #include <string>
 
 #include "fluid/bench/bench_scenes.h"
@@ -79,10 +80,10 @@ int main(int argc, char** argv) {
   int blk_iters = 0, blk_subs = 0;
   for (int k = 0; k < steps; ++k) {
     if (slosh) {  // rock the bowl +-10 degrees about x at 2 Hz
-      const double t = (k + 1) * in.dt_s, a = 0.1745 * std::sin(2 * M_PI * 2.0 * t);
+      const double t = (k + 1) * in.dt_s, a = 0.1745 * std::sin(2 * std::numbers::pi * 2.0 * t);
       BoundaryPose pose;
       pose.X_W_body = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX());
-      pose.w_W = Eigen::Vector3d(0.1745 * 2 * M_PI * 2.0 * std::cos(2 * M_PI * 2.0 * t), 0, 0);
+      pose.w_W = Eigen::Vector3d(0.1745 * 2 * std::numbers::pi * 2.0 * std::cos(2 * std::numbers::pi * 2.0 * t), 0, 0);
       in.bodies = {pose};
     }
     const double c0 = ThreadCpuS(), a0 = ProcessCpuS();
