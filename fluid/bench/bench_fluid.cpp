@@ -10,7 +10,6 @@
 
 #include <benchmark/benchmark.h>
 
-#include <chrono>
 
 #include "fluid/bench/bench_scenes.h"
 
@@ -38,15 +37,11 @@ void Run(benchmark::State& bs, Scene sc) {
   // Relax the seeded lattice and settle 20 ms first: a fresh pool is not what a trial runs on.
   RelaxSeededState(*sc.model, sc.state, 10);
   for (int i = 0; i < 5; ++i) Step(*sc.model, sc.state, in);
-  double wall = 0, sim = 0, particle_steps = 0, dt_sum = 0, cpu_main = 0, cpu_all = 0;
+  StepClock clock;
+  double sim = 0, particle_steps = 0, dt_sum = 0;
   int64_t subs = 0, iters = 0;
   for (auto _ : bs) {
-    const double c0 = ThreadCpuS(), a0 = ProcessCpuS();
-    const auto t0 = std::chrono::steady_clock::now();
-    const StepResult r = Step(*sc.model, sc.state, in);
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    cpu_main += ThreadCpuS() - c0;
-    cpu_all += ProcessCpuS() - a0;
+    const StepResult r = clock.Timed(*sc.model, sc.state, in);
     sim += in.dt_s;
     subs += r.substeps;
     iters += r.solver_iterations;
@@ -55,15 +50,15 @@ void Run(benchmark::State& bs, Scene sc) {
     if (r.status != FluidStatus::kOk) bs.SkipWithError(r.message.c_str());
   }
   bs.counters["particles"] = double(sc.state.size());
-  bs.counters["us_per_particle_step"] = 1e6 * wall / particle_steps;
-  bs.counters["cpu_main_us_per_particle_step"] = 1e6 * cpu_main / particle_steps;
-  bs.counters["cpu_all_us_per_particle_step"] = 1e6 * cpu_all / particle_steps;
-  bs.counters["cpu_main_s_per_sim_s"] = cpu_main / sim;
+  bs.counters["us_per_particle_step"] = 1e6 * clock.wall_s / particle_steps;
+  bs.counters["cpu_main_us_per_particle_step"] = 1e6 * clock.cpu_main_s / particle_steps;
+  bs.counters["cpu_all_us_per_particle_step"] = 1e6 * clock.cpu_all_s / particle_steps;
+  bs.counters["cpu_main_s_per_sim_s"] = clock.cpu_main_s / sim;
   double load[3];
   LoadAverage(load);
   bs.counters["load_avg_1min"] = load[0];
   bs.counters["mean_dt_ms"] = 1e3 * dt_sum / double(subs);
-  bs.counters["wall_s_per_sim_s"] = wall / sim;
+  bs.counters["wall_s_per_sim_s"] = clock.wall_s / sim;
   bs.counters["iters_per_substep"] = double(iters) / double(subs);
 }
 

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 #include <time.h>
 
+#include <chrono>
 #include <cstdio>
 #include <memory>
 
@@ -71,5 +72,23 @@ inline void LoadAverage(double out[3]) {
     std::fclose(f);
   }
 }
+
+/// Wall and CPU time summed over timed steps, s.
+struct StepClock {
+  double wall_s = 0.0;
+  double cpu_main_s = 0.0;  ///< calling thread
+  double cpu_all_s = 0.0;   ///< all threads
+
+  /// One Step, timed on all three clocks.
+  StepResult Timed(const FluidModel& model, FluidState& state, const StepInputs& in) {
+    const double c0 = ThreadCpuS(), a0 = ProcessCpuS();
+    const auto t0 = std::chrono::steady_clock::now();
+    StepResult r = Step(model, state, in);
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    cpu_main_s += ThreadCpuS() - c0;
+    cpu_all_s += ProcessCpuS() - a0;
+    return r;
+  }
+};
 
 }  // namespace ctcr::fluid::bench

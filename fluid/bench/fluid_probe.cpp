@@ -6,7 +6,6 @@
 // Scenes: box05 (3 cm box, 1.41 mL, 0.5 mm), box025 (same, 0.25 mm), bowl (r 1.3 cm,
 // 1.5 mL, 0.5 mm), slosh (the bowl tilted and shaken: a moving-boundary case).
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -74,7 +73,8 @@ int main(int argc, char** argv) {
   }
   std::printf("scene %s particles %lld dt_max %.2f ms cfl %.2f threads %d\n", scene.c_str(),
               static_cast<long long>(sc.state.size()), dt_max_ms, cfl, threads);
-  double cpu_main = 0, cpu_all = 0, wall = 0, psteps = 0, dt_sum = 0, worst = 0;
+  StepClock clock;
+  double psteps = 0, dt_sum = 0, worst = 0;
   int64_t subs = 0, iters = 0;
   double blk_max = 0, blk_mean = 0, blk_v = 0;
   int blk_iters = 0, blk_subs = 0;
@@ -86,12 +86,7 @@ int main(int argc, char** argv) {
       pose.w_W = Eigen::Vector3d(0.1745 * 2 * std::numbers::pi * 2.0 * std::cos(2 * std::numbers::pi * 2.0 * t), 0, 0);
       in.bodies = {pose};
     }
-    const double c0 = ThreadCpuS(), a0 = ProcessCpuS();
-    const auto t0 = std::chrono::steady_clock::now();
-    const StepResult r = Step(*sc.model, sc.state, in);
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    cpu_main += ThreadCpuS() - c0;
-    cpu_all += ProcessCpuS() - a0;
+    const StepResult r = clock.Timed(*sc.model, sc.state, in);
     if (r.status != FluidStatus::kOk) {
       std::printf("step %d status %s: %s\n", k, ToString(r.status), r.message.c_str());
       return 1;
@@ -130,7 +125,8 @@ int main(int argc, char** argv) {
       "wall %.3f\n  s per sim s: main-thread CPU %.2f, process CPU %.2f, wall %.2f  "
       "(load average %.2f %.2f %.2f)\n",
       scene.c_str(), dt_max_ms, 1e3 * dt_sum / double(subs), double(iters) / double(subs), worst,
-      1e6 * cpu_main / psteps, 1e6 * cpu_all / psteps, 1e6 * wall / psteps, cpu_main / sim,
-      cpu_all / sim, wall / sim, load[0], load[1], load[2]);
+      1e6 * clock.cpu_main_s / psteps, 1e6 * clock.cpu_all_s / psteps,
+      1e6 * clock.wall_s / psteps, clock.cpu_main_s / sim, clock.cpu_all_s / sim,
+      clock.wall_s / sim, load[0], load[1], load[2]);
   return 0;
 }
