@@ -255,6 +255,20 @@ TEST(DecisionUnit, SuctionHoldThatRemovesNothingGivesTheRegionUp) {
   EXPECT_NE(out.reason.find("suction stalled"), std::string::npos) << out.reason;
 }
 
+DecisionConfig GiveUpConfig() {
+  DecisionConfig c;
+  c.max_stalled_hold_frames = 3;
+  c.max_failed_visits = 2;
+  return c;
+}
+
+/// Starts a new Suction visit at p_B_target.
+void Revisit(DecisionMemory& m, const Eigen::Vector3d& p_B_target) {
+  m.state = ControlState::kSuctionLiquid;
+  m.have_target = true;
+  m.p_B_target = p_B_target;
+}
+
 /// Runs one stalled Suction visit at the memory's target until it homes.
 DecisionOutput StallUntilHoming(const DecisionConfig& c, DecisionMemory& m) {
   DecisionOutput out;
@@ -266,9 +280,7 @@ DecisionOutput StallUntilHoming(const DecisionConfig& c, DecisionMemory& m) {
 }
 
 TEST(DecisionUnit, RepeatedlyFailedPlaceIsGivenUpAndFinishes) {
-  DecisionConfig c;
-  c.max_stalled_hold_frames = 3;
-  c.max_failed_visits = 2;
+  const DecisionConfig c = GiveUpConfig();
   DecisionMemory m = InState(ControlState::kSuctionLiquid);
   const Eigen::Vector3d p_B_place = m.p_B_target;
   // First failed visit: counted, not yet given up.
@@ -277,9 +289,7 @@ TEST(DecisionUnit, RepeatedlyFailedPlaceIsGivenUpAndFinishes) {
   EXPECT_EQ(m.failed_visits_B.size(), 1u);
   EXPECT_TRUE(m.given_up_B.empty());
   // Back to the same place (within the radius): the second failure gives it up.
-  m.state = ControlState::kSuctionLiquid;
-  m.have_target = true;
-  m.p_B_target = p_B_place + Eigen::Vector3d(0.0, 0.5 * c.give_up_radius_mm * 1e-3, 0.0);
+  Revisit(m, p_B_place + Eigen::Vector3d(0.0, 0.5 * c.give_up_radius_mm * 1e-3, 0.0));
   out = StallUntilHoming(c, m);
   ASSERT_EQ(out.state, ControlState::kHoming);
   ASSERT_EQ(m.given_up_B.size(), 1u);
@@ -294,15 +304,11 @@ TEST(DecisionUnit, RepeatedlyFailedPlaceIsGivenUpAndFinishes) {
 }
 
 TEST(DecisionUnit, FailedVisitsAtDifferentPlacesAreNotGivenUp) {
-  DecisionConfig c;
-  c.max_stalled_hold_frames = 3;
-  c.max_failed_visits = 2;
+  const DecisionConfig c = GiveUpConfig();
   DecisionMemory m = InState(ControlState::kSuctionLiquid);
   const Eigen::Vector3d p_B_first = m.p_B_target;
   StallUntilHoming(c, m);
-  m.state = ControlState::kSuctionLiquid;
-  m.have_target = true;
-  m.p_B_target = p_B_first + Eigen::Vector3d(0.0, 2.0 * c.give_up_radius_mm * 1e-3, 0.0);
+  Revisit(m, p_B_first + Eigen::Vector3d(0.0, 2.0 * c.give_up_radius_mm * 1e-3, 0.0));
   StallUntilHoming(c, m);
   EXPECT_EQ(m.failed_visits_B.size(), 2u);
   EXPECT_TRUE(m.given_up_B.empty());
