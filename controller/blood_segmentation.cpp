@@ -1,5 +1,6 @@
 #include "controller/blood_segmentation.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -59,13 +60,14 @@ BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
     double z = detail::MedianDepthOf(labels, region, frame, (2 * w + 1) * (2 * w + 1),
                                      cv::Rect(t.x - w, t.y - w, 2 * w + 1, 2 * w + 1));
     if (z <= 0.0) z = detail::MedianDepthOf(labels, region, frame, kRegionDepthSamples, whole);
-    const Eigen::Vector3d p_B = z > 0.0 ? UnprojectToBase(calib, t.x, t.y, z)
-                                        : Eigen::Vector3d::Zero();
-    bool excluded = false;
-    if (z > 0.0)  // a depth hole cannot be placed, so it is never excluded
-      for (const Eigen::Vector3d& q : exclude.p_B)
-        excluded = excluded || (q - p_B).norm() <= exclude.radius_m;
-    if (excluded) {
+    const bool has_depth = z > 0.0;
+    const Eigen::Vector3d p_B =
+        has_depth ? UnprojectToBase(calib, t.x, t.y, z) : Eigen::Vector3d::Zero();
+    // A depth hole cannot be placed, so it is never excluded.
+    if (has_depth && std::any_of(exclude.p_B.begin(), exclude.p_B.end(),
+                                 [&](const Eigen::Vector3d& q) {
+                                   return (q - p_B).norm() <= exclude.radius_m;
+                                 })) {
       ++out.excluded_regions;
       continue;
     }
@@ -73,11 +75,9 @@ BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
     out.target_area_px = region.area_px;
     out.centroid_px = {region.centroid_px.x, region.centroid_px.y};
     out.target_px = {t.x, t.y};
-    if (z > 0.0) {
-      out.has_depth = true;
-      out.target_depth_m = z;
-      out.p_B_target = p_B;
-    }
+    out.has_depth = has_depth;
+    out.target_depth_m = has_depth ? z : 0.0;
+    out.p_B_target = p_B;
     break;
   }
   return out;

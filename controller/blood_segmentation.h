@@ -3,8 +3,8 @@
 // morphological clean-up, connected regions, the largest one as the target,
 // its centre from the mask lifted to 3-D with depth and calibration.
 
+#include <span>
 #include <string>
-#include <vector>
 
 #include <Eigen/Core>
 
@@ -48,8 +48,8 @@ struct BloodSegmentationConfig {
 /// there): a region whose target point lies within radius_m of one of them is
 /// skipped, and the next largest region becomes the target.
 struct TargetExclusion {
-  std::vector<Eigen::Vector3d> p_B;  ///< m, base frame
-  double radius_m = 0.0;             ///< m
+  std::span<const Eigen::Vector3d> p_B;  ///< m, base frame (a view: the places stay the caller's)
+  double radius_m = 0.0;                 ///< m
 };
 
 struct BloodDetection {

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "controller/camera_geometry.h"
 #include "synthetic_frames.h"
 
@@ -71,8 +73,10 @@ TEST(BloodSegmentation, GivenUpPlacesAreSkippedForTheNextRegion) {
   const BloodDetection all = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{});
   ASSERT_TRUE(all.found);
   // The large region's place given up: the small one is the target.
-  const TargetExclusion large{{all.p_B_target}, 1.0e-3};
-  const BloodDetection b = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{}, large);
+  constexpr double kRadius_m = 1.0e-3;
+  std::vector<Eigen::Vector3d> places = {all.p_B_target};
+  const BloodDetection b =
+      SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{}, {places, kRadius_m});
   ASSERT_TRUE(b.found);
   EXPECT_EQ(b.excluded_regions, 1);
   EXPECT_EQ(b.region_count, 2);
@@ -80,15 +84,17 @@ TEST(BloodSegmentation, GivenUpPlacesAreSkippedForTheNextRegion) {
   EXPECT_NEAR(b.p_B_target.y(), -0.008, kLiftTol_m);
   EXPECT_NEAR(b.p_B_target.z(), 0.100, kLiftTol_m);
   // Both given up: no target, but the liquid is still reported.
-  TargetExclusion both = large;
-  both.p_B.push_back(b.p_B_target);
-  const BloodDetection none = SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{}, both);
+  places.push_back(b.p_B_target);
+  const BloodDetection none =
+      SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{}, {places, kRadius_m});
   EXPECT_FALSE(none.found);
   EXPECT_EQ(none.excluded_regions, 2);
   EXPECT_EQ(none.liquid_px, all.liquid_px);
   // A place farther than the radius from every target excludes nothing.
-  const TargetExclusion far{{all.p_B_target + Eigen::Vector3d(0, 0.003, 0)}, 1.0e-3};
-  EXPECT_EQ(SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{}, far).excluded_regions, 0);
+  const std::vector<Eigen::Vector3d> far = {all.p_B_target + Eigen::Vector3d(0, 0.003, 0)};
+  EXPECT_EQ(SegmentBlood(f.frame, s.calib, BloodSegmentationConfig{}, {far, kRadius_m})
+                .excluded_regions,
+            0);
 }
 
 TEST(BloodSegmentation, SpecklesAndTinyRegionsAreDropped) {
