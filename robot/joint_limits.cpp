@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace ctcr::robot {
 
@@ -36,6 +37,23 @@ Joints ProjectToLimits(const CtcrModel& m, const Joints& q_in) {
   double& bi = q[kBeta + 0];
   bi = std::clamp(bi, std::max(bm + Lm - Li, -m.tube(0).stroke_m), bm);
   return q;
+}
+
+Joints NearestEquivalentRotations(const CtcrModel& m, const Joints& q, const Joints& q_ref) {
+  constexpr double kTurn = 2.0 * std::numbers::pi;
+  Joints out = q;
+  for (int i = 0; i < 3; ++i) {
+    const double a = q[kAlpha + i];
+    const double lo = m.alpha_min_rad(), hi = m.alpha_max_rad();
+    // Whole turns to the copy nearest q_ref, then one back inside the range if
+    // needed; counted as an integer so that zero turns returns a exactly.
+    double turns = std::round((q_ref[kAlpha + i] - a) / kTurn);
+    if (a + turns * kTurn > hi) turns -= 1.0;
+    if (a + turns * kTurn < lo) turns += 1.0;
+    const double b = turns == 0.0 ? a : a + turns * kTurn;
+    if (b >= lo && b <= hi) out[kAlpha + i] = b;
+  }
+  return out;
 }
 
 double UniformUnit(std::mt19937_64& rng) {

@@ -21,6 +21,12 @@ bool IsValid(const CtcrModel& model, const Joints& q, double tol = kJointLimitTo
 /// identity on valid joints; always returns IsValid() joints.
 Joints ProjectToLimits(const CtcrModel& model, const Joints& q);
 
+/// The tube rotations of q moved by whole turns (2 pi) as close to q_ref's as
+/// the alpha range allows. Kinematics depend on alpha only through rotations,
+/// so the result has the same shape and tip as q; betas are q's. A rotation
+/// with no turn-shifted copy in range (range < 2 pi) is kept as it is.
+Joints NearestEquivalentRotations(const CtcrModel& model, const Joints& q, const Joints& q_ref);
+
 /// Uniform samples of the valid joint space. The beta ordering constraints are
 /// independent boxes in t = (beta_o, beta_m - beta_o, beta_i - beta_m); strokes
 /// that cut the box are handled by rejection. Draws from the caller's RNG only.

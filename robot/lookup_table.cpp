@@ -63,6 +63,7 @@ std::uint64_t LookupTable::Key(const CtcrModel& model, const LookupTableConfig& 
 
 LookupTable LookupTable::Build(const CtcrModel& model, const LookupTableConfig& cfg) {
   LookupTable t;
+  t.model_ = model;
   t.cfg_ = cfg;
   t.key_ = Key(model, cfg);
   JointSampler sampler(model);
@@ -127,6 +128,7 @@ LookupTable LookupTable::LoadOrBuild(const CtcrModel& model, const LookupTableCo
       } else if (h.rows <= static_cast<std::uint64_t>(cfg.num_samples) &&
                  file_size == sizeof h + h.rows * 9 * sizeof(double) + sizeof(std::uint64_t)) {
         LookupTable t;
+        t.model_ = model;
         t.cfg_ = cfg;
         t.key_ = h.key;
         t.dropped_ = static_cast<int>(h.dropped);
@@ -193,9 +195,11 @@ void LookupTable::BuildIndex() {
 double LookupTable::Cost(int k, const Eigen::Vector3d& p_B_target, const Joints& q_current) const {
   const auto row = samples_.row(k);
   const double task_mm = (row.tail<3>().transpose() - p_B_target).norm() * kMmPerM;
+  // Whole turns cost nothing: the distance is to the sample's nearest copy.
+  const Joints q_k = NearestEquivalentRotations(model_, row.head<6>().transpose(), q_current);
   double joint2 = 0.0;
   for (int j = 0; j < 6; ++j) {
-    const double d = (row[j] - q_current[j]) * (j < 3 ? 1.0 : kMmPerM);  // rad, mm
+    const double d = (q_k[j] - q_current[j]) * (j < 3 ? 1.0 : kMmPerM);  // rad, mm
     joint2 += cfg_.joint_distance_scale[j] * d * d;
   }
   return task_mm + cfg_.joint_distance_weight * std::sqrt(joint2);
@@ -203,13 +207,15 @@ double LookupTable::Cost(int k, const Eigen::Vector3d& p_B_target, const Joints&
 
 namespace {
 /// The hit for sample best_k (none when best_k < 0).
-TableHit MakeHit(const Eigen::Matrix<double, Eigen::Dynamic, 9, Eigen::RowMajor>& samples,
-                 int best_k, double best_c, const Eigen::Vector3d& p_B_target) {
+TableHit MakeHit(const CtcrModel& model,
+                 const Eigen::Matrix<double, Eigen::Dynamic, 9, Eigen::RowMajor>& samples,
+                 int best_k, double best_c, const Eigen::Vector3d& p_B_target,
+                 const Joints& q_current) {
   TableHit hit;
   if (best_k < 0) return hit;
   hit.found = true;
   hit.index = best_k;
-  hit.q = samples.row(best_k).head<6>().transpose();
+  hit.q = NearestEquivalentRotations(model, samples.row(best_k).head<6>().transpose(), q_current);
   hit.p_B_tip = samples.row(best_k).tail<3>().transpose();
   hit.task_distance_m = (hit.p_B_tip - p_B_target).norm();
   hit.cost = best_c;
@@ -242,7 +248,7 @@ TableHit LookupTable::Query(const Eigen::Vector3d& p_B_target, const Joints& q_c
           }
         }
       }
-  return MakeHit(samples_, best_k, best_c, p_B_target);
+  return MakeHit(model_, samples_, best_k, best_c, p_B_target, q_current);
 }
 
 TableHit LookupTable::QueryBruteForce(const Eigen::Vector3d& p_B_target, const Joints& q_current,
@@ -263,7 +269,7 @@ TableHit LookupTable::QueryBruteForce(const Eigen::Vector3d& p_B_target, const J
       best_k = k;
     }
   }
-  return MakeHit(samples_, best_k, best_c, p_B_target);
+  return MakeHit(model_, samples_, best_k, best_c, p_B_target, q_current);
 }
 
 TableHit LookupTable::QueryWidening(const Eigen::Vector3d& p_B_target, const Joints& q_current) const {

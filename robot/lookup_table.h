@@ -66,7 +66,9 @@ class LookupTable {
   void Save(const std::string& path) const;
 
   /// Best sample among the cells within `window_cells` (-1: config) of the
-  /// target's cell. found=false when those cells are empty.
+  /// target's cell. found=false when those cells are empty. The joint
+  /// distance, and the returned q, use the copy of the sample whose rotations
+  /// are whole turns nearest q_current (same tip, no needless full turns).
   /// `exclude` (sorted sample indices) are skipped: IK uses it to try a
   /// different sample after one led nowhere.
   TableHit Query(const Eigen::Vector3d& p_B_target, const Joints& q_current,
@@ -94,6 +96,7 @@ class LookupTable {
   std::array<int, 3> Cell(const Eigen::Vector3d& p_B) const;
   static std::uint64_t CellKey(int ix, int iy, int iz);
 
+  CtcrModel model_;  // its alpha range turns samples into their nearest copies
   LookupTableConfig cfg_;
   std::uint64_t key_ = 0;
   int dropped_ = 0;

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
 #include <random>
+
+#include "robot/kinematics.h"
 
 namespace ctcr::robot {
 namespace {
@@ -52,6 +56,51 @@ TEST(JointLimits, ProjectionIsValidAndIdentityOnValidJoints) {
   Joints nan = model.Home();
   nan[4] = std::nan("");
   EXPECT_TRUE(IsValid(model, ProjectToLimits(model, nan)));
+}
+
+// A shifted rotation must be a whole number of turns: round-off of k * 2 pi, rad.
+constexpr double kTurnRoundOff = 1e-12;
+// Same shape, same tip: FK of the two copies agree to the shooting solver's accuracy, m.
+constexpr double kSameTipTol = 1e-9;
+
+TEST(JointLimits, NearestEquivalentRotationsAreWholeTurnsNearTheReference) {
+  const CtcrModel model;
+  JointSampler sampler(model);
+  std::mt19937_64 rng(3);
+  const double turn = 2.0 * std::numbers::pi;
+  for (int k = 0; k < 200; ++k) {
+    const Joints q = sampler.Sample(rng);
+    const Joints ref = sampler.Sample(rng);
+    const Joints e = NearestEquivalentRotations(model, q, ref);
+    ASSERT_TRUE(IsValid(model, e));
+    EXPECT_EQ(e.tail<3>(), q.tail<3>());  // betas untouched
+    for (int i = 0; i < 3; ++i) {
+      const double turns = (e[i] - q[i]) / turn;
+      EXPECT_NEAR(turns, std::round(turns), kTurnRoundOff);
+      // No other copy inside the range is nearer the reference.
+      for (double other : {e[i] - turn, e[i] + turn}) {
+        if (other < model.alpha_min_rad() || other > model.alpha_max_rad()) continue;
+        EXPECT_LE(std::abs(e[i] - ref[i]), std::abs(other - ref[i]) + kTurnRoundOff) << i;
+      }
+    }
+    if (k < 10) {
+      const FkResult a = SolveFk(model, q, nullptr, FkOutput::kTipOnly);
+      const FkResult b = SolveFk(model, e, nullptr, FkOutput::kTipOnly);
+      ASSERT_TRUE(a.converged && b.converged);
+      EXPECT_LT((a.X_B_tip.translation() - b.X_B_tip.translation()).norm(), kSameTipTol);
+    }
+  }
+}
+
+TEST(JointLimits, NearestEquivalentRotationsStayInsideANarrowRange) {
+  TubeSet t;
+  t.alpha_min_rad = -1.0;  // narrower than a turn: no shifted copy exists
+  t.alpha_max_rad = 1.0;
+  const CtcrModel model(t);
+  Joints q = model.Home(), ref = model.Home();
+  q[0] = 0.9;
+  ref[0] = 0.9 - 2.0 * std::numbers::pi;  // outside the range; its copy would be too
+  EXPECT_EQ(NearestEquivalentRotations(model, q, ref)[0], 0.9);
 }
 
 TEST(JointLimits, SamplerIsValidDeterministicAndUniform) {

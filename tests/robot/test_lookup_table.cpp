@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <random>
 
 #include "robot/joint_limits.h"
@@ -84,6 +85,31 @@ TEST(LookupTable, JointDistanceTermPrefersNearbyJoints) {
   ASSERT_TRUE(hit.found);
   EXPECT_EQ(hit.task_distance_m, 0.0);  // the sample sitting on the target wins
   EXPECT_EQ(hit.index, 10);
+}
+
+TEST(LookupTable, HitsAreTheSamplesCopyNearestTheCurrentRotations) {
+  const CtcrModel model;
+  LookupTableConfig cfg = SmallConfig();
+  const LookupTable t = LookupTable::Build(model, cfg);
+  const Eigen::Vector3d target = t.samples().row(10).tail<3>().transpose();
+  // The robot a turn of every tube away from home: the same tip shape, so
+  // the same sample must win, returned as the copy next to the robot.
+  Joints q_far = model.Home();
+  for (int i = 0; i < 3; ++i) q_far[i] += 2.0 * std::numbers::pi;
+  const TableHit near_home = t.Query(target, model.Home(), 2);
+  const TableHit near_far = t.Query(target, q_far, 2);
+  ASSERT_TRUE(near_home.found && near_far.found);
+  EXPECT_EQ(near_home.index, near_far.index);
+  EXPECT_NEAR(near_home.cost, near_far.cost, 1e-9);  // mm; round-off of the turn shift
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(std::abs(near_home.q[i] - model.Home()[i]), std::numbers::pi + 1e-12);
+    EXPECT_LE(std::abs(near_far.q[i] - q_far[i]), std::numbers::pi + 1e-12);
+  }
+  EXPECT_TRUE(IsValid(model, near_far.q));
+  // The returned copy still reaches the sample's tip.
+  const FkResult fk = SolveFk(model, near_far.q, nullptr, FkOutput::kTipOnly);
+  ASSERT_TRUE(fk.converged);
+  EXPECT_LT((fk.X_B_tip.translation() - near_far.p_B_tip).norm(), 1e-9);  // m, FK accuracy
 }
 
 TEST(LookupTable, UnreachableTargetStillGetsTheNearestSample) {
