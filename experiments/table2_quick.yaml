@@ -1,14 +1,8 @@
-# Table II at a cheaper setting, for `make run` on a small machine: the same
-# scenarios with coarse fluid (1 mm particles, 8x fewer than the 0.5 mm
-# default) and a shorter cap. Settings here override every included plan's
-# `trial:` section.
+# Table II at the cheapest setting, for `make run` on a small machine: the
+# coarse fluid of table2_coarse.yaml (1 mm particles) and a 60 s sim-time cap.
+# tools/main_job.sh runs one trial per scenario (placement 0, seed 1).
 name: table2_quick
 include:
-  - table2.yaml
+  - table2_coarse.yaml
 trial:
-  sim_time_cap_s: 30         # s
-  world:
-    resolution: spacing
-    particle_spacing_mm: 1.0
-    fluid:
-      dt_max_s: 0.001        # s; stable at 1 mm spacing (0.5 ms is needed at 0.5 mm)
+  sim_time_cap_s: 60         # s; the paper's slowest mean is 72 s, ours finish in 9-26 s

@@ -2,7 +2,7 @@
 # The main job behind `make run`: the paper's Table II at a setting that
 # finishes in minutes on a 2-core machine -- one trial per scenario
 # (placement 0, seed 1) of experiments/table2_quick.yaml (1 mm fluid particles,
-# 30 s sim-time cap) -- then the report and the notebook.
+# 60 s sim-time cap) -- then the report and the notebook.
 # Arguments: BUILD_DIR OUT_DIR. The full 32-trial plan: see README.md.
 set -euo pipefail
 build=${1:-build}
