@@ -61,15 +61,22 @@ TEST(Plan, Table2IncludesAllFourScenarios) {
 }
 
 TEST(Plan, QuickTable2OverridesEveryIncludedPlanAndKeepsTheRest) {
+  // table2_quick includes table2_coarse, which includes table2: overrides from
+  // both levels reach every scenario plan.
   auto plans = LoadPlanFile(Plan("table2_quick.yaml"));
+  auto coarse = LoadPlanFile(Plan("table2_coarse.yaml"));
   auto full = LoadPlanFile(Plan("table2.yaml"));
   ASSERT_EQ(plans.size(), full.size());
+  ASSERT_EQ(coarse.size(), full.size());
   for (std::size_t i = 0; i < plans.size(); ++i) {
-    EXPECT_EQ(plans[i].trial.sim_time_cap_s, 30.0);
-    EXPECT_EQ(plans[i].trial.world.resolution, "spacing");  // a nested override
-    EXPECT_EQ(plans[i].trial.world.particle_spacing_mm, 1.0);
-    EXPECT_EQ(plans[i].trials.size(), full[i].trials.size());
-    EXPECT_NE(full[i].trial.sim_time_cap_s, 30.0) << "the override must not come from the leaf";
+    EXPECT_EQ(plans[i].trial.sim_time_cap_s, 60.0);
+    EXPECT_EQ(coarse[i].trial.sim_time_cap_s, full[i].trial.sim_time_cap_s);  // own caps
+    for (const auto* p : {&plans[i], &coarse[i]}) {
+      EXPECT_EQ(p->trial.world.resolution, "spacing");  // a nested override
+      EXPECT_EQ(p->trial.world.particle_spacing_mm, 1.0);
+      EXPECT_EQ(p->trials.size(), full[i].trials.size());
+    }
+    EXPECT_NE(full[i].trial.sim_time_cap_s, 60.0) << "the override must not come from the leaf";
     EXPECT_EQ(full[i].trial.world.resolution, "scenario");
     // Keys the override does not name keep the included plan's values.
     EXPECT_EQ(plans[i].trial.world.dt_s, full[i].trial.world.dt_s);
