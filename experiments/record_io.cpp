@@ -124,7 +124,8 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
                   {"state", s.state},
                   {"removed_fraction", s.removed_fraction},
                   {"p_W_tip_m", {s.p_W_tip_m[0], s.p_W_tip_m[1], s.p_W_tip_m[2]}},
-                  {"min_clearance_m", s.min_clearance_m}});
+                  {"min_clearance_m", s.min_clearance_m},
+                  {"decision", s.decision}});
   j["timeline"] = tl;
   j["wall_s"] = wall_s;
   return j.dump(1) + "\n";
@@ -178,6 +179,7 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
         s2.p_W_tip_m[k] = p.at(k).is_null() ? std::numeric_limits<double>::quiet_NaN()
                                             : p.at(k).get<double>();
       s2.min_clearance_m = Num(t, "min_clearance_m");
+      s2.decision = t.value("decision", std::string());  // records before it have none
       r.timeline.push_back(s2);
     }
     out.wall_s = Num(j, "wall_s");

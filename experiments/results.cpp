@@ -147,11 +147,12 @@ std::string CollisionsCsv(const std::vector<StoredRecord>& records) {
 
 std::string TimelineCsv(const TrialRecord& r) {
   std::ostringstream o;
-  o << "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm\n";
+  o << "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm,decision\n";
   for (const auto& s : r.timeline)
     o << Fmt(s.t_s) << ',' << Csv(s.state) << ',' << Fmt(s.removed_fraction * 100.0) << ','
       << Fmt(s.p_W_tip_m[0] * kMmPerM) << ',' << Fmt(s.p_W_tip_m[1] * kMmPerM) << ','
-      << Fmt(s.p_W_tip_m[2] * kMmPerM) << ',' << Fmt(s.min_clearance_m * kMmPerM) << '\n';
+      << Fmt(s.p_W_tip_m[2] * kMmPerM) << ',' << Fmt(s.min_clearance_m * kMmPerM) << ','
+      << Csv(s.decision) << '\n';
   return o.str();
 }
 

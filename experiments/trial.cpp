@@ -147,6 +147,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
       TimelineSample s;
       s.t_s = t;
       s.state = state;
+      s.decision = d.reason;
       s.removed_fraction = world.liquid().removed_fraction();
       const Eigen::Vector3d tip = world.p_W_tip();
       for (int i = 0; i < 3; ++i) s.p_W_tip_m[i] = tip[i];

@@ -36,6 +36,7 @@ struct TimelineSample {
   double removed_fraction = 0.0;
   double p_W_tip_m[3] = {0.0, 0.0, 0.0};
   double min_clearance_m = 0.0;  ///< tube-phantom clearance (<0 when penetrating)
+  std::string decision;          ///< the controller's reason for this frame's command
 };
 
 /// The outcome of one trial (DESIGN.md step 6).

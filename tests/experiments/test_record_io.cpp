@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "tests/experiments/fake_trial.h"
 #include "tests/experiments/test_support.h"
 
@@ -20,6 +22,7 @@ TrialRecord Sample() {
   TrialRecord r = testing::FakeTrial(TrialConfig{}, spec, nullptr);
   r.reason = "quote \" and, comma\nnewline";
   r.timeline.back().min_clearance_m = std::nan("");  // no clearance measured
+  r.timeline.back().decision = "re-planned (liquid moved 2.0 mm); moving, \"quoted\"";
   return r;
 }
 
@@ -34,7 +37,19 @@ TEST(RecordIo, RoundTripIsExactIncludingNaN) {
   EXPECT_EQ(back.record.timeline[3].removed_fraction, r.timeline[3].removed_fraction);
   EXPECT_TRUE(std::isnan(back.record.timeline.back().min_clearance_m));
   EXPECT_EQ(back.record.reason, r.reason);
+  EXPECT_EQ(back.record.timeline.back().decision, r.timeline.back().decision);
   EXPECT_EQ(back.wall_s, 1.25);
+}
+
+TEST(RecordIo, RecordsWithoutDecisionsStillLoad) {
+  // Timelines written before the decision column existed.
+  TrialRecord r = Sample();
+  nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(TrialConfig{}), 1.25));
+  for (auto& sample : j.at("timeline")) sample.erase("decision");
+  ASSERT_FALSE(j.at("timeline").back().contains("decision"));
+  StoredRecord back = RecordFromJson(j.dump(1), "old.json");
+  EXPECT_EQ(back.record.timeline.size(), r.timeline.size());
+  EXPECT_EQ(back.record.timeline.back().decision, "");
 }
 
 TEST(RecordIo, ConfigJsonHoldsEveryTrialConfigKey) {

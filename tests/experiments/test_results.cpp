@@ -87,10 +87,12 @@ TEST(Results, TimelineCsvSpeaksMmAndPercent) {
   s.p_W_tip_m[0] = 0.001;
   s.p_W_tip_m[2] = -0.002;
   s.min_clearance_m = 0.0015;
+  s.decision = "moving to the liquid, 2.1 mm to the approach point";  // a comma: quoted
   r.timeline.push_back(s);
   EXPECT_EQ(TimelineCsv(r),
-            "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm\n"
-            "0.2,Move to Liquid,50,1,0,-2,1.5\n");
+            "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm,decision\n"
+            "0.2,Move to Liquid,50,1,0,-2,1.5,\"moving to the liquid, 2.1 mm to the approach "
+            "point\"\n");
 }
 
 }  // namespace
