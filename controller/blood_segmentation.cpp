@@ -33,20 +33,37 @@ ImageMask RedRatioMask(const Frame& frame, double red_ratio_threshold, int min_r
 
 BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
                             const BloodSegmentationConfig& config,
-                            const TargetExclusion& exclude) {
+                            const TargetExclusion& exclude, const TargetPreference& prefer) {
   BloodDetection out;
   ImageMask raw = RedRatioMask(frame, config.red_ratio_threshold, config.min_rgb_sum);
   cv::Mat mask = detail::MaskView(raw);
   detail::OpenClose(mask, config.open_radius_px, config.close_radius_px);
 
   cv::Mat labels;
-  const std::vector<detail::Component> regions =
+  std::vector<detail::Component> regions =
       detail::Components(mask, config.min_region_px, &labels);
   detail::PaintComponents(labels, regions, &out.liquid);
   out.region_count = static_cast<int>(regions.size());
   for (const auto& r : regions) out.liquid_px += r.area_px;
   out.liquid_fraction =
       static_cast<double>(out.liquid_px) / (static_cast<double>(frame.width) * frame.height);
+
+  // The preferred region first; the rest keep their largest-first order.
+  if (prefer.active && config.keep_target_radius_px > 0) {
+    const cv::Point2d p(prefer.px.x(), prefer.px.y());
+    const double r2 = double(config.keep_target_radius_px) * config.keep_target_radius_px;
+    const auto near = std::find_if(regions.begin(), regions.end(), [&](const detail::Component& c) {
+      const double bx = std::max({double(c.box.x) - p.x, 0.0, p.x - double(c.box.x + c.box.width - 1)});
+      const double by = std::max({double(c.box.y) - p.y, 0.0, p.y - double(c.box.y + c.box.height - 1)});
+      if (bx * bx + by * by > r2) return false;  // its box is already too far
+      const cv::Point q = detail::NearestPixelOf(labels, c, p);
+      return (q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y) <= r2;
+    });
+    if (near != regions.end()) {
+      out.kept_target = near != regions.begin();
+      std::rotate(regions.begin(), near, near + 1);
+    }
+  }
 
   const cv::Rect whole(0, 0, frame.width, frame.height);
   const int w = config.depth_window_px;

@@ -26,6 +26,11 @@ struct BloodSegmentationConfig {
   std::string target_point = "centroid";
   int depth_window_px = 4;     ///< half-size of the window whose median depth lifts the target
   double max_liquid_fraction = 0.6;  ///< more of the image "liquid" than this is implausible
+  /// A region within this of the pixel the robot is moving to stays the
+  /// target though another has grown larger: two pools of similar size would
+  /// otherwise swap targets from frame to frame and the robot never arrives.
+  /// 0 turns the preference off.
+  int keep_target_radius_px = 8;
 
   template <class A>
   void Serialize(A& a) {
@@ -41,6 +46,8 @@ struct BloodSegmentationConfig {
       "Half-size of the depth window around the target pixel");
     a("max_liquid_fraction", max_liquid_fraction, 0.01, 1.0,
       "Image fraction above which a liquid detection is treated as bad input");
+    a("keep_target_radius_px", keep_target_radius_px, 0, 10000,
+      "A region this close to the current target pixel stays the target (0: always the largest)");
   }
 };
 
@@ -52,12 +59,19 @@ struct TargetExclusion {
   double radius_m = 0.0;                 ///< m
 };
 
+/// Where the robot is heading: the image pixel of its current target, if any.
+struct TargetPreference {
+  bool active = false;
+  Eigen::Vector2d px = Eigen::Vector2d::Zero();
+};
+
 struct BloodDetection {
   ImageMask liquid;          ///< every kept liquid region (cleaned)
   int liquid_px = 0;         ///< pixels in `liquid`
   double liquid_fraction = 0.0;  ///< liquid_px / image pixels
   int region_count = 0;      ///< kept regions
   int excluded_regions = 0;  ///< kept regions skipped as targets (TargetExclusion)
+  bool kept_target = false;  ///< the target is the preferred region, not the largest
   bool found = false;        ///< a target region exists
   int target_area_px = 0;
   Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();  ///< centroid of the target region
@@ -71,9 +85,12 @@ struct BloodDetection {
 ImageMask RedRatioMask(const Frame& frame, double red_ratio_threshold, int min_rgb_sum);
 
 /// The full blood pipeline on one frame. The frame must pass CheckFrame().
-/// Regions are tried largest first; excluded ones are counted, not targeted.
+/// Regions are tried largest first, except that the largest region within
+/// keep_target_radius_px of an active preference goes before all; excluded
+/// ones are counted, not targeted.
 BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
                             const BloodSegmentationConfig& config,
-                            const TargetExclusion& exclude = {});
+                            const TargetExclusion& exclude = {},
+                            const TargetPreference& prefer = {});
 
 }  // namespace ctcr::controller

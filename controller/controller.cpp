@@ -157,10 +157,16 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
     last_stamp_s_ = frame->stamp_s;
     d.stamp_s = frame->stamp_s;
     const std::string fault = CheckPlausible(*frame, config_);
-    if (fault.empty())
+    if (fault.empty()) {
+      // On the way to a target, its region stays the target (see TargetPreference).
+      TargetPreference prefer;
+      if (memory_.state == ControlState::kMoveToLiquid && memory_.have_target)
+        if (auto px = ProjectFromBase(calib_, memory_.p_B_target)) prefer = {true, *px};
       blood = SegmentBlood(*frame, calib_, config_.blood,
                            TargetExclusion{memory_.given_up_B,
-                                           config_.decision.give_up_radius_mm * 1e-3});
+                                           config_.decision.give_up_radius_mm * 1e-3},
+                           prefer);
+    }
     if (!fault.empty()) {
       det.frame_status = FrameStatus::kImplausible;
       det.frame_problem = fault;

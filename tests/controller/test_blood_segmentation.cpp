@@ -97,6 +97,49 @@ TEST(BloodSegmentation, GivenUpPlacesAreSkippedForTheNextRegion) {
             0);
 }
 
+TEST(BloodSegmentation, ThePreferredRegionStaysTheTargetWhileItIsNear) {
+  SyntheticScene s;
+  s.liquid.push_back(LiquidDisc{-0.008, 0.100, 0.002, 0.016, true});  // small
+  s.liquid.push_back(LiquidDisc{0.006, 0.085, 0.004, 0.018, true});   // large
+  const auto f = Paint(s, 0.0);
+  const BloodSegmentationConfig c;
+  const BloodDetection largest = SegmentBlood(f.frame, s.calib, c);
+  ASSERT_TRUE(largest.found);
+  // Heading for the small pool, a few pixels off its edge: it stays the target.
+  const auto small_px = ProjectFromBase(s.calib, Eigen::Vector3d(0.016, -0.008, 0.100));
+  ASSERT_TRUE(small_px.has_value());
+  const auto small_edge_px = ProjectFromBase(s.calib, Eigen::Vector3d(0.016, -0.006, 0.100));
+  ASSERT_TRUE(small_edge_px.has_value());
+  const double small_radius_px = (*small_edge_px - *small_px).norm();  // disc radius in the image
+  ASSERT_GT(small_radius_px, 2.0);
+  const Eigen::Vector2d near_edge =
+      *small_px + (*small_edge_px - *small_px) / small_radius_px *
+                      (small_radius_px + 0.5 * c.keep_target_radius_px);
+  const BloodDetection kept = SegmentBlood(f.frame, s.calib, c, {}, {true, near_edge});
+  ASSERT_TRUE(kept.found);
+  EXPECT_TRUE(kept.kept_target);
+  EXPECT_NEAR(kept.p_B_target.y(), -0.008, kLiftTol_m);
+  EXPECT_NEAR(kept.p_B_target.z(), 0.100, kLiftTol_m);
+  EXPECT_EQ(kept.region_count, 2);
+  // Farther than the radius from both pools: the largest again.
+  // (outward, on the side away from the large pool, which lies toward +y)
+  const Eigen::Vector2d far = *small_px - (*small_edge_px - *small_px) / small_radius_px *
+                                              (small_radius_px + 2.0 * c.keep_target_radius_px);
+  const BloodDetection away = SegmentBlood(f.frame, s.calib, c, {}, {true, far});
+  EXPECT_FALSE(away.kept_target);
+  EXPECT_EQ(away.p_B_target, largest.p_B_target);
+  // Radius 0 turns the preference off.
+  BloodSegmentationConfig off = c;
+  off.keep_target_radius_px = 0;
+  EXPECT_EQ(SegmentBlood(f.frame, s.calib, off, {}, {true, *small_px}).p_B_target,
+            largest.p_B_target);
+  // A given-up place still wins over the preference.
+  const std::vector<Eigen::Vector3d> given_up = {kept.p_B_target};
+  const BloodDetection skipped = SegmentBlood(f.frame, s.calib, c, {given_up, 1e-3}, {true, *small_px});
+  EXPECT_EQ(skipped.p_B_target, largest.p_B_target);
+  EXPECT_EQ(skipped.excluded_regions, 1);
+}
+
 TEST(BloodSegmentation, SpecklesAndTinyRegionsAreDropped) {
   SyntheticScene s;
   auto f = Paint(s, 0.0);

@@ -178,6 +178,34 @@ TEST(Controller, ReplansWhenLiquidMoves) {
   EXPECT_EQ(ctrl.memory().replans, 1);
 }
 
+TEST(Controller, OnTheWayTheTargetPoolStaysTheTargetWhenAnotherGrowsLarger) {
+  for (const int keep_px : {8, 0}) {
+    World w;
+    const Eigen::Vector3d p_home = w.Fk().X_B_tip.translation();
+    // Far enough that Move to Liquid takes several steps.
+    w.scene.liquid.push_back(LiquidDisc{0.0, p_home.z() - 0.010, 0.003, p_home.x() + 0.003, true});
+    ControllerConfig c = TestConfig();
+    c.blood.keep_target_radius_px = keep_px;
+    Controller ctrl(c, w.scene.calib, w.model);
+    RunUntil(ctrl, w, ControlState::kMoveToLiquid);
+    const Eigen::Vector3d p_B_first = ctrl.memory().p_B_target;
+    // A second, larger pool appears 8 mm to the side.
+    w.scene.liquid.push_back(LiquidDisc{0.008, p_home.z() - 0.010, 0.005, p_home.x() + 0.003, true});
+    const auto f = w.Frame();
+    const Decision d = ctrl.Step(&f.frame, w.q);
+    EXPECT_EQ(d.detections.region_count, 2);
+    EXPECT_EQ(d.state, ControlState::kMoveToLiquid) << d.reason;
+    const double moved_m = (ctrl.memory().p_B_target - p_B_first).norm();
+    if (keep_px > 0) {
+      EXPECT_LT(moved_m, 1e-3) << d.reason;  // still the first pool
+      EXPECT_EQ(ctrl.memory().replans, 0);
+    } else {
+      EXPECT_GT(moved_m, 5e-3) << d.reason;  // the largest: the new pool
+      EXPECT_EQ(ctrl.memory().replans, 1);
+    }
+  }
+}
+
 class BadInput : public ::testing::Test {
  protected:
   World w;
