@@ -35,6 +35,7 @@ constexpr int64_t kChunk = 256;       // particles per work chunk (fixed: determ
 constexpr int kMaxContacts = 4;       // wall contacts kept per particle
 constexpr int kTableSize = 1025;      // samples of the wall tables over [-h, h]
 constexpr int kMinNeighboursDivergence = 15;  // free-surface particles skip the divergence solve
+constexpr int kGmresRestart = 24;     // Krylov vectors kept before a restart  // free-surface particles skip the divergence solve
 // Trilinear interpolation of a 1-Lipschitz SDF has partial derivatives <= 1 (so gradient
 // <= sqrt 3), plus 1 for the distance outside the baked box: 3 bounds both.
 constexpr double kBakedLipschitz = 3.0;
@@ -280,6 +281,7 @@ struct Workspace {
   // Per particle.
   std::vector<double> rho, cfac, inv_diag, q, dq, qdiv, err, nx, ny, nz, ax, ay, az;
   std::vector<double> r, z, pv, Ap;  // PCG vectors
+  std::vector<std::vector<double>> krylov;  // GMRES basis (unsymmetric wall pressure)
   std::vector<char> active;          // PCG active set
   std::vector<int32_t> n_contacts;
   std::vector<double> body_dist;  // m, least baked distance to a body at the sub-step start
@@ -353,6 +355,7 @@ class Solver {
       w_->threads = p_.thread_count;
     }
     rho0_ = p_.rest_density_kg_per_m3;
+    wall_c_ = p_.wall_pressure_factor;
     mass_ = m.mass_kg_;
     h_ = m.h_;
     g_ = in.gravity_scale *
@@ -429,6 +432,8 @@ class Solver {
   CubicKernel k_;
   Workspace* w_ = nullptr;
   double rho0_ = 0, mass_ = 0, h_ = 0, gamma_ = 0, beta_ = 0;
+  double wall_c_ = 1.0;  // wall pressure factor (FluidParams::wall_pressure_factor)
+
   Eigen::Vector3d g_;
   Poses start_, end_;
   std::vector<BodyLoad> impulses_;  // N s, per body then one for all capsules
@@ -738,16 +743,24 @@ void Solver::DensityAndFactor() {
       double rho = mass_ * ws;
       sx *= mass_; sy *= mass_; sz *= mass_;
       s2 *= mass_ * mass_;
+      // Row i of J (density rate) has the wall once, row i of J_c (pressure
+      // acceleration) wall_c_ times: the diagonal of J J_c^T is a . b + s2.
+      double bx = sx, by = sy, bz = sz;
       for (int k = 0; k < w.n_contacts[i]; ++k) {
         const Contact& ct = w.contacts[i * kMaxContacts + k];
         const Eigen::Vector3d gp = rho0_ * ct.grad_psi;
         sx += gp.x(); sy += gp.y(); sz += gp.z();
+        bx += wall_c_ * gp.x(); by += wall_c_ * gp.y(); bz += wall_c_ * gp.z();
         rho += rho0_ * ct.psi;
       }
       w.rho[i] = rho;
       // Solver pressure times the gradient consistency (FluidModel constructor).
       w.cfac[i] = m_.pressure_scale_;
-      const double den = sx * sx + sy * sy + sz * sz + s2;
+      const double den_sym = sx * sx + sy * sy + sz * sz + s2;
+      double den = wall_c_ == 1.0 ? den_sym : sx * bx + sy * by + sz * bz + s2;
+      // The unsymmetric diagonal can nearly cancel at a wall: the preconditioner
+      // only has to be close, so fall back to the symmetric one there.
+      if (den < 0.25 * den_sym) den = den_sym;
       w.inv_diag[i] = den > 1e-30 ? 1.0 / den : 0.0;
       const double e = std::max(rho - rho0_, 0.0) / rho0_;
       sum_err += e;
@@ -811,7 +824,8 @@ int Solver::PressureSolve(bool divergence, double dt) {
         if (xi != 0.0)
           for (int k = 0; k < w.n_contacts[i]; ++k) {
             const Eigen::Vector3d& gp = w.contacts[i * kMaxContacts + k].grad_psi;
-            ax += rho0_ * xi * gp.x(); ay += rho0_ * xi * gp.y(); az += rho0_ * xi * gp.z();
+            const double f = wall_c_ * rho0_ * xi;
+            ax += f * gp.x(); ay += f * gp.y(); az += f * gp.z();
           }
         w.ax[i] = ax; w.ay[i] = ay; w.az[i] = az;
       }
@@ -904,6 +918,148 @@ int Solver::PressureSolve(bool divergence, double dt) {
   double res = mean_compression(sum_partials(chunks));
   const bool debug = std::getenv("CTCR_FLUID_DEBUG") != nullptr;
   int it = 0;
+  if (wall_c_ != 1.0) {
+    // Restarted GMRES with a right Jacobi preconditioner on A = J J_c^T: the mirrored
+    // wall pressure (wall_c_ != 1) is not the gradient of the wall volume, so A is
+    // unsymmetric and CG does not apply. Classical Gram-Schmidt with one
+    // re-orthogonalisation keeps four passes per iteration (like the CG above);
+    // every reduction is summed per chunk, then over chunks in order. The stop
+    // test is the RMS residual (a bound on the mean positive one CG uses).
+    const int m = std::min(kGmresRestart, std::max(p_.max_solver_iterations, 1));
+    auto& V = w.krylov;
+    V.resize(m + 1);
+    for (auto& v : V) v.resize(n);
+    std::vector<double> H(size_t(m + 1) * m, 0.0), cs(m), sn(m), g(m + 1), y(m), h1(m + 1), h2(m + 1);
+    const double to_res = dt * dt / (rho0_ * std::sqrt(double(n)));
+    w.partial.assign(size_t(m + 2) * chunks, 0.0);
+    auto sum_slot = [&](int k) {  // slot k of every chunk, chunks in order
+      double acc = 0.0;
+      for (int64_t c = 0; c < chunks; ++c) acc += w.partial[size_t(c) * (m + 2) + k];
+      return acc;
+    };
+    // r = b (dq = 0); its norm.
+    For([&](int64_t i0, int64_t i1, int64_t ch) {
+      double s2 = 0.0;
+      for (int64_t i = i0; i < i1; ++i) s2 += r[i] * r[i];
+      w.partial[size_t(ch) * (m + 2)] = s2;
+    });
+    double beta = std::sqrt(sum_slot(0));
+    res = beta * to_res;
+    bool done = false;
+    while (!done) {
+      if ((res <= tol && it >= p_.min_solver_iterations) || it >= p_.max_solver_iterations ||
+          !(beta > 0.0))
+        break;
+      // v0 = r / beta, z = P^-1 v0.
+      For([&](int64_t i0, int64_t i1, int64_t) {
+        for (int64_t i = i0; i < i1; ++i) {
+          V[0][i] = r[i] / beta;
+          z[i] = active[i] ? V[0][i] * w.inv_diag[i] : 0.0;
+        }
+      });
+      std::fill(g.begin(), g.end(), 0.0);
+      g[0] = beta;
+      int j = 0;
+      for (; j < m; ++j) {
+        if (debug) std::fprintf(stderr, "%s gmres it %d res %.3e dt %.2e\n", divergence ? "div" : "den", it, res, dt);
+        if ((res <= tol && it >= p_.min_solver_iterations) || it >= p_.max_solver_iterations) {
+          done = true;
+          break;
+        }
+        ++it;
+        jt(z);
+        // w = A z into Ap, with h1 = V^T w.
+        For([&](int64_t i0, int64_t i1, int64_t ch) {
+          double* acc = &w.partial[size_t(ch) * (m + 2)];
+          for (int k = 0; k <= j; ++k) acc[k] = 0.0;
+          for (int64_t i = i0; i < i1; ++i) {
+            const double a = active[i] ? div_of(w.ax, w.ay, w.az, false, i) : 0.0;
+            Ap[i] = a;
+            for (int k = 0; k <= j; ++k) acc[k] += V[k][i] * a;
+          }
+        });
+        for (int k = 0; k <= j; ++k) h1[k] = sum_slot(k);
+        // w -= V h1, then h2 = V^T w and |w|^2.
+        For([&](int64_t i0, int64_t i1, int64_t ch) {
+          double* acc = &w.partial[size_t(ch) * (m + 2)];
+          for (int k = 0; k <= j + 1; ++k) acc[k] = 0.0;
+          for (int64_t i = i0; i < i1; ++i) {
+            double a = Ap[i];
+            for (int k = 0; k <= j; ++k) a -= h1[k] * V[k][i];
+            Ap[i] = a;
+            for (int k = 0; k <= j; ++k) acc[k] += V[k][i] * a;
+            acc[j + 1] += a * a;
+          }
+        });
+        double w2 = sum_slot(j + 1);
+        for (int k = 0; k <= j; ++k) {
+          h2[k] = sum_slot(k);
+          w2 -= h2[k] * h2[k];
+        }
+        const double hn = std::sqrt(std::max(w2, 0.0));
+        for (int k = 0; k <= j; ++k) H[size_t(k) * m + j] = h1[k] + h2[k];
+        H[size_t(j + 1) * m + j] = hn;
+        // v_{j+1} = (w - V h2) / hn and the next z = P^-1 v_{j+1}.
+        if (hn > 0.0)
+          For([&](int64_t i0, int64_t i1, int64_t) {
+            for (int64_t i = i0; i < i1; ++i) {
+              double a = Ap[i];
+              for (int k = 0; k <= j; ++k) a -= h2[k] * V[k][i];
+              V[j + 1][i] = a / hn;
+              z[i] = active[i] ? V[j + 1][i] * w.inv_diag[i] : 0.0;
+            }
+          });
+        // Givens rotations keep H upper triangular; |g[j+1]| is the residual norm.
+        for (int k = 0; k < j; ++k) {
+          const double a = H[size_t(k) * m + j], c = H[size_t(k + 1) * m + j];
+          H[size_t(k) * m + j] = cs[k] * a + sn[k] * c;
+          H[size_t(k + 1) * m + j] = -sn[k] * a + cs[k] * c;
+        }
+        const double a = H[size_t(j) * m + j];
+        const double den = std::hypot(a, hn);
+        cs[j] = den > 0.0 ? a / den : 1.0;
+        sn[j] = den > 0.0 ? hn / den : 0.0;
+        H[size_t(j) * m + j] = den;
+        H[size_t(j + 1) * m + j] = 0.0;
+        g[j + 1] = -sn[j] * g[j];
+        g[j] = cs[j] * g[j];
+        res = std::abs(g[j + 1]) * to_res;
+        if (!(hn > 0.0)) {  // exact solution in the space (or breakdown)
+          ++j;
+          done = true;
+          break;
+        }
+      }
+      // y = H^-1 g (j x j upper triangular), dq += P^-1 V y.
+      for (int k = j - 1; k >= 0; --k) {
+        double acc = g[k];
+        for (int l = k + 1; l < j; ++l) acc -= H[size_t(k) * m + l] * y[l];
+        const double d = H[size_t(k) * m + k];
+        y[k] = d != 0.0 ? acc / d : 0.0;
+      }
+      For([&](int64_t i0, int64_t i1, int64_t) {
+        for (int64_t i = i0; i < i1; ++i) {
+          if (!active[i]) continue;
+          double a = 0.0;
+          for (int k = 0; k < j; ++k) a += y[k] * V[k][i];
+          w.dq[i] += a * w.inv_diag[i];
+        }
+      });
+      if (done || it >= p_.max_solver_iterations || res <= tol) break;
+      // Restart from the true residual r = b - A dq.
+      jt(w.dq);
+      For([&](int64_t i0, int64_t i1, int64_t ch) {
+        double s2 = 0.0;
+        for (int64_t i = i0; i < i1; ++i) {
+          r[i] = active[i] ? b[i] - div_of(w.ax, w.ay, w.az, false, i) : 0.0;
+          s2 += r[i] * r[i];
+        }
+        w.partial[size_t(ch) * (m + 2)] = s2;
+      });
+      beta = std::sqrt(sum_slot(0));
+      res = beta * to_res;
+    }
+  } else
   for (; it < p_.max_solver_iterations; ++it) {
     if (debug) std::fprintf(stderr, "%s it %d res %.3e dt %.2e\n", divergence ? "div" : "den", it, res, dt);
     if (res <= tol && it >= p_.min_solver_iterations) break;
@@ -973,7 +1129,7 @@ void Solver::AddLoads(const std::vector<double>& qv, double dt, double scale) {
       if (qv[i] == 0.0) continue;
       for (int k = 0; k < w.n_contacts[i]; ++k) {
         const Contact& ct = w.contacts[i * kMaxContacts + k];
-        const Eigen::Vector3d J = scale * mass_ * dt * qv[i] * rho0_ * ct.grad_psi;
+        const Eigen::Vector3d J = scale * wall_c_ * mass_ * dt * qv[i] * rho0_ * ct.grad_psi;
         const int id = std::min(ct.id, ids - 1);
         acc[id].force_W += J;
         if (id < ids - 1)

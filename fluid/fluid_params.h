@@ -29,6 +29,8 @@ struct FluidParams {
   std::array<double, 3> gravity_m_per_s2 = {0.0, 0.0, -9.81};  // m/s^2, world frame
   double blowup_speed_m_per_s = 50.0;       // m/s; a faster particle flags status blowup
   double wall_clearance_factor = 0.25;      // particles are kept >= factor * spacing off walls
+  // Wall pressure q_i rho0 grad psi times this: 1 = Akinci 2012, 2 = mirrored (p_b = p_i).
+  double wall_pressure_factor = 1.5;
 
   double kinematic_viscosity() const { return dynamic_viscosity_pa_s / rest_density_kg_per_m3; }
   double support_radius() const { return support_factor * particle_spacing_m; }
@@ -56,6 +58,7 @@ struct FluidParams {
     a("gravity_m_per_s2", gravity_m_per_s2, -1.0e3, 1.0e3, "Gravity in the world frame");
     a("blowup_speed_m_per_s", blowup_speed_m_per_s, 1.0e-3, 1.0e6, "Speed that flags a blow-up");
     a("wall_clearance_factor", wall_clearance_factor, 0.0, 1.0, "Minimum wall distance / spacing");
+    a("wall_pressure_factor", wall_pressure_factor, 0.0, 4.0, "Wall pressure / Akinci 2012 (2 = mirrored)");
   }
 
   /// Empty when consistent, else a message naming the keys.

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   int steps = 100, threads = 2, every = 25, settle = 0;
   double clearance = -1.0;
   int min_iters = -1;
+  double wall_factor = -1.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--scene") scene = v;
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
     else if (k == "--settle_steps") settle = std::atoi(v.c_str());
     else if (k == "--clearance") clearance = std::atof(v.c_str());
     else if (k == "--min_iters") min_iters = std::atoi(v.c_str());
+    else if (k == "--wall_factor") wall_factor = std::atof(v.c_str());
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -58,6 +60,7 @@ int main(int argc, char** argv) {
   p.dt_max_s = dt_max_ms * 1e-3;
   if (clearance >= 0.0) p.wall_clearance_factor = clearance;
   if (min_iters >= 1) p.min_solver_iterations = min_iters;
+  if (wall_factor >= 0.0) p.wall_pressure_factor = wall_factor;
   Scene sc = MakeScene(scene, p);
   RelaxSeededState(*sc.model, sc.state, 10);
   const bool slosh = scene == "slosh";
