@@ -62,7 +62,7 @@ void ParallelSlabs(int nz, int threads, F&& f) {
 }
 }  // namespace
 
-void BakedSdf::BakeVolumeDistance(double h, double shift,
+void BakedSdf::BakeVolumeDistance(double h, double shift, double scale,
                                   const std::function<double(double)>& kernel_w,
                                   const std::function<double(double)>& psi_flat, int threads) {
   // Quadrature points on a cube grid of step h/4 inside the support ball; the
@@ -110,7 +110,7 @@ void BakedSdf::BakeVolumeDistance(double h, double shift,
       c[idx] = static_cast<float>(d);
       continue;
     }
-    const double psi = psi_flat(d) + c[idx];
+    const double psi = psi_flat(d) + scale * c[idx];  // psi_flat carries the scale too
     double a = -h - shift, b = h + 2.0 * dx;  // psi_flat falls with distance
     for (int it = 0; it < 60; ++it) {
       const double mid = 0.5 * (a + b);

@@ -28,7 +28,7 @@ struct BakedSdf {
   /// distance at flat walls and is smooth in corners, where the distance itself
   /// has kinks that a trilinear grid blurs; so trilinear d_eff gives accurate
   /// wall volumes everywhere. psi_flat: the model's flat-wall table (with shift).
-  void BakeVolumeDistance(double h, double shift, const std::function<double(double)>& kernel_w,
+  void BakeVolumeDistance(double h, double shift, double scale, const std::function<double(double)>& kernel_w,
                           const std::function<double(double)>& psi_flat, int threads);
   /// Trilinear d_eff (m) and its gradient, body frame; the plain distance without a bake.
   double VolumeDistance(const Eigen::Vector3d& p_B, Eigen::Vector3d* grad_B) const;

@@ -204,14 +204,42 @@ FluidModel::FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc>
       const double mid_shift = 0.5 * (a + b);
       (raw(0.5 * s + mid_shift) > psi1 ? a : b) = mid_shift;
     }
-    wall_shift_ = 0.5 * (a + b);
+    wall_shift_ = hydro_shift_ = 0.5 * (a + b);
     wall_scale_ = 1.0;
+  }
+  if (params_.wall_slope_ratio > 0.0) {
+    // Also fit the slope: ratio times the first layer's missing density gradient
+    // (normal component of sum_j grad W over the lattice half above it, per lattice
+    // sum). Ratio 1 makes a layer-1 particle's own density stationary at its
+    // place; ratio 2 also balances its pull on its neighbours, so uniform pressure
+    // exerts no net force on the wall layer within the variational (symmetric) model.
+    // The shift-only fit is 17% short of ratio 1: the wall ring is pressed onto the
+    // clearance projection. psi / |psi'| falls with distance: bisect the shift on
+    // it, then scale the value.
+    double slope1 = 0.0;
+    for (int i = -n; i <= n; ++i)
+      for (int j = -n; j <= n; ++j)
+        for (int l = 1; l <= n; ++l) {
+          const double r = s * std::sqrt(double(i * i + j * j + l * l));
+          slope1 += -k.dW(r) * (l * s) / r;  // grad_z of W(x_i - x_j) for x_j above
+        }
+    slope1 *= params_.wall_slope_ratio / lattice_sum;  // |d psi / d d| wanted at layer 1
+    auto draw = [&](double d) { return (raw(d + 1e-3 * s) - raw(d - 1e-3 * s)) / (2e-3 * s); };
+    const double target = psi1 / slope1;
+    double a = -0.5 * s, b = h_ - 0.5 * s - 0.02 * h_;
+    for (int it = 0; it < 100; ++it) {
+      const double mid_shift = 0.5 * (a + b);
+      const double d = 0.5 * s + mid_shift;
+      (raw(d) / -draw(d) > target ? a : b) = mid_shift;
+    }
+    wall_shift_ = 0.5 * (a + b);
+    wall_scale_ = psi1 / raw(0.5 * s + wall_shift_);
   }
 
   for (auto& b : bodies) {
     bodies_.push_back(std::make_unique<detail::BakedSdf>(b, s, params_.thread_count));
     bodies_.back()->BakeVolumeDistance(
-        h_, wall_shift_, [k](double r) { return k.W(r); },
+        h_, wall_shift_, wall_scale_, [k](double r) { return k.W(r); },
         [this](double d) { return WallPsi(d); }, params_.thread_count);
   }
 }
@@ -693,7 +721,9 @@ void Solver::Contacts(const Poses& poses) {
         // still misses only that layer's share of its neighbourhood. With the raw
         // distance the wall ring was over-supported (hydrostatic slope 0.95 rho g and a
         // wall-driven circulation with 100x the settled kinetic energy).
-        m_.WallHydro(std::max(ds, 0.5 * p_.particle_spacing_m + m_.wall_shift_), &c.hydro_t,
+        // At the shift-only fit's distance: B is the geometric half-space integral.
+        const double dh = dv + m_.hydro_shift_;
+        m_.WallHydro(std::max(dh, 0.5 * p_.particle_spacing_m + m_.hydro_shift_), &c.hydro_t,
                      &c.hydro_n);
         c.id = id;
       };

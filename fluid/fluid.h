@@ -70,6 +70,7 @@ class FluidModel {
   // Wall volume psi_eff(d) = wall_scale_ * psi(d + wall_shift_), fitted so the first
   // two lattice layers beside a flat wall sit exactly at rest density.
   double wall_shift_ = 0.0, wall_scale_ = 1.0;
+  double hydro_shift_ = 0.0;  // the value-only fit's shift (hydrostatic wall pressure)
   double pressure_scale_ = 1.0;  // physical / solver pressure (gradient consistency, fluid.cpp)
   static constexpr int kHydroTableSize = 257;
   std::vector<double> wall_hydro_t_, wall_hydro_n_;  // hydrostatic wall pressure vs distance

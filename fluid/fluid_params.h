@@ -20,7 +20,7 @@ struct FluidParams {
   bool surface_tension_enabled = false;
   double cfl_number = 0.4;                  // dt <= cfl * spacing / max speed
   double dt_min_s = 1.0e-5;                 // s, lower bound of the adaptive step
-  double dt_max_s = 5.0e-4;                 // s, upper bound (larger steps leave corner density errors, README)
+  double dt_max_s = 1.0e-3;                 // s, upper bound (2 ms leaves 22% density errors in the Bowl, README)
   double density_tolerance = 1.0e-4;        // mean relative compression the pressure solve accepts
   double divergence_tolerance = 1.0e-3;     // mean relative compression rate * dt accepted
   int max_solver_iterations = 50;           // per pressure / divergence solve
@@ -31,6 +31,9 @@ struct FluidParams {
   double wall_clearance_factor = 0.25;      // particles are kept >= factor * spacing off walls
   // Wall pressure q_i rho0 grad psi times this: 1 = Akinci 2012, 2 = mirrored (p_b = p_i).
   double wall_pressure_factor = 1.5;
+  // Wall volume slope at the first lattice layer / its missing density gradient;
+  // 0 = value-only fit (README).
+  double wall_slope_ratio = 0.0;
 
   double kinematic_viscosity() const { return dynamic_viscosity_pa_s / rest_density_kg_per_m3; }
   double support_radius() const { return support_factor * particle_spacing_m; }
@@ -58,6 +61,7 @@ struct FluidParams {
     a("gravity_m_per_s2", gravity_m_per_s2, -1.0e3, 1.0e3, "Gravity in the world frame");
     a("blowup_speed_m_per_s", blowup_speed_m_per_s, 1.0e-3, 1.0e6, "Speed that flags a blow-up");
     a("wall_clearance_factor", wall_clearance_factor, 0.0, 1.0, "Minimum wall distance / spacing");
+    a("wall_slope_ratio", wall_slope_ratio, 0.0, 4.0, "Wall volume slope at the first layer / its missing density gradient (0 = off)");
     a("wall_pressure_factor", wall_pressure_factor, 0.0, 4.0, "Wall pressure / Akinci 2012 (2 = mirrored)");
   }
 
