@@ -29,7 +29,9 @@ struct FluidParams {
   std::array<double, 3> gravity_m_per_s2 = {0.0, 0.0, -9.81};  // m/s^2, world frame
   double blowup_speed_m_per_s = 50.0;       // m/s; a faster particle flags status blowup
   double wall_clearance_factor = 0.25;      // particles are kept >= factor * spacing off walls
-  // Wall pressure q_i rho0 grad psi times this: 1 = Akinci 2012, 2 = mirrored (p_b = p_i).
+  // Wall pressure q_i rho0 grad psi times this: 1 = Akinci 2012 (symmetric, CG), 2 = mirrored
+  // (p_b = p_i). 1.5: Bowl at 1 ms 1.9% max density error (1: 6.5%); >= 1.7 feeds a wall
+  // circulation in a narrow column (README). Not 1: solved by GMRES.
   double wall_pressure_factor = 1.5;
   // Wall volume slope at the first lattice layer / its missing density gradient;
   // 0 = value-only fit (README).
