@@ -28,7 +28,9 @@ struct FluidParams {
   int thread_count = 2;                     // worker threads (results do not depend on it)
   std::array<double, 3> gravity_m_per_s2 = {0.0, 0.0, -9.81};  // m/s^2, world frame
   double blowup_speed_m_per_s = 50.0;       // m/s; a faster particle flags status blowup
-  double wall_clearance_factor = 0.25;      // particles are kept >= factor * spacing off walls
+  // Particles are kept >= factor * spacing off walls. 0.15 (was 0.25): the projection held
+  // the first layer where the wall pressure should; Bowl at 1 ms 1.9% -> 0.38% max error (README).
+  double wall_clearance_factor = 0.15;
   // Wall pressure q_i rho0 grad psi times this: 1 = Akinci 2012 (symmetric, CG), 2 = mirrored
   // (p_b = p_i). 1.5: Bowl at 1 ms 1.9% max density error (1: 6.5%); >= 1.7 feeds a wall
   // circulation in a narrow column (README). Not 1: solved by GMRES.
