@@ -951,8 +951,8 @@ int Solver::PressureSolve(bool divergence, double dt) {
   if (wall_c_ != 1.0) {
     // Restarted GMRES with a right Jacobi preconditioner on A = J J_c^T: the mirrored
     // wall pressure (wall_c_ != 1) is not the gradient of the wall volume, so A is
-    // unsymmetric and CG does not apply. Classical Gram-Schmidt with one
-    // re-orthogonalisation keeps four passes per iteration (like the CG above);
+    // unsymmetric and CG does not apply. Classical Gram-Schmidt (a second pass only
+    // where the new vector is nearly in the basis) keeps three passes per iteration;
     // every reduction is summed per chunk, then over chunks in order. The stop
     // test is the RMS residual (a bound on the mean positive one CG uses).
     const int m = std::min(kGmresRestart, std::max(p_.max_solver_iterations, 1));
@@ -998,43 +998,55 @@ int Solver::PressureSolve(bool divergence, double dt) {
         }
         ++it;
         jt(z);
-        // w = A z into Ap, with h1 = V^T w.
-        For([&](int64_t i0, int64_t i1, int64_t ch) {
-          double* acc = &w.partial[size_t(ch) * (m + 2)];
-          for (int k = 0; k <= j; ++k) acc[k] = 0.0;
-          for (int64_t i = i0; i < i1; ++i) {
-            const double a = active[i] ? div_of(w.ax, w.ay, w.az, false, i) : 0.0;
-            Ap[i] = a;
-            for (int k = 0; k <= j; ++k) acc[k] += V[k][i] * a;
-          }
-        });
-        for (int k = 0; k <= j; ++k) h1[k] = sum_slot(k);
-        // w -= V h1, then h2 = V^T w and |w|^2.
+        // w = A z into Ap, with h1 = V^T w and |w|^2.
         For([&](int64_t i0, int64_t i1, int64_t ch) {
           double* acc = &w.partial[size_t(ch) * (m + 2)];
           for (int k = 0; k <= j + 1; ++k) acc[k] = 0.0;
           for (int64_t i = i0; i < i1; ++i) {
-            double a = Ap[i];
-            for (int k = 0; k <= j; ++k) a -= h1[k] * V[k][i];
+            const double a = active[i] ? div_of(w.ax, w.ay, w.az, false, i) : 0.0;
             Ap[i] = a;
             for (int k = 0; k <= j; ++k) acc[k] += V[k][i] * a;
             acc[j + 1] += a * a;
           }
         });
         double w2 = sum_slot(j + 1);
+        const double w2_full = w2;
         for (int k = 0; k <= j; ++k) {
-          h2[k] = sum_slot(k);
-          w2 -= h2[k] * h2[k];
+          h1[k] = sum_slot(k);
+          h2[k] = 0.0;
+          w2 -= h1[k] * h1[k];
+        }
+        // One Gram-Schmidt pass, norm by Pythagoras, while w keeps >= 10% of its norm
+        // outside the basis; else a second pass (CGS2) so the basis stays orthogonal.
+        const bool reorth = !(w2 > 1e-2 * w2_full);
+        if (reorth) {
+          For([&](int64_t i0, int64_t i1, int64_t ch) {
+            double* acc = &w.partial[size_t(ch) * (m + 2)];
+            for (int k = 0; k <= j + 1; ++k) acc[k] = 0.0;
+            for (int64_t i = i0; i < i1; ++i) {
+              double a = Ap[i];
+              for (int k = 0; k <= j; ++k) a -= h1[k] * V[k][i];
+              Ap[i] = a;
+              for (int k = 0; k <= j; ++k) acc[k] += V[k][i] * a;
+              acc[j + 1] += a * a;
+            }
+          });
+          w2 = sum_slot(j + 1);
+          for (int k = 0; k <= j; ++k) {
+            h2[k] = sum_slot(k);
+            w2 -= h2[k] * h2[k];
+          }
         }
         const double hn = std::sqrt(std::max(w2, 0.0));
         for (int k = 0; k <= j; ++k) H[size_t(k) * m + j] = h1[k] + h2[k];
         H[size_t(j + 1) * m + j] = hn;
-        // v_{j+1} = (w - V h2) / hn and the next z = P^-1 v_{j+1}.
+        // v_{j+1} = (w - V h) / hn and the next z = P^-1 v_{j+1}.
+        const std::vector<double>& hs = reorth ? h2 : h1;
         if (hn > 0.0)
           For([&](int64_t i0, int64_t i1, int64_t) {
             for (int64_t i = i0; i < i1; ++i) {
               double a = Ap[i];
-              for (int k = 0; k <= j; ++k) a -= h2[k] * V[k][i];
+              for (int k = 0; k <= j; ++k) a -= hs[k] * V[k][i];
               V[j + 1][i] = a / hn;
               z[i] = active[i] ? V[j + 1][i] * w.inv_diag[i] : 0.0;
             }
