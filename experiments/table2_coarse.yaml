@@ -10,5 +10,3 @@ trial:
   world:
     resolution: spacing
     particle_spacing_mm: 1.0
-    fluid:
-      dt_max_s: 0.001        # s; stable at 1 mm spacing (0.5 ms is needed at 0.5 mm)
