@@ -115,7 +115,10 @@ DecisionOutput Homing(const DecisionConfig& c, const Observation& o, DecisionMem
 }
 
 DecisionOutput MoveToLiquid(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
-  if (!o.liquid_found) return EnterHoming(c, o, m, false, "liquid no longer visible");
+  // A failed visit too: a remnant seen from home that the tube hides on the way
+  // would otherwise be chased home and back until the time cap.
+  if (!o.liquid_found)
+    return EnterHoming(c, o, m, false, "liquid no longer visible" + NoteFailedVisit(c, m));
   std::string prefix;
   if (o.target_has_depth) {
     if (m.have_target) {

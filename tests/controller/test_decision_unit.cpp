@@ -303,6 +303,28 @@ TEST(DecisionUnit, RepeatedlyFailedPlaceIsGivenUpAndFinishes) {
   EXPECT_NE(out.reason.find("given-up places"), std::string::npos) << out.reason;
 }
 
+TEST(DecisionUnit, LiquidLostOnTheWayTwiceGivesThePlaceUp) {
+  // Terrain Curved / Flat: a few particles seen from home vanish behind the
+  // tube on the way; home and back ran to the time cap (coarse Table II).
+  const DecisionConfig c = GiveUpConfig();
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  const Eigen::Vector3d p_B_place = m.p_B_target;
+  Observation lost = InLiquid(false, false);
+  lost.liquid_found = false;
+  DecisionOutput out = Decide(c, lost, m);
+  ASSERT_EQ(out.state, ControlState::kHoming);
+  EXPECT_EQ(m.failed_visits_B.size(), 1u);
+  EXPECT_TRUE(m.given_up_B.empty());
+  // Seen again from home at the same place, lost again: given up.
+  out = Decide(c, WithLiquid(AtHome(), p_B_place), m);
+  ASSERT_EQ(out.state, ControlState::kMoveToLiquid);
+  out = Decide(c, lost, m);
+  ASSERT_EQ(out.state, ControlState::kHoming);
+  ASSERT_EQ(m.given_up_B.size(), 1u);
+  EXPECT_NE(out.reason.find("liquid no longer visible; place given up"), std::string::npos)
+      << out.reason;
+}
+
 TEST(DecisionUnit, FailedVisitsAtDifferentPlacesAreNotGivenUp) {
   const DecisionConfig c = GiveUpConfig();
   DecisionMemory m = InState(ControlState::kSuctionLiquid);
