@@ -35,7 +35,7 @@ constexpr int64_t kChunk = 256;       // particles per work chunk (fixed: determ
 constexpr int kMaxContacts = 4;       // wall contacts kept per particle
 constexpr int kTableSize = 1025;      // samples of the wall tables over [-h, h]
 constexpr int kMinNeighboursDivergence = 15;  // free-surface particles skip the divergence solve
-constexpr int kGmresRestart = 24;     // Krylov vectors kept before a restart  // free-surface particles skip the divergence solve
+constexpr int kGmresRestart = 24;     // Krylov vectors kept before a restart
 // Trilinear interpolation of a 1-Lipschitz SDF has partial derivatives <= 1 (so gradient
 // <= sqrt 3), plus 1 for the distance outside the baked box: 3 bounds both.
 constexpr double kBakedLipschitz = 3.0;
@@ -1383,17 +1383,17 @@ int64_t Solver::SinkRemove(double dt) {
     total += take;
   }
   if (total == 0) return 0;
+  // Every per-particle column, the carried wall bound too when it is known.
+  std::vector<std::vector<double>*> cols = {&s_.x, &s_.y, &s_.z, &s_.vx, &s_.vy, &s_.vz,
+                                            &s_.pressure_pa};
+  if (int64_t(w_->body_lb.size()) == n) cols.push_back(&w_->body_lb);
   int64_t o = 0;
   for (int64_t i = 0; i < n; ++i) {
     if (remove[i]) continue;
-    s_.x[o] = s_.x[i]; s_.y[o] = s_.y[i]; s_.z[o] = s_.z[i];
-    s_.vx[o] = s_.vx[i]; s_.vy[o] = s_.vy[i]; s_.vz[o] = s_.vz[i];
-    s_.pressure_pa[o] = s_.pressure_pa[i];
-    if (int64_t(w_->body_lb.size()) == n) w_->body_lb[o] = w_->body_lb[i];
+    for (auto* a : cols) (*a)[o] = (*a)[i];
     ++o;
   }
-  for (auto* a : {&s_.x, &s_.y, &s_.z, &s_.vx, &s_.vy, &s_.vz, &s_.pressure_pa}) a->resize(o);
-  if (int64_t(w_->body_lb.size()) == n) w_->body_lb.resize(o);
+  for (auto* a : cols) a->resize(o);
   s_.removed_count += total;
   return total;
 }
