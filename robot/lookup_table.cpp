@@ -1,6 +1,9 @@
 #include "robot/lookup_table.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -97,8 +100,12 @@ void LookupTable::Save(const std::string& path) const {
   h.dropped = static_cast<std::uint64_t>(dropped_);
   const std::size_t bytes = sizeof(double) * static_cast<std::size_t>(samples_.size());
   const std::uint64_t sum = Fnv1a(samples_.data(), bytes, Fnv1a(&h, sizeof h));
-  // Write beside and rename, so a crash never leaves a half file under the real name.
-  const std::string tmp = path + ".tmp";
+  // Write beside and rename, so a crash never leaves a half file under the real name. The
+  // temporary name is the writer's own: trials run in parallel build the same table, and a
+  // shared name let one writer rename the other's file away before it could.
+  static std::atomic<unsigned long> counter{0};
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." +
+                          std::to_string(counter++);
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) throw std::runtime_error("lookup table: cannot write " + tmp);
@@ -107,8 +114,10 @@ void LookupTable::Save(const std::string& path) const {
     f.write(reinterpret_cast<const char*>(&sum), sizeof sum);
     if (!f) throw std::runtime_error("lookup table: write failed for " + tmp);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
     throw std::runtime_error("lookup table: cannot rename " + tmp + " to " + path);
+  }
 }
 
 LookupTable LookupTable::LoadOrBuild(const CtcrModel& model, const LookupTableConfig& cfg,

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <numbers>
 #include <random>
+#include <thread>
+#include <vector>
 
 #include "robot/joint_limits.h"
 #include "robot/kinematics.h"
@@ -173,6 +175,40 @@ TEST(LookupTable, CacheLoadsWhenValidAndRebuildsWhenStaleOrCorrupt) {
   EXPECT_EQ(st, CacheStatus::kRebuiltCorrupt);
   LookupTable::LoadOrBuild(model, cfg, path, &st);
   EXPECT_EQ(st, CacheStatus::kLoaded);
+  std::filesystem::remove(path);
+}
+
+// Parallel trials of a fresh run all miss the cache and build the same table at once
+// (experiments' --jobs). Each must end with a table, and the file must be a valid one.
+TEST(LookupTable, ConcurrentBuildsOfOneCacheFileAllSucceed) {
+  const CtcrModel model;
+  const LookupTableConfig cfg = SmallConfig();
+  const std::string path = TempPath("race.bin");
+  std::filesystem::remove(path);
+  const LookupTable built = LookupTable::Build(model, cfg);
+  constexpr int kWriters = 4;
+  constexpr int kSavesEach = 25;  // many renames onto one name, to make an overlap likely
+  std::vector<std::thread> writers;
+  std::vector<int> failures(kWriters, 0);
+  for (int w = 0; w < kWriters; ++w)
+    writers.emplace_back([&, w] {
+      for (int i = 0; i < kSavesEach; ++i) {
+        try {
+          built.Save(path);
+        } catch (const std::exception&) {
+          ++failures[w];
+        }
+      }
+    });
+  for (auto& t : writers) t.join();
+  for (int w = 0; w < kWriters; ++w) EXPECT_EQ(failures[w], 0) << "writer " << w;
+  CacheStatus st;
+  const LookupTable loaded = LookupTable::LoadOrBuild(model, cfg, path, &st);
+  EXPECT_EQ(st, CacheStatus::kLoaded);
+  EXPECT_EQ(loaded.samples(), built.samples());
+  // No writer's temporary file is left beside the cache.
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path()))
+    EXPECT_EQ(e.path().string().rfind(path + ".tmp", 0), std::string::npos) << e.path();
   std::filesystem::remove(path);
 }
 
