@@ -364,6 +364,31 @@ struct Poses {
   std::vector<Capsule> capsules;
 };
 
+/// Boxes around the capsules, each grown by a reach plus kClearSlackM: a point outside
+/// a capsule's box is farther than the reach from its surface, so a query whose effect
+/// needs a distance under the reach can be skipped with identical results. Most
+/// particles are far from the tube, and its capsules were queried for every one.
+class CapsuleCull {
+ public:
+  CapsuleCull(const std::vector<Capsule>& caps, double reach) {
+    boxes_.reserve(caps.size());
+    for (const Capsule& c : caps) {
+      const double grow = c.radius_m + std::max(reach, 0.0) + kClearSlackM;
+      Eigen::AlignedBox3d box(c.a_W.cwiseMin(c.b_W), c.a_W.cwiseMax(c.b_W));
+      box.min().array() -= grow;
+      box.max().array() += grow;
+      boxes_.push_back(box);
+      all_.extend(box);
+    }
+  }
+  bool AnyNear(const Eigen::Vector3d& p) const { return all_.contains(p); }
+  bool Near(size_t k, const Eigen::Vector3d& p) const { return boxes_[k].contains(p); }
+
+ private:
+  std::vector<Eigen::AlignedBox3d> boxes_;
+  Eigen::AlignedBox3d all_;  // empty when there are no capsules
+};
+
 Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double t) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = (1 - t) * a.translation() + t * b.translation();
@@ -698,6 +723,8 @@ void Solver::Contacts(const Poses& poses) {
   w.body_dist.resize(n);
   const int nb = m_.body_count();
   const bool have_lb = int64_t(w.body_lb.size()) == n;
+  // A capsule adds a contact only for d + wall_shift < h.
+  const CapsuleCull cull(poses.capsules, h_ - m_.wall_shift_);
   For([&](int64_t i0, int64_t i1, int64_t) {
     for (int64_t i = i0; i < i1; ++i) {
       const Eigen::Vector3d p(s_.x[i], s_.y[i], s_.z[i]);
@@ -739,7 +766,8 @@ void Solver::Contacts(const Poses& poses) {
         const Eigen::Matrix3d& R = poses.X_W_body[b].linear();
         add(d, R * n_B, poses.v_W[b] + poses.w_W[b].cross(r), b, dv, R * gv_B);
       }
-      for (size_t k = 0; k < poses.capsules.size(); ++k) {
+      for (size_t k = 0; k < poses.capsules.size() && cull.AnyNear(p); ++k) {
+        if (!cull.Near(k, p)) continue;
         Eigen::Vector3d n_W;
         const double d = CapsuleDistance(poses.capsules[k], p, &n_W);
         add(d, n_W, poses.capsules[k].v_W, nb + static_cast<int>(k), d, n_W);
@@ -1305,6 +1333,7 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
   std::vector<std::vector<Hit>> J(chunks);
   Workspace& w = *w_;
   w.body_lb.resize(N());
+  const CapsuleCull cull(end.capsules, clear);  // a capsule projects only for d < clear
   For([&](int64_t i0, int64_t i1, int64_t c) {
     for (int64_t i = i0; i < i1; ++i) {
       const Eigen::Vector3d p0(s_.x[i], s_.y[i], s_.z[i]);
@@ -1321,7 +1350,9 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
         near_body = w.body_dist[i] - kBakedLipschitz * move_i < clear + kClearSlackM;
       }
       bool moved = false;
-      for (int pass = 0; pass < 2; ++pass) {  // two passes settle corners
+      // Two passes settle corners; after a first pass that moved nothing, a second
+      // would query the same point and move nothing either.
+      for (int pass = 0; pass < 2 && (pass == 0 || moved); ++pass) {
         auto fix = [&](double d, const Eigen::Vector3d& n, const Eigen::Vector3d& vb, int id) {
           if (d >= clear) return;
           moved = true;
@@ -1339,7 +1370,8 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
           const Eigen::Vector3d r = p - end.X_W_body[b].translation();
           fix(d, end.X_W_body[b].linear() * n_B, end.v_W[b] + end.w_W[b].cross(r), b);
         }
-        for (size_t k = 0; k < end.capsules.size(); ++k) {
+        for (size_t k = 0; k < end.capsules.size() && cull.AnyNear(p); ++k) {
+          if (!cull.Near(k, p)) continue;
           Eigen::Vector3d n_W;
           const double d = CapsuleDistance(end.capsules[k], p, &n_W);
           fix(d, n_W, end.capsules[k].v_W, nb + static_cast<int>(k));
