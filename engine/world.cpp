@@ -188,11 +188,19 @@ const WorldStepInfo& World::Step() {
     in.sinks = {sink};
   }
   info_.fluid = fluid::Step(*p.fluid_model, p.fluid_state, in);
-  // 5. Collision check and contact log.
-  info_.collision = p.collider->Check(CollisionCapsules(body_));
+  // 5. Collision check and contact log. The clearance (FCL distance, milliseconds
+  // against the phantom mesh) is left to ClearanceM: only samples need it.
+  CollisionRequest contacts_only;
+  contacts_only.compute_clearance = false;
+  info_.collision = p.collider->Check(CollisionCapsules(body_), contacts_only);
   t_s_ = t_next;
   contacts_.Add(t_s_, info_.collision);
   return info_;
+}
+
+double World::ClearanceM() const {
+  const CollisionResult r = parts_->collider->Check(CollisionCapsules(body_));
+  return r.in_contact ? -r.deepest.penetration_m : r.min_clearance_m;
 }
 
 LiquidAccount World::liquid() const {

@@ -24,6 +24,7 @@ namespace ctcr::engine {
 /// What one step did.
 struct WorldStepInfo {
   fluid::StepResult fluid;
+  /// Contacts of this step; its clearance is not computed (World::ClearanceM).
   CollisionResult collision;
   bool fk_converged = true;
 };
@@ -78,6 +79,9 @@ class World {
   Eigen::Vector3d p_W_tip() const;
   const TubeBodyState& tube_body() const { return body_; }
   const WorldStepInfo& last_step() const { return info_; }
+  /// Tube-phantom clearance now, m: the least distance when apart, minus the
+  /// deepest penetration when touching. An FCL distance query (milliseconds).
+  double ClearanceM() const;
   LiquidAccount liquid() const;
   double flow_cap_m3_per_s() const { return flow_cap_m3_per_s_; }
   const fluid::FluidState& fluid_state() const;

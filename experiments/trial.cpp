@@ -151,9 +151,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
       s.removed_fraction = world.liquid().removed_fraction();
       const Eigen::Vector3d tip = world.p_W_tip();
       for (int i = 0; i < 3; ++i) s.p_W_tip_m[i] = tip[i];
-      s.min_clearance_m = world.last_step().collision.in_contact
-                              ? -world.last_step().collision.deepest.penetration_m
-                              : world.last_step().collision.min_clearance_m;
+      s.min_clearance_m = world.ClearanceM();
       rec.timeline.push_back(s);
       if (ctrl.finished()) {
         rec.status = "finished";

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "robot/hybrid_ik.h"
 #include "robot/joint_limits.h"
 
@@ -111,6 +114,42 @@ TEST(World, TubeDisplacesLiquidAndNoParticleEntersItOrTheWalls) {
   EXPECT_GT(worst_tube, -kPenetrationTolM);
   EXPECT_GT(worst_wall, -kPenetrationTolM);
   EXPECT_EQ(w.liquid().present_particles, w.liquid().initial_particles);
+}
+
+// The clearance a sample records is the body's least distance to the phantom.
+// Known answer: the phantom's analytic SDF sampled along every capsule axis, less
+// the capsule's radius. Sampling only overestimates the least distance, by at most
+// the sag of a sampled arc, and the phantom's render mesh lies within its chord sag
+// of the SDF surface.
+constexpr double kClearanceSamplesPerCapsule = 64;
+constexpr double kClearanceTolM = 0.05e-3;  // mesh chord sag + sampling, m
+
+// The clearance does not involve the liquid: the coarsest spacing allowed keeps
+// the fluid to a few dozen particles and the test to seconds.
+constexpr double kFewParticlesSpacingMm = 3.0;
+
+TEST(World, ClearanceIsTheBodysLeastDistanceToThePhantom) {
+  const auto scenario = scenes::LoadScenario("bowl");
+  WorldConfig c = CoarseConfig();
+  c.particle_spacing_mm = kFewParticlesSpacingMm;
+  World w(c, scenario, 0);
+  const Eigen::Vector3d p_W_target = w.X_W_phantom() * Eigen::Vector3d(0, 0, -6e-3);
+  w.SetJointTargets(JointsForTip(w, p_W_target));
+  RunUntilAtTarget(w, 6.0);
+  ASSERT_FALSE(w.last_step().collision.in_contact);
+  // A step checks contacts only; the clearance is the world's to compute on demand.
+  EXPECT_TRUE(std::isinf(w.last_step().collision.min_clearance_m));
+  const Eigen::Isometry3d X_P_W = w.X_W_phantom().inverse();
+  scenes::Phantom phantom(scenario.phantom);
+  double sampled = std::numeric_limits<double>::infinity();
+  for (const TubeCapsule& c : CollisionCapsules(w.tube_body()))
+    for (int k = 0; k <= kClearanceSamplesPerCapsule; ++k) {
+      const Eigen::Vector3d p = c.p_W_a + (k / kClearanceSamplesPerCapsule) * (c.p_W_b - c.p_W_a);
+      sampled = std::min(sampled, phantom.SignedDistance(X_P_W * p) - c.radius_m);
+    }
+  ASSERT_GT(sampled, 0.0);
+  ASSERT_LT(sampled, 10e-3);  // the tip is in the cavity, near its walls
+  EXPECT_NEAR(w.ClearanceM(), sampled, kClearanceTolM);
 }
 
 TEST(World, MovingPhantomKeepsItsLiquid) {
