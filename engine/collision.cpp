@@ -21,6 +21,12 @@ constexpr double kMinCapsuleLength = 1e-9;  // m
 // for unbounded samples.
 constexpr double kMinAxisStep = 1e-6;  // m
 
+// The mesh's chords may sit closer than the true surface by their sag (a few um
+// at 0.5 mm cells), and the sampled axis minimum may exceed the true one by its
+// sampling error (far less); this margin covers both, widely. A capsule whose
+// SDF bound clears the surface by more cannot touch the mesh.
+constexpr double kMeshSlack = 50e-6;  // m
+
 // Pose of an FCL capsule (axis = local z, centred) spanning a..b.
 fcl::Transform3d CapsulePose(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   fcl::Transform3d X = fcl::Transform3d::Identity();
@@ -137,35 +143,42 @@ CollisionResult PhantomCollider::Check(const std::vector<TubeCapsule>& body,
                                        const CollisionRequest& request) const {
   CollisionResult result;
   const Eigen::Isometry3d X_P_W = X_W_phantom_.inverse();
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> shapes;
-  shapes.reserve(body.size());
+  // FCL objects only for the capsules a mesh query needs (building one fits its
+  // bounding volume, a few microseconds each).
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> shapes(body.size());
+  auto shape_of = [&](std::size_t i) -> fcl::CollisionObjectd* {
+    if (!shapes[i]) {
+      const TubeCapsule& c = body[i];
+      const double len = (c.p_W_b - c.p_W_a).norm();
+      if (len < kMinCapsuleLength) {
+        fcl::Transform3d X = fcl::Transform3d::Identity();
+        X.translation() = 0.5 * (c.p_W_a + c.p_W_b);
+        shapes[i] = std::make_unique<fcl::CollisionObjectd>(
+            std::make_shared<fcl::Sphered>(c.radius_m), X);
+      } else {
+        shapes[i] = std::make_unique<fcl::CollisionObjectd>(
+            std::make_shared<fcl::Capsuled>(c.radius_m, len), CapsulePose(c.p_W_a, c.p_W_b));
+      }
+      shapes[i]->computeAABB();
+    }
+    return shapes[i].get();
+  };
   // Per capsule, least SDF on the axis minus the radius: a lower bound on its
   // clearance (the SDF never overestimates), used to skip distance queries.
   std::vector<double> lower_bound(body.size());
   for (std::size_t i = 0; i < body.size(); ++i) {
     const TubeCapsule& c = body[i];
-    const double len = (c.p_W_b - c.p_W_a).norm();
-    if (len < kMinCapsuleLength) {
-      fcl::Transform3d X = fcl::Transform3d::Identity();
-      X.translation() = 0.5 * (c.p_W_a + c.p_W_b);
-      shapes.push_back(std::make_unique<fcl::CollisionObjectd>(
-          std::make_shared<fcl::Sphered>(c.radius_m), X));
-    } else {
-      shapes.push_back(std::make_unique<fcl::CollisionObjectd>(
-          std::make_shared<fcl::Capsuled>(c.radius_m, len), CapsulePose(c.p_W_a, c.p_W_b)));
-    }
-    fcl::CollisionObjectd& shape = *shapes.back();
-    shape.computeAABB();
-
-    // Contact flag from the mesh (what every other consumer sees), or from the
-    // SDF when the whole axis sits in the solid and touches no triangle.
-    fcl::CollisionRequestd creq(1, /*enable_contact=*/false);
-    fcl::CollisionResultd cres;
-    fcl::collide(impl_->object.get(), &shape, creq, cres);
     const Eigen::Vector3d p_P_a = X_P_W * c.p_W_a, p_P_b = X_P_W * c.p_W_b;
     const double step = std::max(request.axis_sample_radii * c.radius_m, kMinAxisStep);
     const AxisMinimum m = MinimiseAlongAxis(sdf_P_, p_P_a, p_P_b, step);
     lower_bound[i] = m.sdf - c.radius_m;
+    // Contact flag from the mesh (what every other consumer sees), or from the
+    // SDF when the whole axis sits in the solid and touches no triangle. Most
+    // capsules are far from the surface; their mesh query is skipped.
+    if (lower_bound[i] > kMeshSlack) continue;
+    fcl::CollisionRequestd creq(1, /*enable_contact=*/false);
+    fcl::CollisionResultd cres;
+    fcl::collide(impl_->object.get(), shape_of(i), creq, cres);
     if (!cres.isCollision() && m.sdf >= 0.0) continue;
     CapsuleContact contact;
     contact.capsule_index = static_cast<int>(i);
@@ -186,11 +199,8 @@ CollisionResult PhantomCollider::Check(const std::vector<TubeCapsule>& body,
   if (!request.compute_clearance) return result;
   // FCL distance against a ~200k-triangle mesh costs milliseconds, so query
   // capsules in order of their SDF lower bound and stop once no remaining one
-  // can beat the best distance found. The mesh's chords may sit closer than
-  // the true surface by their sag (a few um at 0.5 mm cells); kMeshSlack
-  // covers that with a wide margin.
-  constexpr double kMeshSlack = 50e-6;  // m
-  std::vector<std::size_t> order(shapes.size());
+  // can beat the best distance found (within kMeshSlack).
+  std::vector<std::size_t> order(body.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return lower_bound[a] < lower_bound[b]; });
@@ -199,7 +209,7 @@ CollisionResult PhantomCollider::Check(const std::vector<TubeCapsule>& body,
     fcl::DistanceRequestd dreq;
     dreq.enable_nearest_points = false;  // FCL 0.7 returns them in the wrong order/frame
     fcl::DistanceResultd dres;
-    fcl::distance(impl_->object.get(), shapes[i].get(), dreq, dres);
+    fcl::distance(impl_->object.get(), shape_of(i), dreq, dres);
     if (dres.min_distance < result.min_clearance_m) {
       result.min_clearance_m = dres.min_distance;
       result.clearance_capsule_index = static_cast<int>(i);

@@ -1,6 +1,7 @@
 // Cost of one collision check: a 50-capsule tube (1 mm capsules, r 0.5 mm)
 // hanging vertically over the Bowl, tip above the rim, inside the cavity,
-// and pressed into the bowl's floor; plus building the collider.
+// and pressed into the bowl's floor; with and without the clearance; plus
+// building the collider.
 #include <benchmark/benchmark.h>
 
 #include "engine/collision.h"
@@ -37,6 +38,17 @@ void BM_Check(benchmark::State& state) {
   state.SetLabel(collider.Check(body).in_contact ? "contact" : "clearance");
 }
 BENCHMARK(BM_Check)->Arg(50)->Arg(-50)->Arg(-96)->Unit(benchmark::kMillisecond);
+
+// What a world step asks: contacts only, no clearance.
+void BM_CheckContactsOnly(benchmark::State& state) {
+  static const PhantomCollider collider(Bowl(), kCellM);
+  const std::vector<TubeCapsule> body = Tube(state.range(0) * 1e-4);
+  ctcr::engine::CollisionRequest req;
+  req.compute_clearance = false;
+  for (auto _ : state) benchmark::DoNotOptimize(collider.Check(body, req));
+  state.SetLabel(collider.Check(body, req).in_contact ? "contact" : "apart");
+}
+BENCHMARK(BM_CheckContactsOnly)->Arg(50)->Arg(-50)->Arg(-96)->Unit(benchmark::kMicrosecond);
 
 void BM_BuildCollider(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(PhantomCollider(Bowl(), kCellM));
