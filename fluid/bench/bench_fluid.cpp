@@ -1,5 +1,7 @@
 // Fluid benchmark: 3 cm box holding 1.41 mL at 0.5 and 0.25 mm spacing, and a
-// hemispherical bowl (radius 1.3 cm) holding 1.5 mL at 0.5 mm, blood, 2 threads.
+// hemispherical bowl (radius 1.3 cm) holding 1.5 mL at 0.5 mm, blood, 2 threads;
+// the bowl again with a tube of 50 capsules dipped 2.6 mm into the liquid, as in a
+// trial's suction (the sink left out, so the particle count stays fixed).
 // Each benchmark iteration is one engine step of 4 ms (sub-stepped inside).
 // Counters: us_per_particle_step (wall time / particles / fluid sub-steps),
 // cpu_main_us_per_particle_step (the calling thread's CPU time, CLOCK_THREAD_CPUTIME_ID),
@@ -31,9 +33,25 @@ Scene MakeBowl(double spacing, int threads) {
   return bench::MakeBowl(p);
 }
 
-void Run(benchmark::State& bs, Scene sc) {
+// 50 capsules of 1 mm, radius 0.5 mm, hanging straight down 2 mm off the axis to
+// a tip 9 mm below the rim: 2.6 mm under the 1.5 mL surface.
+std::vector<Capsule> DippedTube() {
+  std::vector<Capsule> tube;
+  constexpr double kTipZ = -9e-3, kLen = 1e-3, kRadius = 0.5e-3, kX = 2e-3;
+  for (int i = 0; i < 50; ++i) {
+    Capsule c;
+    c.a_W = Eigen::Vector3d(kX, 0, kTipZ + (50 - i) * kLen);
+    c.b_W = Eigen::Vector3d(kX, 0, kTipZ + (49 - i) * kLen);
+    c.radius_m = kRadius;
+    tube.push_back(c);
+  }
+  return tube;
+}
+
+void Run(benchmark::State& bs, Scene sc, std::vector<Capsule> capsules = {}) {
   StepInputs in;
   in.dt_s = 0.004;
+  in.capsules = std::move(capsules);
   // Relax the seeded lattice and settle 20 ms first: a fresh pool is not what a trial runs on.
   RelaxSeededState(*sc.model, sc.state, 10);
   for (int i = 0; i < 5; ++i) Step(*sc.model, sc.state, in);
@@ -65,8 +83,10 @@ void Run(benchmark::State& bs, Scene sc) {
 void BM_Box_0p5mm(benchmark::State& s) { Run(s, MakeBox(5e-4, 2)); }
 void BM_Box_0p25mm(benchmark::State& s) { Run(s, MakeBox(2.5e-4, 2)); }
 void BM_Bowl_0p5mm(benchmark::State& s) { Run(s, MakeBowl(5e-4, 2)); }
+void BM_Bowl_0p5mm_Tube(benchmark::State& s) { Run(s, MakeBowl(5e-4, 2), DippedTube()); }
 BENCHMARK(BM_Box_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
+BENCHMARK(BM_Bowl_0p5mm_Tube)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Box_0p25mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 }  // namespace
 
