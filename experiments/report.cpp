@@ -108,6 +108,26 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
       << Pad(Pm(s.ik_table_fallbacks, "%.1f"), 14) << Pad(Pm(s.collision_events, "%.1f"), 14)
       << Pad(Pm(s.max_penetration_mm, "%.3f"), 16) << s.timeouts << "/" << s.failed << "\n";
 
+  // What the results cost: a researcher planning a rerun needs it, and a run resumed
+  // over several sessions has no single wall time of its own.
+  std::map<std::string, std::vector<double>> wall;
+  double wall_sum = 0.0;
+  for (const auto& r : records) {
+    wall[r.record.spec.scenario].push_back(r.wall_s);
+    wall_sum += r.wall_s;
+  }
+  o << "\nCompute (wall clock per trial, as measured, load included)\n"
+    << Pad("scenario", w0) << Pad("trials", w1) << Pad("wall s per trial", 20) << "sum s\n";
+  for (const auto& s : Summarize(records)) {
+    const std::vector<double>& v = wall[s.scenario];
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    o << Pad(Label(s.scenario), w0) << Pad(std::to_string(v.size()), w1)
+      << Pad(Pm(ComputeStat(v), "%.1f"), 20) << F("%.1f", sum) << "\n";
+  }
+  o << Pad("all", w0) << Pad(std::to_string(records.size()), w1) << Pad("", 20)
+    << F("%.1f", wall_sum) << "  (with --jobs J, about sum / J of elapsed time)\n";
+
   std::map<std::string, int> reasons;
   for (const auto& r : records)
     if (r.record.status == "failed") ++reasons[r.record.reason];

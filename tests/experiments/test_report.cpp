@@ -31,6 +31,18 @@ TEST(Report, Table2ShowsOursBesideThePapers) {
   EXPECT_EQ(t.find("Two Spheres"), std::string::npos) << "no row without records";
 }
 
+TEST(Report, ComputeSectionSumsTheTrialsWallTimes) {
+  StoredRecord a = Rec("bowl", 0, 99.0, 20.0), b = Rec("bowl", 1, 98.0, 30.0);
+  StoredRecord c = Rec("two_spheres", 0, 99.0, 20.0);
+  a.wall_s = 100.0;
+  b.wall_s = 200.0;
+  c.wall_s = 50.0;
+  const std::string t = FormatTable2({a, b, c});
+  EXPECT_NE(t.find("Bowl            2       150.0 +- 70.7       300.0"), std::string::npos) << t;
+  EXPECT_NE(t.find("Two Spheres     1       50.0 +- 0.0         50.0"), std::string::npos) << t;
+  EXPECT_NE(t.find("all             3                           350.0"), std::string::npos) << t;
+}
+
 TEST(Report, CollisionAnalysisAggregatesPerScenarioStateAndTube) {
   StoredRecord a = Rec("bowl", 0, 99, 20);
   a.record.collisions = {{1.0, 1.5, 0.0002, "outer", "Homing"},
