@@ -199,6 +199,9 @@ const WorldStepInfo& World::Step() {
 }
 
 double World::ClearanceM() const {
+  // In contact, the step's check already holds the answer (a clearance check
+  // would repeat it and stop there).
+  if (info_.collision.in_contact) return -info_.collision.deepest.penetration_m;
   const CollisionResult r = parts_->collider->Check(CollisionCapsules(body_));
   return r.in_contact ? -r.deepest.penetration_m : r.min_clearance_m;
 }
