@@ -766,12 +766,13 @@ void Solver::Contacts(const Poses& poses) {
         const Eigen::Matrix3d& R = poses.X_W_body[b].linear();
         add(d, R * n_B, poses.v_W[b] + poses.w_W[b].cross(r), b, dv, R * gv_B);
       }
-      for (size_t k = 0; k < poses.capsules.size() && cull.AnyNear(p); ++k) {
-        if (!cull.Near(k, p)) continue;
-        Eigen::Vector3d n_W;
-        const double d = CapsuleDistance(poses.capsules[k], p, &n_W);
-        add(d, n_W, poses.capsules[k].v_W, nb + static_cast<int>(k), d, n_W);
-      }
+      if (cull.AnyNear(p))  // p stays put here: one test for the whole tube
+        for (size_t k = 0; k < poses.capsules.size(); ++k) {
+          if (!cull.Near(k, p)) continue;
+          Eigen::Vector3d n_W;
+          const double d = CapsuleDistance(poses.capsules[k], p, &n_W);
+          add(d, n_W, poses.capsules[k].v_W, nb + static_cast<int>(k), d, n_W);
+        }
       w.n_contacts[i] = nc;
       w.body_dist[i] = dmin;
     }
