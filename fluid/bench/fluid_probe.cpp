@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <numbers>
 #include <string>
@@ -113,15 +114,38 @@ int main(int argc, char** argv) {
       int64_t im = 0;
       for (int64_t i = 1; i < int64_t(rho.size()); ++i)
         if (rho[i] > rho[im]) im = i;
+      // And the fastest: a blow-up starts at one place (wall, surface, corner).
+      int64_t iv = 0;
+      auto speed2 = [&](int64_t i) {
+        return sc.state.vx[i] * sc.state.vx[i] + sc.state.vy[i] * sc.state.vy[i] +
+               sc.state.vz[i] * sc.state.vz[i];
+      };
+      for (int64_t i = 1; i < int64_t(sc.state.size()); ++i)
+        if (speed2(i) > speed2(iv)) iv = i;
       std::printf(
           "t %.3f s  max_err %.4f  mean_err %.5f  vmax %.3f m/s  subs %d  iters/sub %.1f  "
-          "densest at (%.2f %.2f %.2f) mm\n",
+          "densest at (%.2f %.2f %.2f) mm  fastest %.3f m/s at (%.2f %.2f %.2f) mm "
+          "v (%.3f %.3f %.3f)\n",
           (k + 1) * in.dt_s, blk_max, blk_mean, blk_v, blk_subs, double(blk_iters) / blk_subs,
-          1e3 * sc.state.x[im], 1e3 * sc.state.y[im], 1e3 * sc.state.z[im]);
+          1e3 * sc.state.x[im], 1e3 * sc.state.y[im], 1e3 * sc.state.z[im],
+          std::sqrt(speed2(iv)), 1e3 * sc.state.x[iv], 1e3 * sc.state.y[iv],
+          1e3 * sc.state.z[iv], sc.state.vx[iv], sc.state.vy[iv], sc.state.vz[iv]);
       blk_max = blk_mean = blk_v = 0;
       blk_iters = blk_subs = 0;
     }
   }
+  // FNV-1a over the final positions and velocities: equal digests = bit-identical
+  // runs, to check that an optimisation changed no result.
+  uint64_t digest = 1469598103934665603ull;
+  for (const auto* col : {&sc.state.x, &sc.state.y, &sc.state.z, &sc.state.vx, &sc.state.vy,
+                          &sc.state.vz})
+    for (double v : *col) {
+      uint64_t bits;
+      std::memcpy(&bits, &v, sizeof bits);
+      digest = (digest ^ bits) * 1099511628211ull;
+    }
+  std::printf("state digest %016llx (%lld particles)\n", static_cast<unsigned long long>(digest),
+              static_cast<long long>(sc.state.size()));
   double load[3];
   LoadAverage(load);
   const double sim = steps * in.dt_s;
