@@ -389,6 +389,36 @@ class CapsuleCull {
   Eigen::AlignedBox3d all_;  // empty when there are no capsules
 };
 
+// Cubic spline W and (dW/dr)/r times the offset, for m candidate offsets, and
+// whether each lies inside the support. Its own function with restrict arguments:
+// inlined into the neighbour build, GCC took the buffers as possibly aliased and
+// left the loop scalar; here it is vectorised (same arithmetic, same results).
+struct PairKernelConstants {
+  double inv_h, kw, l_h, l_h2, h2;
+};
+void PairKernels(int64_t m, const double* __restrict cdx, const double* __restrict cdy,
+                 const double* __restrict cdz, const PairKernelConstants& c,
+                 double* __restrict out_w, double* __restrict out_gx,
+                 double* __restrict out_gy, double* __restrict out_gz,
+                 double* __restrict out_ok) {
+  const double inv_h = c.inv_h, kw = c.kw, l_h = c.l_h, l_h2 = c.l_h2, h2 = c.h2;
+  for (int64_t t = 0; t < m; ++t) {
+    const double dx = cdx[t], dy = cdy[t], dz = cdz[t];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double rr = std::sqrt(r2);
+    const double q = rr * inv_h;
+    const double a = 1.0 - q;
+    const bool inner = q <= 0.5;
+    // Cubic spline: dW/dr / r and W, inner (q <= 1/2) and outer pieces.
+    const double f = inner ? l_h2 * (3.0 * q - 2.0) : -l_h * a * a / (rr > 0.0 ? rr : 1.0);
+    out_w[t] = inner ? kw * (6.0 * q * q * (q - 1.0) + 1.0) : 2.0 * kw * a * a * a;
+    out_gx[t] = f * dx;
+    out_gy[t] = f * dy;
+    out_gz[t] = f * dz;
+    out_ok[t] = r2 < h2 ? 1.0 : 0.0;
+  }
+}
+
 Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double t) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = (1 - t) * a.translation() + t * b.translation();
@@ -572,7 +602,7 @@ void Solver::SortAndNeighbours() {
   w.chunk_r2.resize(chunks);
   w.chunk_cand.resize(chunks);
   w.chunk_pair.resize(chunks);
-  const double inv_h = 1.0 / h_, kw = k_.k, l_h = k_.l / h_, l_h2 = k_.l / (h_ * h_);
+  const PairKernelConstants kern{1.0 / h_, k_.k, k_.l / h_, k_.l / (h_ * h_), h_ * h_};
   // Float positions relative to the box corner for the screening pass; the margin
   // covers their rounding (relative 1e-7 of a few cm against h^2), so the neighbour
   // set equals the exact double test's.
@@ -586,7 +616,6 @@ void Solver::SortAndNeighbours() {
   });
   const float h2_screen = static_cast<float>(h_ * h_ * (1.0 + 1e-3));
   w.chunk_count.resize(chunks);
-  const double h2 = h_ * h_;
   For([&](int64_t i0, int64_t i1, int64_t c) {
     auto& nb = w.chunk_nbr[c];
     auto& gr = w.chunk_grad[c];
@@ -652,21 +681,7 @@ void Solver::SortAndNeighbours() {
         cdy[t] = yi - s_.y[j];
         cdz[t] = zi - s_.z[j];
       }
-      for (int64_t t = 0; t < m; ++t) {
-        const double dx = cdx[t], dy = cdy[t], dz = cdz[t];
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        const double rr = std::sqrt(r2);
-        const double q = rr * inv_h;
-        const double a = 1.0 - q;
-        const bool inner = q <= 0.5;
-        // Cubic spline: dW/dr / r and W, inner (q <= 1/2) and outer pieces.
-        const double f = inner ? l_h2 * (3.0 * q - 2.0) : -l_h * a * a / (rr > 0.0 ? rr : 1.0);
-        out_w[t] = inner ? kw * (6.0 * q * q * (q - 1.0) + 1.0) : 2.0 * kw * a * a * a;
-        out_gx[t] = f * dx;
-        out_gy[t] = f * dy;
-        out_gz[t] = f * dz;
-        out_ok[t] = r2 < h2 ? 1.0 : 0.0;
-      }
+      PairKernels(m, cdx, cdy, cdz, kern, out_w, out_gx, out_gy, out_gz, out_ok);
       // 3. Append the neighbours.
       const size_t base = nb.size();
       nb.resize(base + m);
