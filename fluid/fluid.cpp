@@ -298,9 +298,8 @@ struct Workspace {
   std::vector<int32_t> nbr;
   std::vector<float> grad;  // 3 per pair: grad_i W_ij (1/m^4)
   std::vector<double> wgt;  // per pair: W_ij (1/m^3)
-  std::vector<float> fx, fy, fz;  // m, positions relative to the particles' box (screening)
   std::vector<std::vector<double>> chunk_w;
-  std::vector<std::vector<float>> chunk_r2;
+  std::vector<std::vector<double>> chunk_r2;  // squared distances to one cell run
   std::vector<std::vector<int32_t>> chunk_cand;
   std::vector<std::vector<double>> chunk_pair;
   std::vector<std::vector<int32_t>> chunk_nbr;
@@ -389,19 +388,17 @@ class CapsuleCull {
   Eigen::AlignedBox3d all_;  // empty when there are no capsules
 };
 
-// Cubic spline W and (dW/dr)/r times the offset, for m candidate offsets, and
-// whether each lies inside the support. Its own function with restrict arguments:
+// Cubic spline W and (dW/dr)/r times the offset, for m neighbour offsets. Its own function with restrict arguments:
 // inlined into the neighbour build, GCC took the buffers as possibly aliased and
 // left the loop scalar; here it is vectorised (same arithmetic, same results).
 struct PairKernelConstants {
-  double inv_h, kw, l_h, l_h2, h2;
+  double inv_h, kw, l_h, l_h2;
 };
 void PairKernels(int64_t m, const double* __restrict cdx, const double* __restrict cdy,
                  const double* __restrict cdz, const PairKernelConstants& c,
                  double* __restrict out_w, double* __restrict out_gx,
-                 double* __restrict out_gy, double* __restrict out_gz,
-                 double* __restrict out_ok) {
-  const double inv_h = c.inv_h, kw = c.kw, l_h = c.l_h, l_h2 = c.l_h2, h2 = c.h2;
+                 double* __restrict out_gy, double* __restrict out_gz) {
+  const double inv_h = c.inv_h, kw = c.kw, l_h = c.l_h, l_h2 = c.l_h2;
   for (int64_t t = 0; t < m; ++t) {
     const double dx = cdx[t], dy = cdy[t], dz = cdz[t];
     const double r2 = dx * dx + dy * dy + dz * dz;
@@ -415,7 +412,16 @@ void PairKernels(int64_t m, const double* __restrict cdx, const double* __restri
     out_gx[t] = f * dx;
     out_gy[t] = f * dy;
     out_gz[t] = f * dz;
-    out_ok[t] = r2 < h2 ? 1.0 : 0.0;
+  }
+}
+
+// Squared distances from (xi, yi, zi) to a contiguous run of particles.
+void RunDistances(int64_t len, double xi, double yi, double zi, const double* __restrict x,
+                  const double* __restrict y, const double* __restrict z,
+                  double* __restrict r2) {
+  for (int64_t t = 0; t < len; ++t) {
+    const double dx = xi - x[t], dy = yi - y[t], dz = zi - z[t];
+    r2[t] = dx * dx + dy * dy + dz * dz;
   }
 }
 
@@ -602,26 +608,15 @@ void Solver::SortAndNeighbours() {
   w.chunk_r2.resize(chunks);
   w.chunk_cand.resize(chunks);
   w.chunk_pair.resize(chunks);
-  const PairKernelConstants kern{1.0 / h_, k_.k, k_.l / h_, k_.l / (h_ * h_), h_ * h_};
-  // Float positions relative to the box corner for the screening pass; the margin
-  // covers their rounding (relative 1e-7 of a few cm against h^2), so the neighbour
-  // set equals the exact double test's.
-  w.fx.resize(n); w.fy.resize(n); w.fz.resize(n);
-  For([&](int64_t i0, int64_t i1, int64_t) {
-    for (int64_t i = i0; i < i1; ++i) {
-      w.fx[i] = static_cast<float>(s_.x[i] - lo.x());
-      w.fy[i] = static_cast<float>(s_.y[i] - lo.y());
-      w.fz[i] = static_cast<float>(s_.z[i] - lo.z());
-    }
-  });
-  const float h2_screen = static_cast<float>(h_ * h_ * (1.0 + 1e-3));
+  const PairKernelConstants kern{1.0 / h_, k_.k, k_.l / h_, k_.l / (h_ * h_)};
+  const double h2 = h_ * h_;
   w.chunk_count.resize(chunks);
   For([&](int64_t i0, int64_t i1, int64_t c) {
     auto& nb = w.chunk_nbr[c];
     auto& gr = w.chunk_grad[c];
     auto& wt = w.chunk_w[c];
     auto& cnt = w.chunk_count[c];
-    auto& r2f = w.chunk_r2[c];
+    auto& r2_run = w.chunk_r2[c];
     auto& cand = w.chunk_cand[c];
     auto& pair_buf = w.chunk_pair[c];
     nb.clear(); gr.clear(); wt.clear(); cnt.assign(i1 - i0, 0);
@@ -644,34 +639,28 @@ void Solver::SortAndNeighbours() {
           }
       }
       const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
-      const float fxi = w.fx[i], fyi = w.fy[i], fzi = w.fz[i];
-      // 1. Candidates screened in float (vectorised) over the 9 cell runs.
+      // 1. The exact test over the 9 cell runs (contiguous: vectorised), then a
+      //    branch-free compaction of the neighbours' indices.
       int64_t m = 0;
       for (int r = 0; r < 9; ++r) {
         const int64_t j0 = ranges[r][0], len = ranges[r][1] - j0;
-        if (int64_t(r2f.size()) < len) r2f.resize(len);
+        if (int64_t(r2_run.size()) < len) r2_run.resize(len);
         if (int64_t(cand.size()) < m + len) cand.resize(2 * (m + len));
-        const float* fx = &w.fx[j0];
-        const float* fy = &w.fy[j0];
-        const float* fz = &w.fz[j0];
-        for (int64_t t = 0; t < len; ++t) {
-          const float dx = fxi - fx[t], dy = fyi - fy[t], dz = fzi - fz[t];
-          r2f[t] = dx * dx + dy * dy + dz * dz;
-        }
+        RunDistances(len, xi, yi, zi, &s_.x[j0], &s_.y[j0], &s_.z[j0], r2_run.data());
         int32_t* out = cand.data();
-        for (int64_t t = 0; t < len; ++t) {  // branch-free compaction
+        const int64_t skip = i - j0;  // the particle itself, when in this run
+        for (int64_t t = 0; t < len; ++t) {
           out[m] = static_cast<int32_t>(j0 + t);
-          m += r2f[t] < h2_screen;
+          m += (r2_run[t] < h2) & (t != skip);
         }
       }
-      // 2. Exact test, kernel weight and gradient, branch-free.
+      // 2. Kernel weight and gradient of each neighbour, branch-free.
       if (int64_t(pair_buf.size()) < 8 * m) pair_buf.resize(8 * m);
       double* __restrict out_w = pair_buf.data();
       double* __restrict out_gx = out_w + m;
       double* __restrict out_gy = out_gx + m;
       double* __restrict out_gz = out_gy + m;
-      double* __restrict out_ok = out_gz + m;
-      double* __restrict cdx = out_ok + m;
+      double* __restrict cdx = out_gz + m;
       double* __restrict cdy = cdx + m;
       double* __restrict cdz = cdy + m;
       const int32_t* __restrict cj = cand.data();
@@ -681,28 +670,21 @@ void Solver::SortAndNeighbours() {
         cdy[t] = yi - s_.y[j];
         cdz[t] = zi - s_.z[j];
       }
-      PairKernels(m, cdx, cdy, cdz, kern, out_w, out_gx, out_gy, out_gz, out_ok);
+      PairKernels(m, cdx, cdy, cdz, kern, out_w, out_gx, out_gy, out_gz);
       // 3. Append the neighbours.
       const size_t base = nb.size();
       nb.resize(base + m);
       gr.resize(3 * (base + m));
       wt.resize(base + m);
-      int32_t* __restrict o_nb = nb.data() + base;
+      std::memcpy(nb.data() + base, cj, m * sizeof(int32_t));
+      std::memcpy(wt.data() + base, out_w, m * sizeof(double));
       float* __restrict o_gr = gr.data() + 3 * base;
-      double* __restrict o_w = wt.data() + base;
-      int32_t count = 0;
-      for (int64_t t = 0; t < m; ++t) {  // branch-free append
-        o_nb[count] = cj[t];
-        o_gr[3 * count] = static_cast<float>(out_gx[t]);
-        o_gr[3 * count + 1] = static_cast<float>(out_gy[t]);
-        o_gr[3 * count + 2] = static_cast<float>(out_gz[t]);
-        o_w[count] = out_w[t];
-        count += (out_ok[t] != 0.0) & (cj[t] != i);
+      for (int64_t t = 0; t < m; ++t) {
+        o_gr[3 * t] = static_cast<float>(out_gx[t]);
+        o_gr[3 * t + 1] = static_cast<float>(out_gy[t]);
+        o_gr[3 * t + 2] = static_cast<float>(out_gz[t]);
       }
-      nb.resize(base + count);
-      gr.resize(3 * (base + count));
-      wt.resize(base + count);
-      cnt[i - i0] = count;
+      cnt[i - i0] = static_cast<int32_t>(m);
     }
   });
   w.nbr_start.resize(n + 1);
