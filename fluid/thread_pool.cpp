@@ -1,6 +1,20 @@
 #include "fluid/thread_pool.h"
 
+
 namespace ctcr::fluid::detail {
+namespace {
+
+// Spin-wait rounds before sleeping. Each round yields the core: on an idle core
+// the yield returns at once (a spin of ~1 us per round, some 100 us in all, longer
+// than the serial gaps between the loops of a sub-step), while on a core shared
+// with other runnable threads (trials run side by side, other jobs) it hands the
+// core over instead of burning it: pure pause-spinning doubled the wall time of
+// two trials run side by side on 2 cores.
+constexpr int kSpinRounds = 128;
+
+inline void CpuRelax() { std::this_thread::yield(); }
+
+}  // namespace
 
 ThreadPool::ThreadPool(int threads) {
   for (int i = 1; i < threads; ++i) workers_.emplace_back([this] { Work(); });
@@ -9,7 +23,7 @@ ThreadPool::ThreadPool(int threads) {
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lock(mu_);
-    stop_ = true;
+    stop_.store(true);
   }
   cv_start_.notify_all();
   for (auto& t : workers_) t.join();
@@ -21,38 +35,46 @@ void ThreadPool::Run(int64_t chunks, const std::function<void(int64_t)>& fn) {
     for (int64_t c = 0; c < chunks; ++c) fn(c);
     return;
   }
+  fn_ = &fn;
+  chunks_ = chunks;
+  next_.store(0, std::memory_order_relaxed);
+  busy_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
   {
+    // Under the lock, so that a worker checking its wait predicate cannot miss it.
     std::lock_guard<std::mutex> lock(mu_);
-    fn_ = &fn;
-    chunks_ = chunks;
-    next_.store(0);
-    busy_ = static_cast<int>(workers_.size());
-    ++generation_;
+    generation_.fetch_add(1, std::memory_order_release);
   }
-  cv_start_.notify_all();
+  cv_start_.notify_all();  // no system call when every worker is spinning
   for (int64_t c; (c = next_.fetch_add(1)) < chunks;) fn(c);
-  std::unique_lock<std::mutex> lock(mu_);
-  cv_done_.wait(lock, [this] { return busy_ == 0; });
+  for (int k = 0; k < kSpinRounds && busy_.load(std::memory_order_acquire) != 0; ++k) CpuRelax();
+  if (busy_.load(std::memory_order_acquire) != 0) {
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_done_.wait(lock, [this] { return busy_.load(std::memory_order_acquire) == 0; });
+  }
   fn_ = nullptr;
 }
 
 void ThreadPool::Work() {
   uint64_t seen = 0;
   for (;;) {
-    const std::function<void(int64_t)>* fn;
-    int64_t chunks;
-    {
+    auto ready = [&] {
+      return stop_.load(std::memory_order_acquire) ||
+             generation_.load(std::memory_order_acquire) != seen;
+    };
+    for (int k = 0; k < kSpinRounds && !ready(); ++k) CpuRelax();
+    if (!ready()) {
       std::unique_lock<std::mutex> lock(mu_);
-      cv_start_.wait(lock, [&] { return stop_ || generation_ != seen; });
-      if (stop_) return;
-      seen = generation_;
-      fn = fn_;
-      chunks = chunks_;
+      cv_start_.wait(lock, ready);
     }
+    if (stop_.load(std::memory_order_acquire)) return;
+    seen = generation_.load(std::memory_order_acquire);
+    const std::function<void(int64_t)>* fn = fn_;
+    const int64_t chunks = chunks_;
     for (int64_t c; (c = next_.fetch_add(1)) < chunks;) (*fn)(c);
-    {
+    if (busy_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      // The lock orders this notify after the caller's predicate check.
       std::lock_guard<std::mutex> lock(mu_);
-      if (--busy_ == 0) cv_done_.notify_one();
+      cv_done_.notify_one();
     }
   }
 }

@@ -2,14 +2,21 @@
 // A small persistent worker pool (internal to ctcr::fluid). Work is split in
 // fixed chunks whose boundaries do not depend on the thread count, and every
 // chunk writes only its own outputs, so results are bit-identical for any count.
+//
+// A fluid sub-step runs some 30 short parallel loops, 10-500 us each, with a few
+// us of serial work between them. Waking a sleeping worker through the kernel for
+// each one cost a third of a 1 mm trial's CPU (1.4 million futex calls in a 20 s
+// trial, fluid/README.md). So a worker, and the caller waiting for the workers,
+// first spin-yield for a short, bounded time (kSpinRounds, about 100 us) and only then
+// sleep on a condition variable.
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
-#include <atomic>
 
 namespace ctcr::fluid::detail {
 
@@ -29,12 +36,14 @@ class ThreadPool {
   std::vector<std::thread> workers_;
   std::mutex mu_;
   std::condition_variable cv_start_, cv_done_;
+  // Written by Run before generation_ is advanced (release), read by the workers
+  // after they see the new generation (acquire).
   const std::function<void(int64_t)>* fn_ = nullptr;
   int64_t chunks_ = 0;
   std::atomic<int64_t> next_{0};
-  int busy_ = 0;
-  uint64_t generation_ = 0;
-  bool stop_ = false;
+  std::atomic<int> busy_{0};          // workers still in the current generation
+  std::atomic<uint64_t> generation_{0};
+  std::atomic<bool> stop_{false};
 };
 
 }  // namespace ctcr::fluid::detail
