@@ -1,5 +1,6 @@
 #include "experiments/runner.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -36,6 +37,15 @@ std::string Summary(const TrialRecord& r, double wall_s) {
 bool SameSpec(const TrialSpec& a, const TrialSpec& b) {
   return a.plan_name == b.plan_name && a.scenario == b.scenario && a.placement == b.placement &&
          a.seed == b.seed && a.trial_id == b.trial_id;
+}
+
+// Fluid threads per trial when `jobs` trials run side by side: their share of the
+// cores, at least one. More only wait for a core (records do not depend on the
+// count): two coarse Bowl trials at --jobs 2 on 2 cores took 16.7 / 15.2 s with
+// one fluid thread each against 21.0 / 16.7 s with two.
+int FluidThreadShare(int jobs) {
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  return std::max(1, cores / std::max(jobs, 1));
 }
 
 }  // namespace
@@ -104,6 +114,8 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
       if (i >= todo.size()) return;
       const PlannedTrial& t = *todo[i];
       TrialConfig config = t.config;
+      config.world.fluid.thread_count =
+          std::min(config.world.fluid.thread_count, FluidThreadShare(request.jobs));
       bool frames_honoured = ApplyFrameOptions(
           config, request.save_frames, FramesDir(request.out_dir, t.spec.trial_id));
       if (request.save_frames && !frames_honoured)
