@@ -1,5 +1,6 @@
 # Fluid tests: kernels (unit), physics regressions (small, default) and a slow dam break.
 add_project_test(test_kernels SOURCES test_kernels.cpp LIBS ctcr::fluid LABELS unit)
+add_project_test(test_thread_pool SOURCES test_thread_pool.cpp LIBS ctcr::fluid LABELS unit TIMEOUT 120)
 foreach(t hydrostatic closed_box sink moving_boundary determinism)
   add_project_test(test_${t} SOURCES test_${t}.cpp LIBS ctcr::fluid LABELS physics TIMEOUT 300)
 endforeach()
