@@ -388,9 +388,9 @@ class CapsuleCull {
   Eigen::AlignedBox3d all_;  // empty when there are no capsules
 };
 
-// Cubic spline W and (dW/dr)/r times the offset, for m neighbour offsets. Its own function with restrict arguments:
-// inlined into the neighbour build, GCC took the buffers as possibly aliased and
-// left the loop scalar; here it is vectorised (same arithmetic, same results).
+// Cubic spline W and (dW/dr)/r times the offset, for m neighbour offsets. Its own
+// function with restrict arguments: inlined into the neighbour build, GCC took the
+// buffers as possibly aliased and left the loop scalar; here it is vectorised.
 struct PairKernelConstants {
   double inv_h, kw, l_h, l_h2;
 };
@@ -655,7 +655,7 @@ void Solver::SortAndNeighbours() {
         }
       }
       // 2. Kernel weight and gradient of each neighbour, branch-free.
-      if (int64_t(pair_buf.size()) < 8 * m) pair_buf.resize(8 * m);
+      if (int64_t(pair_buf.size()) < 7 * m) pair_buf.resize(7 * m);
       double* __restrict out_w = pair_buf.data();
       double* __restrict out_gx = out_w + m;
       double* __restrict out_gy = out_gx + m;
