@@ -39,7 +39,8 @@ bool SameSpec(const TrialSpec& a, const TrialSpec& b) {
          a.seed == b.seed && a.trial_id == b.trial_id;
 }
 
-// Fluid threads per trial when `jobs` trials run side by side: their share of the
+// Fluid threads per trial when `jobs` trials run side by side (at most as many as
+// there are trials to run): their share of the
 // cores, at least one. More only wait for a core (records do not depend on the
 // count): two coarse Bowl trials at --jobs 2 on 2 cores took 16.7 / 15.2 s with
 // one fluid thread each against 21.0 / 16.7 s with two.
@@ -108,6 +109,8 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
   std::mutex mu;  // result, first_error, table regeneration
   std::exception_ptr first_error;
 
+  // Trials run side by side (fewer when fewer are to run).
+  const int n_threads = static_cast<int>(std::min<std::size_t>(request.jobs, todo.size()));
   auto worker = [&]() {
     while (!stop) {
       std::size_t i = next++;
@@ -115,7 +118,7 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
       const PlannedTrial& t = *todo[i];
       TrialConfig config = t.config;
       config.world.fluid.thread_count =
-          std::min(config.world.fluid.thread_count, FluidThreadShare(request.jobs));
+          std::min(config.world.fluid.thread_count, FluidThreadShare(n_threads));
       bool frames_honoured = ApplyFrameOptions(
           config, request.save_frames, FramesDir(request.out_dir, t.spec.trial_id));
       if (request.save_frames && !frames_honoured)
@@ -162,7 +165,6 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
     }
   };
 
-  int n_threads = static_cast<int>(std::min<std::size_t>(request.jobs, todo.size()));
   if (n_threads <= 1) {
     worker();
   } else {

@@ -8,6 +8,9 @@
 
 #include <filesystem>
 #include <map>
+#include <algorithm>
+#include <thread>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -198,6 +201,36 @@ TEST(Runner, UnknownStatusFromTheTrialBecomesFailed) {
   ASSERT_EQ(recs.size(), 1u);
   EXPECT_EQ(recs[0].record.status, "failed");
   EXPECT_NE(recs[0].record.reason.find("'done'"), std::string::npos);
+}
+
+// Trials side by side get at most cores / (trials running at once) fluid threads,
+// and the record keeps the plan's thread count.
+TEST(Runner, TrialsSideBySideShareTheCoresAsFluidThreads) {
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  for (int count : {1, 3})
+    for (int jobs : {1, 2, 8}) {
+      auto trials = BowlTrials();
+      trials.resize(count);
+      for (auto& t : trials) t.config.world.fluid.thread_count = 64;
+      TempDir dir;
+      std::mutex mu;
+      std::vector<int> seen;
+      TrialFn fn = [&](const TrialConfig& cfg, const TrialSpec& s, const ProgressFn& p) {
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          seen.push_back(cfg.world.fluid.thread_count);
+        }
+        return FakeTrial(cfg, s, p, nullptr);
+      };
+      RunBatch(trials, fn, dir.path(), jobs);
+      const int side_by_side = std::min(jobs, count);  // never more workers than trials
+      ASSERT_EQ(seen.size(), static_cast<size_t>(count));
+      for (int n : seen)
+        EXPECT_EQ(n, std::max(1, cores / side_by_side)) << count << " trials, jobs " << jobs;
+      for (const auto& rec : LoadRecords(dir.path()))
+        EXPECT_NE(rec.config_json.find("\"thread_count\":64"), std::string::npos)
+            << "the record keeps the plan's value";
+    }
 }
 
 struct WithFrames {
