@@ -39,8 +39,7 @@ bool SameSpec(const TrialSpec& a, const TrialSpec& b) {
          a.seed == b.seed && a.trial_id == b.trial_id;
 }
 
-// Fluid threads per trial when `jobs` trials run side by side (at most as many as
-// there are trials to run): their share of the
+// Fluid threads per trial when `jobs` trials run side by side: their share of the
 // cores, at least one. More only wait for a core (records do not depend on the
 // count): two coarse Bowl trials at --jobs 2 on 2 cores took 16.7 / 15.2 s with
 // one fluid thread each against 21.0 / 16.7 s with two.
