@@ -4,7 +4,8 @@
 // Used to choose the default dt_max (fluid/README.md, "Benchmark").
 //   ./build-fluid/fluid/fluid_probe --scene bowl --dt_max_ms 2 --steps 250
 // Scenes: box05 (3 cm box, 1.41 mL, 0.5 mm), box025 (same, 0.25 mm), bowl (r 1.3 cm,
-// 1.5 mL, 0.5 mm), slosh (the bowl tilted and shaken: a moving-boundary case).
+// 1.5 mL, 0.5 mm), slosh (the bowl tilted and shaken: a moving-boundary case), column
+// (8 x 8 mm box filled 6.7 mm deep: the Bowl's hydrostatic head on flat walls).
 
 #include <cmath>
 #include <cstdio>
@@ -25,6 +26,19 @@ Scene MakeScene(const std::string& name, FluidParams p) {
     return MakeBox(p);
   }
   p.particle_spacing_m = 5e-4;
+  if (name == "column") {  // 8 x 8 mm, 6.7 mm deep: the Bowl's head on flat walls
+    const double L = 8e-3, H = 12e-3;
+    BoxCavitySdf box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(L, L, H), true};
+    RigidBoundaryDesc d{"column", box, Eigen::Vector3d::Constant(-2e-3),
+                        Eigen::Vector3d(L + 2e-3, L + 2e-3, H + 2e-3), 0.0};
+    Scene s;
+    s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
+    SeedRequest r{box, Eigen::Vector3d::Zero(), Eigen::Vector3d(L, L, H)};
+    r.spacing_m = p.particle_spacing_m;
+    r.target_volume_m3 = L * L * 6.7e-3;
+    s.state = MakeState(*s.model, SeedLattice(r).positions_W);
+    return s;
+  }
   return MakeBowl(p);
 }
 
