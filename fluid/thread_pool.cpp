@@ -1,6 +1,5 @@
 #include "fluid/thread_pool.h"
 
-
 namespace ctcr::fluid::detail {
 namespace {
 
@@ -12,7 +11,16 @@ namespace {
 // two trials run side by side on 2 cores.
 constexpr int kSpinRounds = 128;
 
-inline void CpuRelax() { std::this_thread::yield(); }
+// Returns once done() holds: yield-spins first, then sleeps on cv under mu. The
+// thread that makes done() true changes it under mu (or notifies under mu), so
+// the check inside wait() cannot miss it.
+template <class Done>
+void SpinThenWait(std::mutex& mu, std::condition_variable& cv, Done done) {
+  for (int k = 0; k < kSpinRounds && !done(); ++k) std::this_thread::yield();
+  if (done()) return;
+  std::unique_lock<std::mutex> lock(mu);
+  cv.wait(lock, done);
+}
 
 }  // namespace
 
@@ -46,26 +54,17 @@ void ThreadPool::Run(int64_t chunks, const std::function<void(int64_t)>& fn) {
   }
   cv_start_.notify_all();  // no system call when every worker is spinning
   for (int64_t c; (c = next_.fetch_add(1)) < chunks;) fn(c);
-  for (int k = 0; k < kSpinRounds && busy_.load(std::memory_order_acquire) != 0; ++k) CpuRelax();
-  if (busy_.load(std::memory_order_acquire) != 0) {
-    std::unique_lock<std::mutex> lock(mu_);
-    cv_done_.wait(lock, [this] { return busy_.load(std::memory_order_acquire) == 0; });
-  }
+  SpinThenWait(mu_, cv_done_, [this] { return busy_.load(std::memory_order_acquire) == 0; });
   fn_ = nullptr;
 }
 
 void ThreadPool::Work() {
   uint64_t seen = 0;
   for (;;) {
-    auto ready = [&] {
+    SpinThenWait(mu_, cv_start_, [&] {
       return stop_.load(std::memory_order_acquire) ||
              generation_.load(std::memory_order_acquire) != seen;
-    };
-    for (int k = 0; k < kSpinRounds && !ready(); ++k) CpuRelax();
-    if (!ready()) {
-      std::unique_lock<std::mutex> lock(mu_);
-      cv_start_.wait(lock, ready);
-    }
+    });
     if (stop_.load(std::memory_order_acquire)) return;
     seen = generation_.load(std::memory_order_acquire);
     const std::function<void(int64_t)>* fn = fn_;

@@ -5,10 +5,10 @@
 //
 // A fluid sub-step runs some 30 short parallel loops, 10-500 us each, with a few
 // us of serial work between them. Waking a sleeping worker through the kernel for
-// each one cost a third of a 1 mm trial's CPU (1.4 million futex calls in a 20 s
+// each one cost a fifth of a 1 mm trial's CPU (1.4 million futex calls in a 20 s
 // trial, fluid/README.md). So a worker, and the caller waiting for the workers,
-// first spin-yield for a short, bounded time (kSpinRounds, about 100 us) and only then
-// sleep on a condition variable.
+// first spin-yield for a short, bounded time (kSpinRounds, about 100 us) and only
+// then sleep on a condition variable.
 
 #include <atomic>
 #include <condition_variable>
