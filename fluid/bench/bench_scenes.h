@@ -19,19 +19,24 @@ struct Scene {
   FluidState state;
 };
 
-/// 3 cm open box holding 1.41 mL (p.particle_spacing_m and thread_count as given).
-inline Scene MakeBox(const FluidParams& p) {
-  const double L = 0.03;
-  BoxCavitySdf box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(L, L, L), true};
+/// Open box with its corner at the origin, inner size size_m, holding volume_m3
+/// (p.particle_spacing_m and thread_count as given).
+inline Scene MakeBox(const FluidParams& p, const Eigen::Vector3d& size_m, double volume_m3) {
+  BoxCavitySdf box{Eigen::Vector3d(0, 0, 0), size_m, true};
   RigidBoundaryDesc d{"box", box, Eigen::Vector3d::Constant(-2e-3),
-                      Eigen::Vector3d(L + 2e-3, L + 2e-3, L + 2e-3), 0.0};
+                      size_m + Eigen::Vector3d::Constant(2e-3), 0.0};
   Scene s;
   s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
-  SeedRequest r{box, Eigen::Vector3d::Zero(), Eigen::Vector3d(L, L, L)};
+  SeedRequest r{box, Eigen::Vector3d::Zero(), size_m};
   r.spacing_m = p.particle_spacing_m;
-  r.target_volume_m3 = 1.41e-6;
+  r.target_volume_m3 = volume_m3;
   s.state = MakeState(*s.model, SeedLattice(r).positions_W);
   return s;
+}
+
+/// 3 cm open box holding 1.41 mL.
+inline Scene MakeBox(const FluidParams& p) {
+  return MakeBox(p, Eigen::Vector3d::Constant(0.03), 1.41e-6);
 }
 
 /// Hemispherical bowl (radius 1.3 cm, the Bowl phantom's cavity) holding 1.5 mL.

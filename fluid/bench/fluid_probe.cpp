@@ -26,19 +26,8 @@ Scene MakeScene(const std::string& name, FluidParams p) {
     return MakeBox(p);
   }
   p.particle_spacing_m = 5e-4;
-  if (name == "column") {  // 8 x 8 mm, 6.7 mm deep: the Bowl's head on flat walls
-    const double L = 8e-3, H = 12e-3;
-    BoxCavitySdf box{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(L, L, H), true};
-    RigidBoundaryDesc d{"column", box, Eigen::Vector3d::Constant(-2e-3),
-                        Eigen::Vector3d(L + 2e-3, L + 2e-3, H + 2e-3), 0.0};
-    Scene s;
-    s.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{d});
-    SeedRequest r{box, Eigen::Vector3d::Zero(), Eigen::Vector3d(L, L, H)};
-    r.spacing_m = p.particle_spacing_m;
-    r.target_volume_m3 = L * L * 6.7e-3;
-    s.state = MakeState(*s.model, SeedLattice(r).positions_W);
-    return s;
-  }
+  if (name == "column")  // 8 x 8 x 12 mm, filled 6.7 mm deep: the Bowl's head on flat walls
+    return MakeBox(p, Eigen::Vector3d(8e-3, 8e-3, 12e-3), 8e-3 * 8e-3 * 6.7e-3);
   return MakeBowl(p);
 }
 
