@@ -654,10 +654,13 @@ void Solver::SortAndNeighbours() {
           m += (r2_run[t] < h2) & (t != skip);
         }
       }
-      // 2. Kernel weight and gradient of each neighbour, branch-free.
-      if (int64_t(pair_buf.size()) < 7 * m) pair_buf.resize(7 * m);
-      double* __restrict out_w = pair_buf.data();
-      double* __restrict out_gx = out_w + m;
+      // 2. Kernel weight (straight into the list) and gradient of each neighbour.
+      const size_t base = nb.size();
+      nb.resize(base + m);
+      gr.resize(3 * (base + m));
+      wt.resize(base + m);
+      if (int64_t(pair_buf.size()) < 6 * m) pair_buf.resize(6 * m);
+      double* __restrict out_gx = pair_buf.data();
       double* __restrict out_gy = out_gx + m;
       double* __restrict out_gz = out_gy + m;
       double* __restrict cdx = out_gz + m;
@@ -670,14 +673,9 @@ void Solver::SortAndNeighbours() {
         cdy[t] = yi - s_.y[j];
         cdz[t] = zi - s_.z[j];
       }
-      PairKernels(m, cdx, cdy, cdz, kern, out_w, out_gx, out_gy, out_gz);
-      // 3. Append the neighbours.
-      const size_t base = nb.size();
-      nb.resize(base + m);
-      gr.resize(3 * (base + m));
-      wt.resize(base + m);
+      PairKernels(m, cdx, cdy, cdz, kern, wt.data() + base, out_gx, out_gy, out_gz);
+      // 3. Append the indices and the float gradients.
       std::memcpy(nb.data() + base, cj, m * sizeof(int32_t));
-      std::memcpy(wt.data() + base, out_w, m * sizeof(double));
       float* __restrict o_gr = gr.data() + 3 * base;
       for (int64_t t = 0; t < m; ++t) {
         o_gr[3 * t] = static_cast<float>(out_gx[t]);
