@@ -112,19 +112,21 @@ int main(int argc, char** argv) {
     blk_subs += r.substeps;
     if (k >= 25) worst = std::max(worst, r.max_density_error);
     if ((k + 1) % every == 0) {
-      // Where the densest particle sits (density is from the last sub-step's start).
-      const auto& rho = sc.state.density_kg_per_m3;
-      int64_t im = 0;
-      for (int64_t i = 1; i < int64_t(rho.size()); ++i)
-        if (rho[i] > rho[im]) im = i;
-      // And the fastest: a blow-up starts at one place (wall, surface, corner).
-      int64_t iv = 0;
+      // The particle with the largest key(i), first on ties.
+      auto argmax = [&](auto key) {
+        int64_t best = 0;
+        for (int64_t i = 1; i < int64_t(sc.state.size()); ++i)
+          if (key(i) > key(best)) best = i;
+        return best;
+      };
       auto speed2 = [&](int64_t i) {
         return sc.state.vx[i] * sc.state.vx[i] + sc.state.vy[i] * sc.state.vy[i] +
                sc.state.vz[i] * sc.state.vz[i];
       };
-      for (int64_t i = 1; i < int64_t(sc.state.size()); ++i)
-        if (speed2(i) > speed2(iv)) iv = i;
+      // Where the densest particle sits (density is from the last sub-step's start),
+      // and the fastest: a blow-up starts at one place (wall, surface, corner).
+      const int64_t im = argmax([&](int64_t i) { return sc.state.density_kg_per_m3[i]; });
+      const int64_t iv = argmax(speed2);
       std::printf(
           "t %.3f s  max_err %.4f  mean_err %.5f  vmax %.3f m/s  subs %d  iters/sub %.1f  "
           "densest at (%.2f %.2f %.2f) mm  fastest %.3f m/s at (%.2f %.2f %.2f) mm "
