@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   int min_iters = -1;
   double wall_factor = -1.0;
   double slope_fit = -1;
+  double density_tol = -1, divergence_tol = -1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--scene") scene = v;
@@ -55,6 +56,8 @@ int main(int argc, char** argv) {
     else if (k == "--min_iters") min_iters = std::atoi(v.c_str());
     else if (k == "--wall_factor") wall_factor = std::atof(v.c_str());
     else if (k == "--slope_fit") slope_fit = std::atof(v.c_str());
+    else if (k == "--density_tol") density_tol = std::atof(v.c_str());
+    else if (k == "--divergence_tol") divergence_tol = std::atof(v.c_str());
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -68,6 +71,8 @@ int main(int argc, char** argv) {
   if (min_iters >= 1) p.min_solver_iterations = min_iters;
   if (wall_factor >= 0.0) p.wall_pressure_factor = wall_factor;
   if (slope_fit >= 0) p.wall_slope_ratio = slope_fit;
+  if (density_tol > 0) p.density_tolerance = density_tol;
+  if (divergence_tol > 0) p.divergence_tolerance = divergence_tol;
   Scene sc = MakeScene(scene, p);
   RelaxSeededState(*sc.model, sc.state, 10);
   const bool slosh = scene == "slosh";
