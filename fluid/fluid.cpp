@@ -26,6 +26,7 @@
 
 #include "fluid/baked_sdf.h"
 #include "fluid/kernels.h"
+#include "fluid/neighbour_slices.h"
 #include "fluid/thread_pool.h"
 
 namespace ctcr::fluid {
@@ -293,18 +294,12 @@ struct Workspace {
   std::vector<uint64_t> cell_key;
   std::vector<int64_t> cell_start;
   std::vector<double> tmp;
-  // Neighbours (CSR), per-chunk build buffers.
-  std::vector<int64_t> nbr_start;
-  std::vector<int32_t> nbr;
-  std::vector<float> grad;  // 3 per pair: grad_i W_ij (1/m^4)
-  std::vector<double> wgt;  // per pair: W_ij (1/m^3)
-  std::vector<std::vector<double>> chunk_w;
+  // Neighbours (neighbour_slices.h), per-chunk build buffers.
+  NeighbourSlices nb;
   std::vector<std::vector<double>> chunk_r2;  // squared distances to one cell run
-  std::vector<std::vector<int32_t>> chunk_cand;
+  std::vector<std::vector<int32_t>> chunk_cand;  // the chunk's rows, one after the other
   std::vector<std::vector<double>> chunk_pair;
-  std::vector<std::vector<int32_t>> chunk_nbr;
-  std::vector<std::vector<float>> chunk_grad;
-  std::vector<std::vector<int32_t>> chunk_count;
+  std::vector<std::vector<int32_t>> chunk_slot;  // one slice's slot indices
   // Per particle.
   std::vector<double> rho, cfac, inv_diag, q, dq, qdiv, err, nx, ny, nz, ax, ay, az;
   std::vector<double> r, z, pv, Ap;  // PCG vectors
@@ -354,6 +349,9 @@ double VolumeM3(const FluidModel& model, const FluidState& state) {
 namespace {
 
 using detail::Contact;
+using detail::kLanes;
+using detail::NeighbourSlices;
+using detail::SlotIndices;
 using detail::Workspace;
 
 struct Poses {
@@ -481,6 +479,12 @@ class Solver {
       f(i0, i1, c);
     });
   }
+  // The slices of the work chunk [i0, i1): f(slice, first particle, rows).
+  template <class F>
+  static void ForSlices(int64_t i0, int64_t i1, F&& f) {
+    for (int64_t r0 = i0; r0 < i1; r0 += kLanes)
+      f(r0 / kLanes, r0, static_cast<int>(std::min<int64_t>(kLanes, i1 - r0)));
+  }
   double SumPartials(int64_t chunks) const {
     double acc = 0.0;
     for (int64_t c = 0; c < chunks; ++c) acc += w_->partial[c];
@@ -558,7 +562,8 @@ void Solver::SortAndNeighbours() {
   Workspace& w = *w_;
   const int64_t n = N();
   if (n == 0) {
-    w.nbr_start.assign(1, 0);
+    w.nb.first_slot.assign(1, 0);
+    w.nb.count.clear();
     return;
   }
   // Cell keys relative to the particles' bounding box.
@@ -602,111 +607,135 @@ void Solver::SortAndNeighbours() {
   w.cell_start.push_back(n);
 
   const int64_t chunks = Chunks();
-  w.chunk_nbr.resize(chunks);
-  w.chunk_grad.resize(chunks);
-  w.chunk_w.resize(chunks);
   w.chunk_r2.resize(chunks);
   w.chunk_cand.resize(chunks);
   w.chunk_pair.resize(chunks);
+  w.chunk_slot.resize(chunks);
+  w.nb.count.resize(n);
+  w.nb.first_slot.resize((n + kLanes - 1) / kLanes + 1);
   const PairKernelConstants kern{1.0 / h_, k_.k, k_.l / h_, k_.l / (h_ * h_)};
   const double h2 = h_ * h_;
-  w.chunk_count.resize(chunks);
+  static_assert(kChunk % kLanes == 0, "chunks hold whole slices");
   For([&](int64_t i0, int64_t i1, int64_t c) {
-    auto& nb = w.chunk_nbr[c];
-    auto& gr = w.chunk_grad[c];
-    auto& wt = w.chunk_w[c];
-    auto& cnt = w.chunk_count[c];
+    // Pass 1: each row's neighbours (in cand) and each slice's slot count.
     auto& r2_run = w.chunk_r2[c];
     auto& cand = w.chunk_cand[c];
-    auto& pair_buf = w.chunk_pair[c];
-    nb.clear(); gr.clear(); wt.clear(); cnt.assign(i1 - i0, 0);
     uint64_t last_key = ~0ull;
     int64_t ranges[9][2];
-    for (int64_t i = i0; i < i1; ++i) {
-      const uint64_t key = w.keyed[i].first;
-      if (key != last_key) {
-        last_key = key;
-        const uint64_t cx = key >> 42, cy = (key >> 21) & kMask, cz = key & kMask;
-        int r = 0;
-        for (int dx = -1; dx <= 1; ++dx)
-          for (int dy = -1; dy <= 1; ++dy, ++r) {
-            const uint64_t base = ((cx + dx) << 42) | ((cy + dy) << 21);
-            const uint64_t k0 = base | (cz - 1), k1 = base | (cz + 1);
-            const auto b = std::lower_bound(w.cell_key.begin(), w.cell_key.end(), k0);
-            const auto e = std::upper_bound(b, w.cell_key.end(), k1);
-            ranges[r][0] = w.cell_start[b - w.cell_key.begin()];
-            ranges[r][1] = w.cell_start[e - w.cell_key.begin()];
+    int64_t m_chunk = 0;
+    ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+      // 1. Each row: the exact test over the 9 cell runs (contiguous: vectorised),
+      //    then a branch-free compaction of the neighbours' indices, rows one after
+      //    the other in cand.
+      int64_t m = m_chunk;
+      int32_t width = 0;
+      for (int64_t i = r0; i < r0 + rows; ++i) {
+        const uint64_t key = w.keyed[i].first;
+        if (key != last_key) {
+          last_key = key;
+          const uint64_t cx = key >> 42, cy = (key >> 21) & kMask, cz = key & kMask;
+          int r = 0;
+          for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy, ++r) {
+              const uint64_t base = ((cx + dx) << 42) | ((cy + dy) << 21);
+              const uint64_t k0 = base | (cz - 1), k1 = base | (cz + 1);
+              const auto b = std::lower_bound(w.cell_key.begin(), w.cell_key.end(), k0);
+              const auto e = std::upper_bound(b, w.cell_key.end(), k1);
+              ranges[r][0] = w.cell_start[b - w.cell_key.begin()];
+              ranges[r][1] = w.cell_start[e - w.cell_key.begin()];
+            }
+        }
+        const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
+        const int64_t m0 = m;
+        for (int r = 0; r < 9; ++r) {
+          const int64_t j0 = ranges[r][0], len = ranges[r][1] - j0;
+          if (int64_t(r2_run.size()) < len) r2_run.resize(len);
+          if (int64_t(cand.size()) < m + len) cand.resize(2 * (m + len));
+          RunDistances(len, xi, yi, zi, &s_.x[j0], &s_.y[j0], &s_.z[j0], r2_run.data());
+          int32_t* out = cand.data();
+          const int64_t skip = i - j0;  // the particle itself, when in this run
+          for (int64_t t = 0; t < len; ++t) {
+            out[m] = static_cast<int32_t>(j0 + t);
+            m += (r2_run[t] < h2) & (t != skip);
           }
+        }
+        w.nb.count[i] = static_cast<int32_t>(m - m0);
+        width = std::max(width, w.nb.count[i]);
       }
-      const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
-      // 1. The exact test over the 9 cell runs (contiguous: vectorised), then a
-      //    branch-free compaction of the neighbours' indices.
-      int64_t m = 0;
-      for (int r = 0; r < 9; ++r) {
-        const int64_t j0 = ranges[r][0], len = ranges[r][1] - j0;
-        if (int64_t(r2_run.size()) < len) r2_run.resize(len);
-        if (int64_t(cand.size()) < m + len) cand.resize(2 * (m + len));
-        RunDistances(len, xi, yi, zi, &s_.x[j0], &s_.y[j0], &s_.z[j0], r2_run.data());
-        int32_t* out = cand.data();
-        const int64_t skip = i - j0;  // the particle itself, when in this run
-        for (int64_t t = 0; t < len; ++t) {
-          out[m] = static_cast<int32_t>(j0 + t);
-          m += (r2_run[t] < h2) & (t != skip);
+      m_chunk = m;
+      w.nb.first_slot[sl] = int64_t(kLanes) * width;  // its slot count, for now
+    });
+  });
+  // Slot counts -> first slots.
+  const int64_t slices = (n + kLanes - 1) / kLanes;
+  int64_t total = 0;
+  for (int64_t sl = 0; sl < slices; ++sl) {
+    const int64_t slots = w.nb.first_slot[sl];
+    w.nb.first_slot[sl] = total;
+    total += slots;
+  }
+  w.nb.first_slot[slices] = total;
+  w.nb.nbr.resize(total);
+  w.nb.grad.resize(3 * total);
+  w.nb.w.resize(total);
+  // Pass 2: slot order, then weight and gradient of every slot, straight into
+  // place. A padding slot's offset is zero, so its gradient is too (+-0); its
+  // weight (W(0)) is zeroed.
+  For([&](int64_t i0, int64_t i1, int64_t c) {
+    const std::vector<int32_t>& cand = w.chunk_cand[c];
+    auto& pair_buf = w.chunk_pair[c];
+    auto& slot = w.chunk_slot[c];
+    int64_t row0 = 0;  // the slice's first row in cand
+    ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+      int32_t count[kLanes] = {};
+      std::copy(&w.nb.count[r0], &w.nb.count[r0] + rows, count);
+      const int32_t width =
+          SlotIndices(cand.data() + row0, count, rows, static_cast<int32_t>(r0), slot);
+      for (int r = 0; r < rows; ++r) row0 += count[r];
+      const int64_t S = int64_t(kLanes) * width;
+      if (int64_t(pair_buf.size()) < 7 * S) pair_buf.resize(7 * S);
+      double* __restrict out_w = pair_buf.data();
+      double* __restrict out_gx = out_w + S;
+      double* __restrict out_gy = out_gx + S;
+      double* __restrict out_gz = out_gy + S;
+      double* __restrict cdx = out_gz + S;
+      double* __restrict cdy = cdx + S;
+      double* __restrict cdz = cdy + S;
+      const int32_t* __restrict sj = slot.data();
+      double xl[kLanes], yl[kLanes], zl[kLanes];
+      for (int r = 0; r < kLanes; ++r) {
+        const int64_t i = r < rows ? r0 + r : r0;
+        xl[r] = s_.x[i]; yl[r] = s_.y[i]; zl[r] = s_.z[i];
+      }
+      const double* __restrict px = s_.x.data();
+      const double* __restrict py = s_.y.data();
+      const double* __restrict pz = s_.z.data();
+      for (int64_t k = 0; k < width; ++k)  // gather
+#pragma omp simd
+        for (int r = 0; r < kLanes; ++r) {
+          const int64_t t = k * kLanes + r, j = sj[t];
+          cdx[t] = xl[r] - px[j];
+          cdy[t] = yl[r] - py[j];
+          cdz[t] = zl[r] - pz[j];
+        }
+      PairKernels(S, cdx, cdy, cdz, kern, out_w, out_gx, out_gy, out_gz);
+      // Indices, weights, float gradients x[8] y[8] z[8] per slice row.
+      const int64_t base = w.nb.first_slot[sl];
+      std::memcpy(&w.nb.nbr[base], sj, S * sizeof(int32_t));
+      double* __restrict o_w = &w.nb.w[base];
+      float* __restrict o_g = &w.nb.grad[3 * base];
+      for (int64_t k = 0; k < width; ++k) {
+#pragma omp simd
+        for (int r = 0; r < kLanes; ++r)
+          o_w[k * kLanes + r] = k < count[r] ? out_w[k * kLanes + r] : 0.0;
+#pragma omp simd
+        for (int r = 0; r < kLanes; ++r) {
+          o_g[3 * kLanes * k + r] = static_cast<float>(out_gx[k * kLanes + r]);
+          o_g[3 * kLanes * k + kLanes + r] = static_cast<float>(out_gy[k * kLanes + r]);
+          o_g[3 * kLanes * k + 2 * kLanes + r] = static_cast<float>(out_gz[k * kLanes + r]);
         }
       }
-      // 2. Kernel weight (straight into the list) and gradient of each neighbour.
-      const size_t base = nb.size();
-      nb.resize(base + m);
-      gr.resize(3 * (base + m));
-      wt.resize(base + m);
-      if (int64_t(pair_buf.size()) < 6 * m) pair_buf.resize(6 * m);
-      double* __restrict out_gx = pair_buf.data();
-      double* __restrict out_gy = out_gx + m;
-      double* __restrict out_gz = out_gy + m;
-      double* __restrict cdx = out_gz + m;
-      double* __restrict cdy = cdx + m;
-      double* __restrict cdz = cdy + m;
-      const int32_t* __restrict cj = cand.data();
-      for (int64_t t = 0; t < m; ++t) {  // gather
-        const int64_t j = cj[t];
-        cdx[t] = xi - s_.x[j];
-        cdy[t] = yi - s_.y[j];
-        cdz[t] = zi - s_.z[j];
-      }
-      PairKernels(m, cdx, cdy, cdz, kern, wt.data() + base, out_gx, out_gy, out_gz);
-      // 3. Append the indices and the float gradients.
-      std::memcpy(nb.data() + base, cj, m * sizeof(int32_t));
-      float* __restrict o_gr = gr.data() + 3 * base;
-      for (int64_t t = 0; t < m; ++t) {
-        o_gr[3 * t] = static_cast<float>(out_gx[t]);
-        o_gr[3 * t + 1] = static_cast<float>(out_gy[t]);
-        o_gr[3 * t + 2] = static_cast<float>(out_gz[t]);
-      }
-      cnt[i - i0] = static_cast<int32_t>(m);
-    }
-  });
-  w.nbr_start.resize(n + 1);
-  int64_t total = 0;
-  std::vector<int64_t> chunk_base(chunks);
-  for (int64_t c = 0; c < chunks; ++c) {
-    chunk_base[c] = total;
-    const int64_t i0 = c * kChunk;
-    for (size_t k = 0; k < w.chunk_count[c].size(); ++k) {
-      w.nbr_start[i0 + k] = total;
-      total += w.chunk_count[c][k];
-    }
-  }
-  w.nbr_start[n] = total;
-  w.nbr.resize(total);
-  w.grad.resize(3 * total);
-  w.wgt.resize(total);
-  For([&](int64_t, int64_t, int64_t c) {
-    std::memcpy(w.nbr.data() + chunk_base[c], w.chunk_nbr[c].data(),
-                w.chunk_nbr[c].size() * sizeof(int32_t));
-    std::memcpy(w.grad.data() + 3 * chunk_base[c], w.chunk_grad[c].data(),
-                w.chunk_grad[c].size() * sizeof(float));
-    std::memcpy(w.wgt.data() + chunk_base[c], w.chunk_w[c].data(),
-                w.chunk_w[c].size() * sizeof(double));
+    });
   });
 }
 
@@ -783,18 +812,27 @@ void Solver::DensityAndFactor() {
   const int64_t chunks = Chunks();
   w.partial.assign(2 * chunks, 0.0);
   const double w0 = k_.W(0.0);
+  const NeighbourSlices& nb = w.nb;
   For([&](int64_t i0, int64_t i1, int64_t c) {
     double sum_err = 0.0, max_err = 0.0;
-    for (int64_t i = i0; i < i1; ++i) {
-      double ws = w0;
-      double sx = 0, sy = 0, sz = 0, s2 = 0;
-      for (int64_t e = w.nbr_start[i]; e < w.nbr_start[i + 1]; ++e) {
-        ws += w.wgt[e];
-        const float* g = &w.grad[3 * e];
-        sx += g[0]; sy += g[1]; sz += g[2];
-        s2 += double(g[0]) * g[0] + double(g[1]) * g[1] + double(g[2]) * g[2];
+    ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+    double ws_l[kLanes], sx_l[kLanes] = {}, sy_l[kLanes] = {}, sz_l[kLanes] = {}, s2_l[kLanes] = {};
+    std::fill(ws_l, ws_l + kLanes, w0);
+    for (int64_t k = 0; k < nb.width(sl); ++k) {
+      const double* __restrict wk = nb.w_row(sl, k);
+      const float* __restrict g = nb.grad_row(sl, k);
+#pragma omp simd
+      for (int r = 0; r < kLanes; ++r) {
+        const double gx = g[r], gy = g[kLanes + r], gz = g[2 * kLanes + r];
+        ws_l[r] += wk[r];
+        sx_l[r] += gx; sy_l[r] += gy; sz_l[r] += gz;
+        s2_l[r] += gx * gx + gy * gy + gz * gz;
       }
-      double rho = mass_ * ws;
+    }
+    for (int r = 0; r < rows; ++r) {
+      const int64_t i = r0 + r;
+      double sx = sx_l[r], sy = sy_l[r], sz = sz_l[r], s2 = s2_l[r];
+      double rho = mass_ * ws_l[r];
       sx *= mass_; sy *= mass_; sz *= mass_;
       s2 *= mass_ * mass_;
       // Row i of J (density rate) has the wall once, row i of J_c (pressure
@@ -820,6 +858,7 @@ void Solver::DensityAndFactor() {
       sum_err += e;
       max_err = std::max(max_err, e);
     }
+    });
     w.partial[c] = sum_err;
     w.partial[chunks + c] = max_err;
   });
@@ -864,45 +903,72 @@ int Solver::PressureSolve(bool divergence, double dt) {
   const double tol = divergence ? p_.divergence_tolerance : p_.density_tolerance;
   w.ax.resize(n); w.ay.resize(n); w.az.resize(n);
   // a = J^T x (acceleration per unit pressure pattern x), gather.
+  const NeighbourSlices& nb = w.nb;
   auto jt = [&](const std::vector<double>& xv) {
     For([&](int64_t i0, int64_t i1, int64_t) {
-      for (int64_t i = i0; i < i1; ++i) {
-        const double xi = xv[i];
-        double ax = 0, ay = 0, az = 0;
-        for (int64_t e = w.nbr_start[i]; e < w.nbr_start[i + 1]; ++e) {
-          const double f = xi + xv[w.nbr[e]];
-          const float* g = &w.grad[3 * e];
-          ax += f * g[0]; ay += f * g[1]; az += f * g[2];
-        }
-        ax *= mass_; ay *= mass_; az *= mass_;
-        if (xi != 0.0)
-          for (int k = 0; k < w.n_contacts[i]; ++k) {
-            const Eigen::Vector3d& gp = w.contacts[i * kMaxContacts + k].grad_psi;
-            const double f = wall_c_ * rho0_ * xi;
-            ax += f * gp.x(); ay += f * gp.y(); az += f * gp.z();
+      ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+        const double* __restrict xp = xv.data();
+        double xl[kLanes], ax_l[kLanes] = {}, ay_l[kLanes] = {}, az_l[kLanes] = {};
+        for (int r = 0; r < kLanes; ++r) xl[r] = r < rows ? xp[r0 + r] : 0.0;
+        for (int64_t k = 0; k < nb.width(sl); ++k) {
+          const int32_t* __restrict nk = nb.nbr_row(sl, k);
+          const float* __restrict g = nb.grad_row(sl, k);
+#pragma omp simd
+          for (int r = 0; r < kLanes; ++r) {
+            const double f = xl[r] + xp[nk[r]];
+            ax_l[r] += f * g[r]; ay_l[r] += f * g[kLanes + r]; az_l[r] += f * g[2 * kLanes + r];
           }
-        w.ax[i] = ax; w.ay[i] = ay; w.az[i] = az;
-      }
+        }
+        for (int r = 0; r < rows; ++r) {
+          const int64_t i = r0 + r;
+          const double xi = xl[r];
+          double ax = mass_ * ax_l[r], ay = mass_ * ay_l[r], az = mass_ * az_l[r];
+          if (xi != 0.0)
+            for (int k = 0; k < w.n_contacts[i]; ++k) {
+              const Eigen::Vector3d& gp = w.contacts[i * kMaxContacts + k].grad_psi;
+              const double f = wall_c_ * rho0_ * xi;
+              ax += f * gp.x(); ay += f * gp.y(); az += f * gp.z();
+            }
+          w.ax[i] = ax; w.ay[i] = ay; w.az[i] = az;
+        }
+      });
     });
   };
-  // Divergence of a per-particle vector field (fluid part, plus walls with velocity).
+  // Divergence of a per-particle vector field (fluid part, plus walls with velocity)
+  // at the rows of slice sl.
   auto div_of = [&](const std::vector<double>& vx, const std::vector<double>& vy,
-                    const std::vector<double>& vz, bool with_wall_velocity, int64_t i) {
-    double div = 0.0;
-    const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
-    for (int64_t e = w.nbr_start[i]; e < w.nbr_start[i + 1]; ++e) {
-      const int32_t j = w.nbr[e];
-      const float* g = &w.grad[3 * e];
-      div += (vxi - vx[j]) * g[0] + (vyi - vy[j]) * g[1] + (vzi - vz[j]) * g[2];
+                    const std::vector<double>& vz, bool with_wall_velocity, int64_t sl,
+                    int64_t r0, int rows, double* div) {
+    const double* __restrict px = vx.data();
+    const double* __restrict py = vy.data();
+    const double* __restrict pz = vz.data();
+    double xl[kLanes], yl[kLanes], zl[kLanes];
+    for (int r = 0; r < kLanes; ++r) {
+      xl[r] = r < rows ? px[r0 + r] : 0.0;
+      yl[r] = r < rows ? py[r0 + r] : 0.0;
+      zl[r] = r < rows ? pz[r0 + r] : 0.0;
+      div[r] = 0.0;
     }
-    div *= mass_;
-    for (int k = 0; k < w.n_contacts[i]; ++k) {
-      const Contact& ct = w.contacts[i * kMaxContacts + k];
-      Eigen::Vector3d v(vxi, vyi, vzi);
-      if (with_wall_velocity) v -= ct.v_b;
-      div += rho0_ * v.dot(ct.grad_psi);
+    for (int64_t k = 0; k < nb.width(sl); ++k) {
+      const int32_t* __restrict nk = nb.nbr_row(sl, k);
+      const float* __restrict g = nb.grad_row(sl, k);
+#pragma omp simd
+      for (int r = 0; r < kLanes; ++r) {
+        const int32_t j = nk[r];
+        div[r] += (xl[r] - px[j]) * g[r] + (yl[r] - py[j]) * g[kLanes + r] +
+                  (zl[r] - pz[j]) * g[2 * kLanes + r];
+      }
     }
-    return div;
+    for (int r = 0; r < rows; ++r) {
+      const int64_t i = r0 + r;
+      div[r] *= mass_;
+      for (int k = 0; k < w.n_contacts[i]; ++k) {
+        const Contact& ct = w.contacts[i * kMaxContacts + k];
+        Eigen::Vector3d v(xl[r], yl[r], zl[r]);
+        if (with_wall_velocity) v -= ct.v_b;
+        div[r] += rho0_ * v.dot(ct.grad_psi);
+      }
+    }
   };
   auto apply_velocity = [&](const std::vector<double>& xv) {  // v -= dt J^T x
     jt(xv);
@@ -936,12 +1002,15 @@ int Solver::PressureSolve(bool divergence, double dt) {
   w.partial.assign(2 * chunks, 0.0);  // [0, chunks): r.z; [chunks, 2 chunks): sum max(r, 0)
   For([&](int64_t i0, int64_t i1, int64_t ch) {
     double rz = 0.0, rpos = 0.0;
-    for (int64_t i = i0; i < i1; ++i) {
-      const double div = div_of(s_.vx, s_.vy, s_.vz, true, i);
+    ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+    double div_l[kLanes];
+    div_of(s_.vx, s_.vy, s_.vz, true, sl, r0, rows, div_l);
+    for (int64_t i = r0; i < r0 + rows; ++i) {
+      const double div = div_l[i - r0];
       double e;
       char act;
       if (divergence) {
-        const int64_t nn = w.nbr_start[i + 1] - w.nbr_start[i];
+        const int64_t nn = nb.count[i];
         e = (nn < kMinNeighboursDivergence && w.n_contacts[i] == 0) ? 0.0 : dt * div;
         act = e > 0.0;
       } else {
@@ -958,6 +1027,7 @@ int Solver::PressureSolve(bool divergence, double dt) {
       rz += r[i] * z[i];
       rpos += std::max(r[i], 0.0);
     }
+    });
     w.partial[ch] = rz;
     w.partial[chunks + ch] = rpos;
   });
@@ -1026,12 +1096,16 @@ int Solver::PressureSolve(bool divergence, double dt) {
         For([&](int64_t i0, int64_t i1, int64_t ch) {
           double* acc = &w.partial[size_t(ch) * (m + 2)];
           for (int k = 0; k <= j + 1; ++k) acc[k] = 0.0;
-          for (int64_t i = i0; i < i1; ++i) {
-            const double a = active[i] ? div_of(w.ax, w.ay, w.az, false, i) : 0.0;
-            Ap[i] = a;
-            for (int k = 0; k <= j; ++k) acc[k] += V[k][i] * a;
-            acc[j + 1] += a * a;
-          }
+          ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+            double div_l[kLanes];
+            div_of(w.ax, w.ay, w.az, false, sl, r0, rows, div_l);
+            for (int64_t i = r0; i < r0 + rows; ++i) {
+              const double a = active[i] ? div_l[i - r0] : 0.0;
+              Ap[i] = a;
+              for (int k = 0; k <= j; ++k) acc[k] += V[k][i] * a;
+              acc[j + 1] += a * a;
+            }
+          });
         });
         double w2 = sum_slot(j + 1);
         const double w2_full = w2;
@@ -1116,10 +1190,14 @@ int Solver::PressureSolve(bool divergence, double dt) {
       jt(w.dq);
       For([&](int64_t i0, int64_t i1, int64_t ch) {
         double s2 = 0.0;
-        for (int64_t i = i0; i < i1; ++i) {
-          r[i] = active[i] ? b[i] - div_of(w.ax, w.ay, w.az, false, i) : 0.0;
-          s2 += r[i] * r[i];
-        }
+        ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+          double div_l[kLanes];
+          div_of(w.ax, w.ay, w.az, false, sl, r0, rows, div_l);
+          for (int64_t i = r0; i < r0 + rows; ++i) {
+            r[i] = active[i] ? b[i] - div_l[i - r0] : 0.0;
+            s2 += r[i] * r[i];
+          }
+        });
         w.partial[size_t(ch) * (m + 2)] = s2;
       });
       beta = std::sqrt(sum_slot(0));
@@ -1135,10 +1213,14 @@ int Solver::PressureSolve(bool divergence, double dt) {
     w.partial.assign(2 * chunks, 0.0);
     For([&](int64_t i0, int64_t i1, int64_t ch) {
       double pap = 0.0;
-      for (int64_t i = i0; i < i1; ++i) {
-        Ap[i] = active[i] ? div_of(w.ax, w.ay, w.az, false, i) : 0.0;
-        pap += pv[i] * Ap[i];
-      }
+      ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+        double div_l[kLanes];
+        div_of(w.ax, w.ay, w.az, false, sl, r0, rows, div_l);
+        for (int64_t i = r0; i < r0 + rows; ++i) {
+          Ap[i] = active[i] ? div_l[i - r0] : 0.0;
+          pap += pv[i] * Ap[i];
+        }
+      });
       w.partial[ch] = pap;
     });
     const double pAp = sum_partials(0);
@@ -1227,46 +1309,80 @@ void Solver::NonPressure(double dt, const Poses& poses) {
   const double nu = p_.kinematic_viscosity();
   const bool tension = gamma_ > 0.0;
   const double h2 = h_ * h_;
+  const NeighbourSlices& nb = w.nb;
   if (tension) {  // Akinci normals n_i = h sum m / rho_j grad W_ij
     w.nx.resize(n); w.ny.resize(n); w.nz.resize(n);
     For([&](int64_t i0, int64_t i1, int64_t) {
-      for (int64_t i = i0; i < i1; ++i) {
-        double ax = 0, ay = 0, az = 0;
-        for (int64_t e = w.nbr_start[i]; e < w.nbr_start[i + 1]; ++e) {
-          const double f = 1.0 / w.rho[w.nbr[e]];
-          const float* g = &w.grad[3 * e];
-          ax += f * g[0]; ay += f * g[1]; az += f * g[2];
+      ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+        double ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {};
+        for (int64_t k = 0; k < nb.width(sl); ++k) {
+          const int32_t* __restrict nk = nb.nbr_row(sl, k);
+          const float* __restrict g = nb.grad_row(sl, k);
+#pragma omp simd
+          for (int r = 0; r < kLanes; ++r) {
+            const double f = 1.0 / w.rho[nk[r]];
+            ax[r] += f * g[r]; ay[r] += f * g[kLanes + r]; az[r] += f * g[2 * kLanes + r];
+          }
         }
-        w.nx[i] = h_ * mass_ * ax; w.ny[i] = h_ * mass_ * ay; w.nz[i] = h_ * mass_ * az;
-      }
+        for (int r = 0; r < rows; ++r) {
+          const int64_t i = r0 + r;
+          w.nx[i] = h_ * mass_ * ax[r]; w.ny[i] = h_ * mass_ * ay[r]; w.nz[i] = h_ * mass_ * az[r];
+        }
+      });
     });
   }
   w.ax.resize(n); w.ay.resize(n); w.az.resize(n);
   struct Hit { int id; Eigen::Vector3d J, p; };
   std::vector<std::vector<Hit>> hits(Chunks());
   For([&](int64_t i0, int64_t i1, int64_t c) {
-    for (int64_t i = i0; i < i1; ++i) {
-      const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
-      const double vxi = s_.vx[i], vyi = s_.vy[i], vzi = s_.vz[i];
-      double ax = 0, ay = 0, az = 0;  // viscosity (Morris 1997 Laplacian)
-      double tx = 0, ty = 0, tz = 0;  // surface tension force / m_i
-      for (int64_t e = w.nbr_start[i]; e < w.nbr_start[i + 1]; ++e) {
-        const int32_t j = w.nbr[e];
-        const double dx = xi - s_.x[j], dy = yi - s_.y[j], dz = zi - s_.z[j];
+    ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+    // Viscosity (Morris 1997 Laplacian), lane by lane.
+    const double* __restrict px = s_.x.data();
+    const double* __restrict py = s_.y.data();
+    const double* __restrict pz = s_.z.data();
+    const double* __restrict pvx = s_.vx.data();
+    const double* __restrict pvy = s_.vy.data();
+    const double* __restrict pvz = s_.vz.data();
+    const double* __restrict rho = w.rho.data();
+    double xl[kLanes], yl[kLanes], zl[kLanes], vxl[kLanes], vyl[kLanes], vzl[kLanes];
+    double ax_l[kLanes] = {}, ay_l[kLanes] = {}, az_l[kLanes] = {};
+    for (int r = 0; r < kLanes; ++r) {
+      const int64_t i = r < rows ? r0 + r : r0;
+      xl[r] = px[i]; yl[r] = py[i]; zl[r] = pz[i];
+      vxl[r] = pvx[i]; vyl[r] = pvy[i]; vzl[r] = pvz[i];
+    }
+    for (int64_t k = 0; k < nb.width(sl); ++k) {
+      const int32_t* __restrict nk = nb.nbr_row(sl, k);
+      const float* __restrict g = nb.grad_row(sl, k);
+#pragma omp simd
+      for (int r = 0; r < kLanes; ++r) {
+        const int32_t j = nk[r];
+        const double dx = xl[r] - px[j], dy = yl[r] - py[j], dz = zl[r] - pz[j];
         const double r2 = dx * dx + dy * dy + dz * dz;
-        const double vdotx = (vxi - s_.vx[j]) * dx + (vyi - s_.vy[j]) * dy + (vzi - s_.vz[j]) * dz;
-        const double f = vdotx / (w.rho[j] * (r2 + 0.01 * h2));
-        const float* g = &w.grad[3 * e];
-        ax += f * g[0]; ay += f * g[1]; az += f * g[2];
-        if (tension && r2 > 0.0) {
-          const double r = std::sqrt(r2);
+        const double vdotx = (vxl[r] - pvx[j]) * dx + (vyl[r] - pvy[j]) * dy + (vzl[r] - pvz[j]) * dz;
+        const double f = vdotx / (rho[j] * (r2 + 0.01 * h2));
+        ax_l[r] += f * g[r]; ay_l[r] += f * g[kLanes + r]; az_l[r] += f * g[2 * kLanes + r];
+      }
+    }
+    for (int64_t i = r0; i < r0 + rows; ++i) {
+      const int r = static_cast<int>(i - r0);
+      const double xi = xl[r], yi = yl[r], zi = zl[r];
+      const double vxi = vxl[r], vyi = vyl[r], vzi = vzl[r];
+      const double ax = ax_l[r], ay = ay_l[r], az = az_l[r];
+      double tx = 0, ty = 0, tz = 0;  // surface tension force / m_i
+      if (tension)
+        for (int64_t k = 0; k < nb.count[i]; ++k) {
+          const int32_t j = nb.nbr_row(sl, k)[r];
+          const double dx = xi - s_.x[j], dy = yi - s_.y[j], dz = zi - s_.z[j];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          if (!(r2 > 0.0)) continue;
+          const double rr = std::sqrt(r2);
           const double kij = 2.0 * rho0_ / (w.rho[i] + w.rho[j]);
-          const double coh = mass_ * CohesionKernel(r, h_) / r;
+          const double coh = mass_ * CohesionKernel(rr, h_) / rr;
           tx -= gamma_ * kij * (coh * dx + (w.nx[i] - w.nx[j]));
           ty -= gamma_ * kij * (coh * dy + (w.ny[i] - w.ny[j]));
           tz -= gamma_ * kij * (coh * dz + (w.nz[i] - w.nz[j]));
         }
-      }
       const double visc = 10.0 * nu * mass_;
       double vx = vxi + dt * (g_.x() + visc * ax + tx);
       double vy = vyi + dt * (g_.y() + visc * ay + ty);
@@ -1282,6 +1398,7 @@ void Solver::NonPressure(double dt, const Poses& poses) {
       }
       w.ax[i] = vx; w.ay[i] = vy; w.az[i] = vz;
     }
+    });
   });
   for (auto& list : hits)
     for (const Hit& hit : list) AddImpulse(hit.id, hit.J, hit.p);

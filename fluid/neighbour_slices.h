@@ -1,0 +1,60 @@
+#pragma once
+// Neighbour lists stored in slices of kLanes consecutive particles (internal to
+// fluid.cpp; included by its test only).
+//
+// Sliced ELLPACK ("SELL-C" with C = kLanes, Kreutzer et al. 2014): slot
+// k * kLanes + r of a slice holds neighbour k of the slice's particle r. A sweep
+// then walks kLanes rows at once with contiguous loads and GCC vectorises it
+// across particles, each lane summing its own row in list order: the sums equal
+// the row-by-row loop's bit for bit. Row by row, the sweeps were scalar (a
+// floating-point sum over one row is not reassociated) at about 3 cycles per
+// neighbour (measured: fluid/README.md).
+// Rows shorter than their slice's longest are padded with the particle itself
+// (past the last particle: the slice's first) at zero weight and gradient, so
+// every padded term is +0 or -0 and leaves a sum that started at +0 unchanged.
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+namespace ctcr::fluid::detail {
+
+inline constexpr int kLanes = 8;
+
+struct NeighbourSlices {
+  std::vector<int64_t> first_slot;  // per slice, then one past the last slot
+  std::vector<int32_t> count;       // per particle: its real neighbours
+  std::vector<int32_t> nbr;         // per slot: neighbour index
+  std::vector<double> w;            // per slot: W_ij (1/m^3)
+  std::vector<float> grad;          // 3 per slot, grad_i W_ij (1/m^4): per slice row x[8] y[8] z[8]
+
+  int64_t width(int64_t s) const { return (first_slot[s + 1] - first_slot[s]) / kLanes; }
+  // Slice row k of slice s: kLanes neighbour indices, weights, 3 x kLanes gradients.
+  const int32_t* nbr_row(int64_t s, int64_t k) const { return &nbr[first_slot[s] + kLanes * k]; }
+  const double* w_row(int64_t s, int64_t k) const { return &w[first_slot[s] + kLanes * k]; }
+  const float* grad_row(int64_t s, int64_t k) const {
+    return &grad[3 * (first_slot[s] + kLanes * k)];
+  }
+};
+
+/// Slot order of the slice whose rows are particles first .. first + rows - 1
+/// (rows <= kLanes): row r's neighbours are row_nbr[offset_r, offset_r + count[r]),
+/// the rows one after the other. slot[k * kLanes + r] = neighbour k of row r, or the
+/// padding index. Returns the slice's width.
+inline int32_t SlotIndices(const int32_t* row_nbr, const int32_t* count, int rows,
+                           int32_t first, std::vector<int32_t>& slot) {
+  int32_t width = 0;
+  for (int r = 0; r < rows; ++r) width = std::max(width, count[r]);
+  slot.resize(size_t(kLanes) * width);
+  int64_t offset = 0;
+  for (int r = 0; r < kLanes; ++r) {
+    const int32_t cnt = r < rows ? count[r] : 0;
+    const int32_t pad = r < rows ? first + r : first;
+    for (int32_t k = 0; k < width; ++k)
+      slot[size_t(kLanes) * k + r] = k < cnt ? row_nbr[offset + k] : pad;
+    offset += cnt;
+  }
+  return width;
+}
+
+}  // namespace ctcr::fluid::detail
