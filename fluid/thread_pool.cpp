@@ -1,5 +1,7 @@
 #include "fluid/thread_pool.h"
 
+#include <algorithm>
+
 namespace ctcr::fluid::detail {
 namespace {
 
@@ -24,8 +26,8 @@ void SpinThenWait(std::mutex& mu, std::condition_variable& cv, Done done) {
 
 }  // namespace
 
-ThreadPool::ThreadPool(int threads) {
-  for (int i = 1; i < threads; ++i) workers_.emplace_back([this] { Work(); });
+ThreadPool::ThreadPool(int threads) : blocks_(std::max(threads, 1)) {
+  for (int i = 1; i < threads; ++i) workers_.emplace_back([this, i] { Work(i); });
 }
 
 ThreadPool::~ThreadPool() {
@@ -44,8 +46,11 @@ void ThreadPool::Run(int64_t chunks, const std::function<void(int64_t)>& fn) {
     return;
   }
   fn_ = &fn;
-  chunks_ = chunks;
-  next_.store(0, std::memory_order_relaxed);
+  const int64_t threads = size();
+  for (int64_t t = 0; t < threads; ++t) {
+    blocks_[t].next.store(t * chunks / threads, std::memory_order_relaxed);
+    blocks_[t].end = (t + 1) * chunks / threads;
+  }
   busy_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
   {
     // Under the lock, so that a worker checking its wait predicate cannot miss it.
@@ -53,12 +58,21 @@ void ThreadPool::Run(int64_t chunks, const std::function<void(int64_t)>& fn) {
     generation_.fetch_add(1, std::memory_order_release);
   }
   cv_start_.notify_all();  // no system call when every worker is spinning
-  for (int64_t c; (c = next_.fetch_add(1)) < chunks;) fn(c);
+  RunChunks(0);
   SpinThenWait(mu_, cv_done_, [this] { return busy_.load(std::memory_order_acquire) == 0; });
   fn_ = nullptr;
 }
 
-void ThreadPool::Work() {
+void ThreadPool::RunChunks(int self) {
+  const std::function<void(int64_t)>& fn = *fn_;
+  const int threads = size();
+  for (int k = 0; k < threads; ++k) {  // its own block first, then the next ones
+    Block& b = blocks_[(self + k) % threads];
+    for (int64_t c; (c = b.next.fetch_add(1)) < b.end;) fn(c);
+  }
+}
+
+void ThreadPool::Work(int self) {
   uint64_t seen = 0;
   for (;;) {
     SpinThenWait(mu_, cv_start_, [&] {
@@ -67,9 +81,7 @@ void ThreadPool::Work() {
     });
     if (stop_.load(std::memory_order_acquire)) return;
     seen = generation_.load(std::memory_order_acquire);
-    const std::function<void(int64_t)>* fn = fn_;
-    const int64_t chunks = chunks_;
-    for (int64_t c; (c = next_.fetch_add(1)) < chunks;) (*fn)(c);
+    RunChunks(self);
     if (busy_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
       // The lock orders this notify after the caller's predicate check.
       std::lock_guard<std::mutex> lock(mu_);

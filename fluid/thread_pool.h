@@ -32,15 +32,23 @@ class ThreadPool {
   void Run(int64_t chunks, const std::function<void(int64_t)>& fn);
 
  private:
-  void Work();
+  void Work(int self);
+  void RunChunks(int self);
+  // Thread t first runs the chunks of its own contiguous block [t C / T, (t+1) C / T),
+  // then helps with the others' (one atomic cursor per block). Handing chunks out
+  // from one shared cursor made each sweep read half its inputs from the other
+  // core's cache: the parallel sweeps cost 33-45% more CPU than alone (fluid/README.md).
+  struct alignas(64) Block {
+    std::atomic<int64_t> next{0};
+    int64_t end = 0;
+  };
+  std::vector<Block> blocks_;
   std::vector<std::thread> workers_;
   std::mutex mu_;
   std::condition_variable cv_start_, cv_done_;
   // Written by Run before generation_ is advanced (release), read by the workers
   // after they see the new generation (acquire).
   const std::function<void(int64_t)>* fn_ = nullptr;
-  int64_t chunks_ = 0;
-  std::atomic<int64_t> next_{0};
   std::atomic<int> busy_{0};          // workers still in the current generation
   std::atomic<uint64_t> generation_{0};
   std::atomic<bool> stop_{false};

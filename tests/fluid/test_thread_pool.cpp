@@ -63,5 +63,21 @@ TEST(ThreadPool, RunsChunksConcurrently) {
   EXPECT_TRUE(both.load());
 }
 
+// Thread t starts on its own contiguous block of chunks (here [0, 4) for the
+// caller, [4, 8) for the worker), so a sweep reads mostly what the same core wrote
+// in the sweep before. Chunks of 10 ms: the caller would steal chunk 4 only if the
+// worker woke 40 ms late.
+TEST(ThreadPool, EachThreadStartsOnItsOwnBlock) {
+  ThreadPool pool(2);
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<std::thread::id> ran_on(8);
+  pool.Run(8, [&](int64_t c) {
+    ran_on[c] = std::this_thread::get_id();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  });
+  EXPECT_EQ(ran_on[0], caller);
+  EXPECT_NE(ran_on[4], caller);
+}
+
 }  // namespace
 }  // namespace ctcr::fluid::detail
