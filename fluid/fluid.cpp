@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <immintrin.h>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -423,6 +424,40 @@ void RunDistances(int64_t len, double xi, double yi, double zi, const double* __
   }
 }
 
+// The particles of a contiguous run [j0, j0 + len) nearer than sqrt(h2) to
+// (xi, yi, zi), but the one at run position skip: their indices in order, into
+// out (room for len + 8). Returns how many.
+int64_t RunNeighbours(int64_t len, double xi, double yi, double zi, const double* __restrict x,
+                      const double* __restrict y, const double* __restrict z, double h2,
+                      int32_t j0, int64_t skip, double* __restrict r2,
+                      int32_t* __restrict out) {
+  RunDistances(len, xi, yi, zi, x, y, z, r2);
+  if (skip >= 0 && skip < len) r2[skip] = h2;  // not its own neighbour
+  int64_t m = 0;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  // Compress 8 candidates at a time (register form: the memory form is microcoded).
+  const __m512d vh2 = _mm512_set1_pd(h2);
+  const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  int64_t t = 0;
+  for (; t + 8 <= len; t += 8) {
+    const __mmask8 k = _mm512_cmp_pd_mask(_mm512_loadu_pd(r2 + t), vh2, _CMP_LT_OQ);
+    const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(j0 + int32_t(t)), step);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(k, idx));
+    m += __builtin_popcount(k);
+  }
+  for (; t < len; ++t) {
+    out[m] = j0 + static_cast<int32_t>(t);
+    m += r2[t] < h2;
+  }
+#else
+  for (int64_t t = 0; t < len; ++t) {
+    out[m] = j0 + static_cast<int32_t>(t);
+    m += r2[t] < h2;
+  }
+#endif
+  return m;
+}
+
 Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double t) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = (1 - t) * a.translation() + t * b.translation();
@@ -650,14 +685,9 @@ void Solver::SortAndNeighbours() {
         for (int r = 0; r < 9; ++r) {
           const int64_t j0 = ranges[r][0], len = ranges[r][1] - j0;
           if (int64_t(r2_run.size()) < len) r2_run.resize(len);
-          if (int64_t(cand.size()) < m + len) cand.resize(2 * (m + len));
-          RunDistances(len, xi, yi, zi, &s_.x[j0], &s_.y[j0], &s_.z[j0], r2_run.data());
-          int32_t* out = cand.data();
-          const int64_t skip = i - j0;  // the particle itself, when in this run
-          for (int64_t t = 0; t < len; ++t) {
-            out[m] = static_cast<int32_t>(j0 + t);
-            m += (r2_run[t] < h2) & (t != skip);
-          }
+          if (int64_t(cand.size()) < m + len + 8) cand.resize(2 * (m + len + 8));
+          m += RunNeighbours(len, xi, yi, zi, &s_.x[j0], &s_.y[j0], &s_.z[j0], h2,
+                             static_cast<int32_t>(j0), i - j0, r2_run.data(), cand.data() + m);
         }
         w.nb.count[i] = static_cast<int32_t>(m - m0);
         width = std::max(width, w.nb.count[i]);
