@@ -20,10 +20,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <immintrin.h>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>  // the neighbour compaction (RunNeighbours)
+#endif
 
 #include "fluid/baked_sdf.h"
 #include "fluid/kernels.h"
@@ -433,28 +436,22 @@ int64_t RunNeighbours(int64_t len, double xi, double yi, double zi, const double
                       int32_t* __restrict out) {
   RunDistances(len, xi, yi, zi, x, y, z, r2);
   if (skip >= 0 && skip < len) r2[skip] = h2;  // not its own neighbour
-  int64_t m = 0;
+  int64_t m = 0, t = 0;
 #if defined(__AVX512F__) && defined(__AVX512VL__)
   // Compress 8 candidates at a time (register form: the memory form is microcoded).
   const __m512d vh2 = _mm512_set1_pd(h2);
   const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  int64_t t = 0;
   for (; t + 8 <= len; t += 8) {
     const __mmask8 k = _mm512_cmp_pd_mask(_mm512_loadu_pd(r2 + t), vh2, _CMP_LT_OQ);
     const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(j0 + int32_t(t)), step);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(k, idx));
     m += __builtin_popcount(k);
   }
-  for (; t < len; ++t) {
-    out[m] = j0 + static_cast<int32_t>(t);
-    m += r2[t] < h2;
-  }
-#else
-  for (int64_t t = 0; t < len; ++t) {
-    out[m] = j0 + static_cast<int32_t>(t);
-    m += r2[t] < h2;
-  }
 #endif
+  for (; t < len; ++t) {  // branch-free: store always, advance when it is a neighbour
+    out[m] = j0 + static_cast<int32_t>(t);
+    m += r2[t] < h2;
+  }
   return m;
 }
 
