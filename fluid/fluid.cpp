@@ -358,6 +358,10 @@ using detail::NeighbourSlices;
 using detail::SlotIndices;
 using detail::Workspace;
 
+// Particle of lane r in the slice whose rows are r0 .. r0 + rows - 1; lanes past the
+// last particle read the slice's first (their padding slots point there too).
+int64_t LaneParticle(int64_t r0, int rows, int r) { return r < rows ? r0 + r : r0; }
+
 struct Poses {
   std::vector<Eigen::Isometry3d> X_W_body;
   std::vector<Eigen::Isometry3d> X_body_W;
@@ -731,7 +735,7 @@ void Solver::SortAndNeighbours() {
       const int32_t* __restrict sj = slot.data();
       double xl[kLanes], yl[kLanes], zl[kLanes];
       for (int r = 0; r < kLanes; ++r) {
-        const int64_t i = r < rows ? r0 + r : r0;
+        const int64_t i = LaneParticle(r0, rows, r);
         xl[r] = s_.x[i]; yl[r] = s_.y[i]; zl[r] = s_.z[i];
       }
       const double* __restrict px = s_.x.data();
@@ -936,7 +940,7 @@ int Solver::PressureSolve(bool divergence, double dt) {
       ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
         const double* __restrict xp = xv.data();
         double xl[kLanes], ax_l[kLanes] = {}, ay_l[kLanes] = {}, az_l[kLanes] = {};
-        for (int r = 0; r < kLanes; ++r) xl[r] = r < rows ? xp[r0 + r] : 0.0;
+        for (int r = 0; r < kLanes; ++r) xl[r] = xp[LaneParticle(r0, rows, r)];
         for (int64_t k = 0; k < nb.width(sl); ++k) {
           const int32_t* __restrict nk = nb.nbr_row(sl, k);
           const float* __restrict g = nb.grad_row(sl, k);
@@ -971,9 +975,8 @@ int Solver::PressureSolve(bool divergence, double dt) {
     const double* __restrict pz = vz.data();
     double xl[kLanes], yl[kLanes], zl[kLanes];
     for (int r = 0; r < kLanes; ++r) {
-      xl[r] = r < rows ? px[r0 + r] : 0.0;
-      yl[r] = r < rows ? py[r0 + r] : 0.0;
-      zl[r] = r < rows ? pz[r0 + r] : 0.0;
+      const int64_t i = LaneParticle(r0, rows, r);
+      xl[r] = px[i]; yl[r] = py[i]; zl[r] = pz[i];
       div[r] = 0.0;
     }
     for (int64_t k = 0; k < nb.width(sl); ++k) {
@@ -1374,7 +1377,7 @@ void Solver::NonPressure(double dt, const Poses& poses) {
     double xl[kLanes], yl[kLanes], zl[kLanes], vxl[kLanes], vyl[kLanes], vzl[kLanes];
     double ax_l[kLanes] = {}, ay_l[kLanes] = {}, az_l[kLanes] = {};
     for (int r = 0; r < kLanes; ++r) {
-      const int64_t i = r < rows ? r0 + r : r0;
+      const int64_t i = LaneParticle(r0, rows, r);
       xl[r] = px[i]; yl[r] = py[i]; zl[r] = pz[i];
       vxl[r] = pvx[i]; vyl[r] = pvy[i]; vzl[r] = pvz[i];
     }
