@@ -353,7 +353,10 @@ double VolumeM3(const FluidModel& model, const FluidState& state) {
 namespace {
 
 using detail::Contact;
+using detail::GatherLanes;
 using detail::kLanes;
+using detail::LaneD;
+using detail::LoadLanes;
 using detail::NeighbourSlices;
 using detail::SlotIndices;
 using detail::Workspace;
@@ -361,6 +364,13 @@ using detail::Workspace;
 // Particle of lane r in the slice whose rows are r0 .. r0 + rows - 1; lanes past the
 // last particle read the slice's first (their padding slots point there too).
 int64_t LaneParticle(int64_t r0, int rows, int r) { return r < rows ? r0 + r : r0; }
+// v at the lanes' particles (LaneParticle).
+LaneD SliceLanes(const double* v, int64_t r0, int rows) {
+  if (rows == kLanes) return LoadLanes(v + r0);
+  LaneD l;
+  for (int r = 0; r < kLanes; ++r) l[r] = v[LaneParticle(r0, rows, r)];
+  return l;
+}
 
 struct Poses {
   std::vector<Eigen::Isometry3d> X_W_body;
@@ -847,18 +857,13 @@ void Solver::DensityAndFactor() {
   For([&](int64_t i0, int64_t i1, int64_t c) {
     double sum_err = 0.0, max_err = 0.0;
     ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
-    double ws_l[kLanes], sx_l[kLanes] = {}, sy_l[kLanes] = {}, sz_l[kLanes] = {}, s2_l[kLanes] = {};
-    std::fill(ws_l, ws_l + kLanes, w0);
+    LaneD ws_l = LaneD{} + w0, sx_l{}, sy_l{}, sz_l{}, s2_l{};
     for (int64_t k = 0; k < nb.width(sl); ++k) {
-      const double* __restrict wk = nb.w_row(sl, k);
       const float* __restrict g = nb.grad_row(sl, k);
-#pragma omp simd
-      for (int r = 0; r < kLanes; ++r) {
-        const double gx = g[r], gy = g[kLanes + r], gz = g[2 * kLanes + r];
-        ws_l[r] += wk[r];
-        sx_l[r] += gx; sy_l[r] += gy; sz_l[r] += gz;
-        s2_l[r] += gx * gx + gy * gy + gz * gz;
-      }
+      const LaneD gx = LoadLanes(g), gy = LoadLanes(g + kLanes), gz = LoadLanes(g + 2 * kLanes);
+      ws_l += LoadLanes(nb.w_row(sl, k));
+      sx_l += gx; sy_l += gy; sz_l += gz;
+      s2_l += gx * gx + gy * gy + gz * gz;
     }
     for (int r = 0; r < rows; ++r) {
       const int64_t i = r0 + r;
@@ -939,16 +944,14 @@ int Solver::PressureSolve(bool divergence, double dt) {
     For([&](int64_t i0, int64_t i1, int64_t) {
       ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
         const double* __restrict xp = xv.data();
-        double xl[kLanes], ax_l[kLanes] = {}, ay_l[kLanes] = {}, az_l[kLanes] = {};
-        for (int r = 0; r < kLanes; ++r) xl[r] = xp[LaneParticle(r0, rows, r)];
+        const LaneD xl = SliceLanes(xp, r0, rows);
+        LaneD ax_l{}, ay_l{}, az_l{};
         for (int64_t k = 0; k < nb.width(sl); ++k) {
-          const int32_t* __restrict nk = nb.nbr_row(sl, k);
           const float* __restrict g = nb.grad_row(sl, k);
-#pragma omp simd
-          for (int r = 0; r < kLanes; ++r) {
-            const double f = xl[r] + xp[nk[r]];
-            ax_l[r] += f * g[r]; ay_l[r] += f * g[kLanes + r]; az_l[r] += f * g[2 * kLanes + r];
-          }
+          const LaneD f = xl + GatherLanes(xp, nb.nbr_row(sl, k));
+          ax_l += f * LoadLanes(g);
+          ay_l += f * LoadLanes(g + kLanes);
+          az_l += f * LoadLanes(g + 2 * kLanes);
         }
         for (int r = 0; r < rows; ++r) {
           const int64_t i = r0 + r;
@@ -973,25 +976,19 @@ int Solver::PressureSolve(bool divergence, double dt) {
     const double* __restrict px = vx.data();
     const double* __restrict py = vy.data();
     const double* __restrict pz = vz.data();
-    double xl[kLanes], yl[kLanes], zl[kLanes];
-    for (int r = 0; r < kLanes; ++r) {
-      const int64_t i = LaneParticle(r0, rows, r);
-      xl[r] = px[i]; yl[r] = py[i]; zl[r] = pz[i];
-      div[r] = 0.0;
-    }
+    const LaneD xl = SliceLanes(px, r0, rows), yl = SliceLanes(py, r0, rows),
+                zl = SliceLanes(pz, r0, rows);
+    LaneD div_l{};
     for (int64_t k = 0; k < nb.width(sl); ++k) {
       const int32_t* __restrict nk = nb.nbr_row(sl, k);
       const float* __restrict g = nb.grad_row(sl, k);
-#pragma omp simd
-      for (int r = 0; r < kLanes; ++r) {
-        const int32_t j = nk[r];
-        div[r] += (xl[r] - px[j]) * g[r] + (yl[r] - py[j]) * g[kLanes + r] +
-                  (zl[r] - pz[j]) * g[2 * kLanes + r];
-      }
+      div_l += (xl - GatherLanes(px, nk)) * LoadLanes(g) +
+               (yl - GatherLanes(py, nk)) * LoadLanes(g + kLanes) +
+               (zl - GatherLanes(pz, nk)) * LoadLanes(g + 2 * kLanes);
     }
     for (int r = 0; r < rows; ++r) {
       const int64_t i = r0 + r;
-      div[r] *= mass_;
+      div[r] = mass_ * div_l[r];
       for (int k = 0; k < w.n_contacts[i]; ++k) {
         const Contact& ct = w.contacts[i * kMaxContacts + k];
         Eigen::Vector3d v(xl[r], yl[r], zl[r]);
@@ -1344,15 +1341,11 @@ void Solver::NonPressure(double dt, const Poses& poses) {
     w.nx.resize(n); w.ny.resize(n); w.nz.resize(n);
     For([&](int64_t i0, int64_t i1, int64_t) {
       ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
-        double ax[kLanes] = {}, ay[kLanes] = {}, az[kLanes] = {};
+        LaneD ax{}, ay{}, az{};
         for (int64_t k = 0; k < nb.width(sl); ++k) {
-          const int32_t* __restrict nk = nb.nbr_row(sl, k);
           const float* __restrict g = nb.grad_row(sl, k);
-#pragma omp simd
-          for (int r = 0; r < kLanes; ++r) {
-            const double f = 1.0 / w.rho[nk[r]];
-            ax[r] += f * g[r]; ay[r] += f * g[kLanes + r]; az[r] += f * g[2 * kLanes + r];
-          }
+          const LaneD f = 1.0 / GatherLanes(w.rho.data(), nb.nbr_row(sl, k));
+          ax += f * LoadLanes(g); ay += f * LoadLanes(g + kLanes); az += f * LoadLanes(g + 2 * kLanes);
         }
         for (int r = 0; r < rows; ++r) {
           const int64_t i = r0 + r;
@@ -1374,25 +1367,20 @@ void Solver::NonPressure(double dt, const Poses& poses) {
     const double* __restrict pvy = s_.vy.data();
     const double* __restrict pvz = s_.vz.data();
     const double* __restrict rho = w.rho.data();
-    double xl[kLanes], yl[kLanes], zl[kLanes], vxl[kLanes], vyl[kLanes], vzl[kLanes];
-    double ax_l[kLanes] = {}, ay_l[kLanes] = {}, az_l[kLanes] = {};
-    for (int r = 0; r < kLanes; ++r) {
-      const int64_t i = LaneParticle(r0, rows, r);
-      xl[r] = px[i]; yl[r] = py[i]; zl[r] = pz[i];
-      vxl[r] = pvx[i]; vyl[r] = pvy[i]; vzl[r] = pvz[i];
-    }
+    const LaneD xl = SliceLanes(px, r0, rows), yl = SliceLanes(py, r0, rows),
+                zl = SliceLanes(pz, r0, rows), vxl = SliceLanes(pvx, r0, rows),
+                vyl = SliceLanes(pvy, r0, rows), vzl = SliceLanes(pvz, r0, rows);
+    LaneD ax_l{}, ay_l{}, az_l{};
     for (int64_t k = 0; k < nb.width(sl); ++k) {
       const int32_t* __restrict nk = nb.nbr_row(sl, k);
       const float* __restrict g = nb.grad_row(sl, k);
-#pragma omp simd
-      for (int r = 0; r < kLanes; ++r) {
-        const int32_t j = nk[r];
-        const double dx = xl[r] - px[j], dy = yl[r] - py[j], dz = zl[r] - pz[j];
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        const double vdotx = (vxl[r] - pvx[j]) * dx + (vyl[r] - pvy[j]) * dy + (vzl[r] - pvz[j]) * dz;
-        const double f = vdotx / (rho[j] * (r2 + 0.01 * h2));
-        ax_l[r] += f * g[r]; ay_l[r] += f * g[kLanes + r]; az_l[r] += f * g[2 * kLanes + r];
-      }
+      const LaneD dx = xl - GatherLanes(px, nk), dy = yl - GatherLanes(py, nk),
+                  dz = zl - GatherLanes(pz, nk);
+      const LaneD r2 = dx * dx + dy * dy + dz * dz;
+      const LaneD vdotx = (vxl - GatherLanes(pvx, nk)) * dx + (vyl - GatherLanes(pvy, nk)) * dy +
+                          (vzl - GatherLanes(pvz, nk)) * dz;
+      const LaneD f = vdotx / (GatherLanes(rho, nk) * (r2 + 0.01 * h2));
+      ax_l += f * LoadLanes(g); ay_l += f * LoadLanes(g + kLanes); az_l += f * LoadLanes(g + 2 * kLanes);
     }
     for (int64_t i = r0; i < r0 + rows; ++i) {
       const int r = static_cast<int>(i - r0);

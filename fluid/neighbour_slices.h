@@ -15,11 +15,35 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace ctcr::fluid::detail {
 
 inline constexpr int kLanes = 8;
+
+// One value per lane, as a compiler vector (GCC and Clang vector extensions). A
+// sweep keeps its lane sums in these: as arrays of kLanes, GCC kept them in memory
+// and loaded and stored them at every slice row.
+using LaneD = double __attribute__((vector_size(8 * kLanes)));
+using LaneF = float __attribute__((vector_size(4 * kLanes)));
+
+inline LaneD LoadLanes(const double* p) {
+  LaneD v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline LaneD LoadLanes(const float* p) {
+  LaneF v;
+  std::memcpy(&v, p, sizeof v);
+  return __builtin_convertvector(v, LaneD);
+}
+/// base[idx[r]] in lane r.
+inline LaneD GatherLanes(const double* base, const int32_t* idx) {
+  static_assert(kLanes == 8);
+  return LaneD{base[idx[0]], base[idx[1]], base[idx[2]], base[idx[3]],
+               base[idx[4]], base[idx[5]], base[idx[6]], base[idx[7]]};
+}
 
 struct NeighbourSlices {
   std::vector<int64_t> first_slot;  // per slice, then one past the last slot

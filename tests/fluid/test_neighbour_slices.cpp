@@ -46,6 +46,20 @@ TEST(SlotIndices, LanesPastTheLastParticlePointAtTheSlicesFirst) {
   EXPECT_EQ(slot[kLanes * 1 + 2], first + 2);
 }
 
+TEST(LaneVectors, LoadAndGatherPutValueROfTheirSourceInLaneR) {
+  double v[3 * kLanes];
+  for (int t = 0; t < 3 * kLanes; ++t) v[t] = 0.5 * t - 3.0;
+  float f[kLanes];
+  for (int r = 0; r < kLanes; ++r) f[r] = 0.1f * float(r) - 0.3f;
+  const int32_t idx[kLanes] = {5, 0, 23, 7, 7, 12, 1, 20};
+  const LaneD loaded = LoadLanes(&v[4]), widened = LoadLanes(f), gathered = GatherLanes(v, idx);
+  for (int r = 0; r < kLanes; ++r) {
+    EXPECT_EQ(loaded[r], v[4 + r]);
+    EXPECT_EQ(widened[r], double(f[r]));  // float -> double is exact
+    EXPECT_EQ(gathered[r], v[idx[r]]);
+  }
+}
+
 // The header's claim: summing each lane in slot order, padded terms (weight 0,
 // gradient +-0) included, gives the row-by-row sums bit for bit.
 TEST(SlotIndices, LaneSumsEqualRowSumsExactly) {
@@ -74,12 +88,11 @@ TEST(SlotIndices, LaneSumsEqualRowSumsExactly) {
     for (int32_t k = 0; k < count[r]; ++k) g_slot[kLanes * k + r] = g[offset + k];
     offset += count[r];
   }
-  double lane[kLanes] = {};
+  // As the sweeps in fluid.cpp do it: lane vectors, one slice row at a time.
+  const LaneD x_i = LoadLanes(&x[first]);
+  LaneD lane{};
   for (int32_t k = 0; k < width; ++k)
-    for (int r = 0; r < kLanes; ++r) {
-      const int t = kLanes * k + r;
-      lane[r] += (x[first + r] + x[slot[t]]) * g_slot[t];
-    }
+    lane += (x_i + GatherLanes(x.data(), &slot[kLanes * k])) * LoadLanes(&g_slot[kLanes * k]);
   offset = 0;
   for (int r = 0; r < kLanes; ++r) {
     double row = 0.0;
