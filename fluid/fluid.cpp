@@ -431,6 +431,17 @@ void PairKernels(int64_t m, const double* __restrict cdx, const double* __restri
   }
 }
 
+// The first position p >= from with keys[p] >= key (keys ascending; keys.size() if
+// none). From one cell to the next, a bound of the neighbour runs moves a cell or
+// two, so a short forward scan finds it; binary searches from scratch, with their
+// unpredictable branches, were a fifth of the neighbour search.
+int64_t AdvanceToKey(const std::vector<uint64_t>& keys, int64_t from, uint64_t key) {
+  const int64_t size = static_cast<int64_t>(keys.size());
+  for (int step = 0; step < 4; ++step, ++from)
+    if (from == size || keys[from] >= key) return from;
+  return std::lower_bound(keys.begin() + from, keys.end(), key) - keys.begin();
+}
+
 // Squared distances from (xi, yi, zi) to a contiguous run of particles.
 void RunDistances(int64_t len, double xi, double yi, double zi, const double* __restrict x,
                   const double* __restrict y, const double* __restrict z,
@@ -668,6 +679,7 @@ void Solver::SortAndNeighbours() {
     auto& cand = w.chunk_cand[c];
     uint64_t last_key = ~0ull;
     int64_t ranges[9][2];
+    int64_t bound[9][2] = {};  // positions in cell_key of each run's first and end cell
     int64_t m_chunk = 0;
     ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
       // 1. Each row: the exact test over the 9 cell runs (contiguous: vectorised),
@@ -684,11 +696,12 @@ void Solver::SortAndNeighbours() {
           for (int dx = -1; dx <= 1; ++dx)
             for (int dy = -1; dy <= 1; ++dy, ++r) {
               const uint64_t base = ((cx + dx) << 42) | ((cy + dy) << 21);
-              const uint64_t k0 = base | (cz - 1), k1 = base | (cz + 1);
-              const auto b = std::lower_bound(w.cell_key.begin(), w.cell_key.end(), k0);
-              const auto e = std::upper_bound(b, w.cell_key.end(), k1);
-              ranges[r][0] = w.cell_start[b - w.cell_key.begin()];
-              ranges[r][1] = w.cell_start[e - w.cell_key.begin()];
+              // Keys rise along the chunk, so each bound only moves forward.
+              bound[r][0] = AdvanceToKey(w.cell_key, bound[r][0], base | (cz - 1));
+              bound[r][1] = AdvanceToKey(w.cell_key, std::max(bound[r][0], bound[r][1]),
+                                         (base | (cz + 1)) + 1);
+              ranges[r][0] = w.cell_start[bound[r][0]];
+              ranges[r][1] = w.cell_start[bound[r][1]];
             }
         }
         const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
