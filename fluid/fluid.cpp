@@ -442,16 +442,6 @@ int64_t AdvanceToKey(const std::vector<uint64_t>& keys, int64_t from, uint64_t k
   return std::lower_bound(keys.begin() + from, keys.end(), key) - keys.begin();
 }
 
-// Squared distances from (xi, yi, zi) to a contiguous run of particles.
-void RunDistances(int64_t len, double xi, double yi, double zi, const double* __restrict x,
-                  const double* __restrict y, const double* __restrict z,
-                  double* __restrict r2) {
-  for (int64_t t = 0; t < len; ++t) {
-    const double dx = xi - x[t], dy = yi - y[t], dz = zi - z[t];
-    r2[t] = dx * dx + dy * dy + dz * dz;
-  }
-}
-
 // The particles of a contiguous run [j0, j0 + len) nearer than sqrt(h2) to
 // (xi, yi, zi), but the one at run position skip: their indices in order, into
 // out (room for len + 8). Returns how many.
@@ -459,24 +449,36 @@ int64_t RunNeighbours(int64_t len, double xi, double yi, double zi, const double
                       const double* __restrict y, const double* __restrict z, double h2,
                       int32_t j0, int64_t skip, double* __restrict r2,
                       int32_t* __restrict out) {
-  RunDistances(len, xi, yi, zi, x, y, z, r2);
-  if (skip >= 0 && skip < len) r2[skip] = h2;  // not its own neighbour
-  int64_t m = 0, t = 0;
+  int64_t m = 0;
 #if defined(__AVX512F__) && defined(__AVX512VL__)
-  // Compress 8 candidates at a time (register form: the memory form is microcoded).
-  const __m512d vh2 = _mm512_set1_pd(h2);
+  // 8 candidates at a time, the last ones masked: distances, test, and a compress
+  // of the indices into a register, one store (the memory form is microcoded).
+  // Runs hold ~24 particles, so a scalar tail cost as much as the vector part.
+  (void)r2;
   const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  for (; t + 8 <= len; t += 8) {
-    const __mmask8 k = _mm512_cmp_pd_mask(_mm512_loadu_pd(r2 + t), vh2, _CMP_LT_OQ);
+  for (int64_t t = 0; t < len; t += 8) {
+    const __mmask8 valid = len - t >= 8 ? __mmask8(0xFF) : __mmask8((1u << (len - t)) - 1);
+    const LaneD dx = xi - LaneD(_mm512_maskz_loadu_pd(valid, x + t));
+    const LaneD dy = yi - LaneD(_mm512_maskz_loadu_pd(valid, y + t));
+    const LaneD dz = zi - LaneD(_mm512_maskz_loadu_pd(valid, z + t));
+    const LaneD d2 = dx * dx + dy * dy + dz * dz;  // as the scalar path
+    __mmask8 k = _mm512_mask_cmp_pd_mask(valid, __m512d(d2), _mm512_set1_pd(h2), _CMP_LT_OQ);
+    if (skip >= t && skip < t + 8) k &= __mmask8(~(1u << (skip - t)));  // not its own
     const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(j0 + int32_t(t)), step);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(k, idx));
     m += __builtin_popcount(k);
   }
-#endif
-  for (; t < len; ++t) {  // branch-free: store always, advance when it is a neighbour
+#else
+  for (int64_t t = 0; t < len; ++t) {  // vectorised
+    const double dx = xi - x[t], dy = yi - y[t], dz = zi - z[t];
+    r2[t] = dx * dx + dy * dy + dz * dz;
+  }
+  if (skip >= 0 && skip < len) r2[skip] = h2;  // not its own neighbour
+  for (int64_t t = 0; t < len; ++t) {  // branch-free: store always, advance when it is a neighbour
     out[m] = j0 + static_cast<int32_t>(t);
     m += r2[t] < h2;
   }
+#endif
   return m;
 }
 
