@@ -30,6 +30,7 @@
 
 #include "fluid/baked_sdf.h"
 #include "fluid/kernels.h"
+#include "fluid/nearly_sorted.h"
 #include "fluid/neighbour_slices.h"
 #include "fluid/thread_pool.h"
 
@@ -357,6 +358,7 @@ using detail::GatherLanes;
 using detail::kLanes;
 using detail::LaneD;
 using detail::LoadLanes;
+using detail::NearlySortedSort;
 using detail::NeighbourSlices;
 using detail::SlotIndices;
 using detail::Workspace;
@@ -625,10 +627,19 @@ void Solver::SortAndNeighbours() {
     w.nb.count.clear();
     return;
   }
-  // Cell keys relative to the particles' bounding box.
-  Eigen::Vector3d lo(s_.x[0], s_.y[0], s_.z[0]);
-  for (int64_t i = 1; i < n; ++i)
-    lo = lo.cwiseMin(Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]));
+  // Cell keys relative to the particles' bounding box (a minimum: any order gives it).
+  const int64_t chunks = Chunks();
+  w.partial.resize(3 * chunks);
+  For([&](int64_t i0, int64_t i1, int64_t c) {
+    double lx = s_.x[i0], ly = s_.y[i0], lz = s_.z[i0];
+    for (int64_t i = i0 + 1; i < i1; ++i) {
+      lx = std::min(lx, s_.x[i]); ly = std::min(ly, s_.y[i]); lz = std::min(lz, s_.z[i]);
+    }
+    w.partial[3 * c] = lx; w.partial[3 * c + 1] = ly; w.partial[3 * c + 2] = lz;
+  });
+  Eigen::Vector3d lo(w.partial[0], w.partial[1], w.partial[2]);
+  for (int64_t c = 1; c < chunks; ++c)
+    lo = lo.cwiseMin(Eigen::Vector3d(w.partial[3 * c], w.partial[3 * c + 1], w.partial[3 * c + 2]));
   const double inv = 1.0 / h_;
   constexpr uint64_t kMask = (1u << 21) - 1;
   auto cell = [&](double v, double l) {
@@ -636,19 +647,22 @@ void Solver::SortAndNeighbours() {
     return static_cast<uint64_t>(std::clamp(c, 0.0, double(kMask - 1)) + 1.0);  // keep 0 free
   };
   w.keyed.resize(n);
-  for (int64_t i = 0; i < n; ++i) {
-    const uint64_t key = (cell(s_.x[i], lo.x()) << 42) | (cell(s_.y[i], lo.y()) << 21) |
-                         cell(s_.z[i], lo.z());
-    w.keyed[i] = {key, i};
-  }
-  // Nearly sorted from the last sub-step; a stable key+index order is deterministic.
-  bool sorted = true;
-  for (int64_t i = 1; i < n && sorted; ++i) sorted = w.keyed[i - 1].first <= w.keyed[i].first;
-  if (!sorted) {
-    std::sort(w.keyed.begin(), w.keyed.end());
+  For([&](int64_t i0, int64_t i1, int64_t) {
+    for (int64_t i = i0; i < i1; ++i) {
+      const uint64_t key = (cell(s_.x[i], lo.x()) << 42) | (cell(s_.y[i], lo.y()) << 21) |
+                           cell(s_.z[i], lo.z());
+      w.keyed[i] = {key, i};
+    }
+  });
+  // Nearly sorted from the last sub-step; the (key, index) pairs are unique, so
+  // any sort gives the same order.
+  if (!std::is_sorted(w.keyed.begin(), w.keyed.end())) {
+    NearlySortedSort(w.keyed);
     auto permute = [&](std::vector<double>& a) {
       w.tmp.resize(n);
-      for (int64_t i = 0; i < n; ++i) w.tmp[i] = a[w.keyed[i].second];
+      For([&](int64_t i0, int64_t i1, int64_t) {
+        for (int64_t i = i0; i < i1; ++i) w.tmp[i] = a[w.keyed[i].second];
+      });
       a.swap(w.tmp);
     };
     permute(s_.x); permute(s_.y); permute(s_.z);
@@ -665,7 +679,6 @@ void Solver::SortAndNeighbours() {
     }
   w.cell_start.push_back(n);
 
-  const int64_t chunks = Chunks();
   w.chunk_r2.resize(chunks);
   w.chunk_cand.resize(chunks);
   w.chunk_pair.resize(chunks);
