@@ -291,6 +291,16 @@ struct Contact {
   int id;                    // body index, or body_count() + capsule index
 };
 
+// A wall contact's terms of the velocity divergence, for the solver's sweeps: the
+// contacts of a slice one after the other (Workspace::wall_first), so a sweep reads
+// them in one loop. Read in place, the contacts' slots (kMaxContacts per particle,
+// 112 bytes each) and their per-row loop were a tenth of each solver sweep (perf).
+struct WallTerm {
+  Eigen::Vector3d grad_psi;  // Contact::grad_psi
+  Eigen::Vector3d v_b;       // Contact::v_b
+  int64_t i;                 // particle
+};
+
 struct Workspace {
   std::unique_ptr<ThreadPool> pool;
   int threads = 0;
@@ -317,6 +327,8 @@ struct Workspace {
   std::vector<double> body_lb;
   std::vector<BodyLoad> load_partial;  // per chunk and body (AddLoads)
   std::vector<Contact> contacts;
+  std::vector<WallTerm> wall;         // the contacts, slice by slice, in particle and contact order
+  std::vector<int64_t> wall_first;    // per slice, then one past the last: first in wall
   std::vector<double> partial;  // per-chunk reduction slots
 };
 
@@ -354,6 +366,7 @@ double VolumeM3(const FluidModel& model, const FluidState& state) {
 namespace {
 
 using detail::Contact;
+using detail::WallTerm;
 using detail::GatherLanes;
 using detail::kLanes;
 using detail::LaneD;
@@ -870,6 +883,24 @@ void Solver::Contacts(const Poses& poses) {
       w.body_dist[i] = dmin;
     }
   });
+  // The wall terms, slice by slice.
+  const int64_t slices = (n + kLanes - 1) / kLanes;
+  w.wall_first.resize(slices + 1);
+  int64_t total = 0;
+  for (int64_t sl = 0; sl < slices; ++sl) {
+    w.wall_first[sl] = total;
+    for (int64_t i = sl * kLanes; i < std::min(n, (sl + 1) * kLanes); ++i) total += w.n_contacts[i];
+  }
+  w.wall_first[slices] = total;
+  w.wall.resize(total);
+  For([&](int64_t i0, int64_t i1, int64_t) {
+    int64_t t = w.wall_first[i0 / kLanes];
+    for (int64_t i = i0; i < i1; ++i)
+      for (int k = 0; k < w.n_contacts[i]; ++k) {
+        const Contact& ct = w.contacts[i * kMaxContacts + k];
+        w.wall[t++] = {ct.grad_psi, ct.v_b, i};
+      }
+  });
 }
 
 void Solver::DensityAndFactor() {
@@ -983,15 +1014,15 @@ int Solver::PressureSolve(bool divergence, double dt) {
         }
         for (int r = 0; r < rows; ++r) {
           const int64_t i = r0 + r;
-          const double xi = xl[r];
-          double ax = mass_ * ax_l[r], ay = mass_ * ay_l[r], az = mass_ * az_l[r];
-          if (xi != 0.0)
-            for (int k = 0; k < w.n_contacts[i]; ++k) {
-              const Eigen::Vector3d& gp = w.contacts[i * kMaxContacts + k].grad_psi;
-              const double f = wall_c_ * rho0_ * xi;
-              ax += f * gp.x(); ay += f * gp.y(); az += f * gp.z();
-            }
-          w.ax[i] = ax; w.ay[i] = ay; w.az[i] = az;
+          w.ax[i] = mass_ * ax_l[r]; w.ay[i] = mass_ * ay_l[r]; w.az[i] = mass_ * az_l[r];
+        }
+        for (int64_t t = w.wall_first[sl]; t < w.wall_first[sl + 1]; ++t) {
+          const WallTerm& wt = w.wall[t];
+          const double xi = xl[wt.i - r0];
+          if (xi == 0.0) continue;
+          const double f = wall_c_ * rho0_ * xi;
+          w.ax[wt.i] += f * wt.grad_psi.x(); w.ay[wt.i] += f * wt.grad_psi.y();
+          w.az[wt.i] += f * wt.grad_psi.z();
         }
       });
     });
@@ -1014,15 +1045,13 @@ int Solver::PressureSolve(bool divergence, double dt) {
                (yl - GatherLanes(py, nk)) * LoadLanes(g + kLanes) +
                (zl - GatherLanes(pz, nk)) * LoadLanes(g + 2 * kLanes);
     }
-    for (int r = 0; r < rows; ++r) {
-      const int64_t i = r0 + r;
-      div[r] = mass_ * div_l[r];
-      for (int k = 0; k < w.n_contacts[i]; ++k) {
-        const Contact& ct = w.contacts[i * kMaxContacts + k];
-        Eigen::Vector3d v(xl[r], yl[r], zl[r]);
-        if (with_wall_velocity) v -= ct.v_b;
-        div[r] += rho0_ * v.dot(ct.grad_psi);
-      }
+    for (int r = 0; r < rows; ++r) div[r] = mass_ * div_l[r];
+    for (int64_t t = w.wall_first[sl]; t < w.wall_first[sl + 1]; ++t) {
+      const WallTerm& wt = w.wall[t];
+      const int r = static_cast<int>(wt.i - r0);
+      Eigen::Vector3d v(xl[r], yl[r], zl[r]);
+      if (with_wall_velocity) v -= wt.v_b;
+      div[r] += rho0_ * v.dot(wt.grad_psi);
     }
   };
   auto apply_velocity = [&](const std::vector<double>& xv) {  // v -= dt J^T x
