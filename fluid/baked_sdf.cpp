@@ -156,6 +156,23 @@ double BakedSdf::VolumeDistance(const Eigen::Vector3d& p_B, Eigen::Vector3d* gra
   return acc[0] + outside;
 }
 
+void BakedSdf::Prefetch(const Eigen::Vector3d& p_B) const {
+  const Eigen::Vector3d u = (p_B.cwiseMax(lo).cwiseMin(hi) - lo) / dx;
+  const int i = std::clamp(static_cast<int>(u.x()), 0, nx - 2);
+  const int j = std::clamp(static_cast<int>(u.y()), 0, ny - 2);
+  const int k = std::clamp(static_cast<int>(u.z()), 0, nz - 2);
+  for (int dk = 0; dk < 2; ++dk)
+    for (int dj = 0; dj < 2; ++dj) {
+      const size_t node = (size_t(k + dk) * ny + (j + dj)) * nx + i;  // and node + 1
+      __builtin_prefetch(&data[4 * node]);
+      __builtin_prefetch(&data[4 * node + 7]);
+      if (!corr.empty()) {
+        __builtin_prefetch(&corr[4 * node]);
+        __builtin_prefetch(&corr[4 * node + 7]);
+      }
+    }
+}
+
 double BakedSdf::Distance(const Eigen::Vector3d& p_B, Eigen::Vector3d* n_B) const {
   const Eigen::Vector3d c = p_B.cwiseMax(lo).cwiseMin(hi);
   const double outside = (p_B - c).norm();

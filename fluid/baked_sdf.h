@@ -21,6 +21,10 @@ struct BakedSdf {
   BakedSdf(const RigidBoundaryDesc& desc, double spacing, int threads);
   /// Trilinear distance (m) and unit normal (out of the solid), body frame.
   double Distance(const Eigen::Vector3d& p_B, Eigen::Vector3d* n_B) const;
+  /// Starts loading the nodes that Distance and VolumeDistance at p_B read. The
+  /// grids are tens of MB and successive queries share no nodes, so each query
+  /// waited for memory (measured: ~170 ns each in the Bowl, fluid/README.md).
+  void Prefetch(const Eigen::Vector3d& p_B) const;
 
   /// Volume distance: at each node the quadrature of the kernel over the solid
   /// (eroded by `shift`) is turned into the distance d_eff at which a flat wall

@@ -39,6 +39,7 @@ namespace ctcr::fluid {
 namespace {
 constexpr int64_t kChunk = 256;       // particles per work chunk (fixed: determinism)
 constexpr int kMaxContacts = 4;       // wall contacts kept per particle
+constexpr int64_t kPrefetchAhead = 4;  // particles between a wall query's prefetch and its use
 constexpr int kTableSize = 1025;      // samples of the wall tables over [-h, h]
 constexpr int kMinNeighboursDivergence = 15;  // free-surface particles skip the divergence solve
 constexpr int kGmresRestart = 24;     // Krylov vectors kept before a restart
@@ -833,6 +834,11 @@ void Solver::Contacts(const Poses& poses) {
   const CapsuleCull cull(poses.capsules, h_ - m_.wall_shift_);
   For([&](int64_t i0, int64_t i1, int64_t) {
     for (int64_t i = i0; i < i1; ++i) {
+      // The grid nodes of a particle kPrefetchAhead on, loading while this one runs.
+      const int64_t ia = i + kPrefetchAhead;
+      if (ia < i1 && !(have_lb && w.body_lb[ia] + m_.wall_shift_ >= h_))
+        for (int b = 0; b < nb; ++b)
+          m_.bodies_[b]->Prefetch(poses.X_body_W[b] * Eigen::Vector3d(s_.x[ia], s_.y[ia], s_.z[ia]));
       const Eigen::Vector3d p(s_.x[i], s_.y[i], s_.z[i]);
       int nc = 0;
       double dmin = std::numeric_limits<double>::infinity();
