@@ -300,6 +300,7 @@ struct WallTerm {
   Eigen::Vector3d grad_psi;  // Contact::grad_psi
   Eigen::Vector3d v_b;       // Contact::v_b
   int64_t i;                 // particle
+  int id;                    // Contact::id
 };
 
 struct Workspace {
@@ -904,7 +905,7 @@ void Solver::Contacts(const Poses& poses) {
     for (int64_t i = i0; i < i1; ++i)
       for (int k = 0; k < w.n_contacts[i]; ++k) {
         const Contact& ct = w.contacts[i * kMaxContacts + k];
-        w.wall[t++] = {ct.grad_psi, ct.v_b, i};
+        w.wall[t++] = {ct.grad_psi, ct.v_b, i, ct.id};
       }
   });
 }
@@ -1363,17 +1364,17 @@ void Solver::AddLoads(const std::vector<double>& qv, double dt, double scale) {
   w.load_partial.assign(size_t(chunks) * ids, BodyLoad{});
   For([&](int64_t i0, int64_t i1, int64_t c) {
     BodyLoad* acc = &w.load_partial[size_t(c) * ids];
-    for (int64_t i = i0; i < i1; ++i) {
+    const int64_t t1 = w.wall_first[(i1 + kLanes - 1) / kLanes];
+    for (int64_t t = w.wall_first[i0 / kLanes]; t < t1; ++t) {
+      const WallTerm& wt = w.wall[t];
+      const int64_t i = wt.i;
       if (qv[i] == 0.0) continue;
-      for (int k = 0; k < w.n_contacts[i]; ++k) {
-        const Contact& ct = w.contacts[i * kMaxContacts + k];
-        const Eigen::Vector3d J = scale * wall_c_ * mass_ * dt * qv[i] * rho0_ * ct.grad_psi;
-        const int id = std::min(ct.id, ids - 1);
-        acc[id].force_W += J;
-        if (id < ids - 1)
-          acc[id].torque_W += (Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]) -
-                               start_.X_W_body[id].translation()).cross(J);
-      }
+      const Eigen::Vector3d J = scale * wall_c_ * mass_ * dt * qv[i] * rho0_ * wt.grad_psi;
+      const int id = std::min(wt.id, ids - 1);
+      acc[id].force_W += J;
+      if (id < ids - 1)
+        acc[id].torque_W += (Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]) -
+                             start_.X_W_body[id].translation()).cross(J);
     }
   });
   for (int64_t c = 0; c < chunks; ++c)
