@@ -300,6 +300,7 @@ struct WallTerm {
   Eigen::Vector3d grad_psi;  // Contact::grad_psi
   Eigen::Vector3d v_b;       // Contact::v_b
   int64_t i;                 // particle
+  int lane;                  // its lane in the slice
   int id;                    // Contact::id
 };
 
@@ -317,6 +318,7 @@ struct Workspace {
   std::vector<std::vector<int32_t>> chunk_cand;  // the chunk's rows, one after the other
   std::vector<std::vector<double>> chunk_pair;
   std::vector<std::vector<int32_t>> chunk_slot;  // one slice's slot indices
+  std::vector<std::vector<int64_t>> chunk_off;   // each row's first in chunk_cand (pass 1)
   // Per particle.
   std::vector<double> rho, cfac, inv_diag, q, dq, qdiv, err, nx, ny, nz, ax, ay, az;
   std::vector<double> r, z, pv, Ap;  // PCG vectors
@@ -329,7 +331,8 @@ struct Workspace {
   std::vector<double> body_lb;
   std::vector<BodyLoad> load_partial;  // per chunk and body (AddLoads)
   std::vector<Contact> contacts;
-  std::vector<WallTerm> wall;         // the contacts, slice by slice, in particle and contact order
+  std::vector<WallTerm> wall;         // the contacts, slice by slice, in lane and contact order
+  std::vector<WallTerm> wall_by_particle;  // the same, each chunk's in particle order (AddLoads)
   std::vector<int64_t> wall_first;    // per slice, then one past the last: first in wall
   std::vector<double> partial;  // per-chunk reduction slots
 };
@@ -376,18 +379,9 @@ using detail::LoadLanes;
 using detail::NearlySortedSort;
 using detail::NeighbourSlices;
 using detail::SlotIndices;
+using detail::SortedLanes;
 using detail::Workspace;
 
-// Particle of lane r in the slice whose rows are r0 .. r0 + rows - 1; lanes past the
-// last particle read the slice's first (their padding slots point there too).
-int64_t LaneParticle(int64_t r0, int rows, int r) { return r < rows ? r0 + r : r0; }
-// v at the lanes' particles (LaneParticle).
-LaneD SliceLanes(const double* v, int64_t r0, int rows) {
-  if (rows == kLanes) return LoadLanes(v + r0);
-  LaneD l;
-  for (int r = 0; r < kLanes; ++r) l[r] = v[LaneParticle(r0, rows, r)];
-  return l;
-}
 
 struct Poses {
   std::vector<Eigen::Isometry3d> X_W_body;
@@ -555,11 +549,11 @@ class Solver {
       f(i0, i1, c);
     });
   }
-  // The slices of the work chunk [i0, i1): f(slice, first particle, rows).
+  // The slices of the work chunk [i0, i1): f(slice, rows), rows = its real lanes.
   template <class F>
   static void ForSlices(int64_t i0, int64_t i1, F&& f) {
     for (int64_t r0 = i0; r0 < i1; r0 += kLanes)
-      f(r0 / kLanes, r0, static_cast<int>(std::min<int64_t>(kLanes, i1 - r0)));
+      f(r0 / kLanes, static_cast<int>(std::min<int64_t>(kLanes, i1 - r0)));
   }
   double SumPartials(int64_t chunks) const {
     double acc = 0.0;
@@ -698,56 +692,60 @@ void Solver::SortAndNeighbours() {
   w.chunk_cand.resize(chunks);
   w.chunk_pair.resize(chunks);
   w.chunk_slot.resize(chunks);
+  w.chunk_off.resize(chunks);
   w.nb.count.resize(n);
   w.nb.first_slot.resize((n + kLanes - 1) / kLanes + 1);
+  w.nb.lane.resize(size_t(kLanes) * ((n + kLanes - 1) / kLanes));
+  w.nb.slot_of.resize(n);
   const PairKernelConstants kern{1.0 / h_, k_.k, k_.l / h_, k_.l / (h_ * h_)};
   const double h2 = h_ * h_;
   static_assert(kChunk % kLanes == 0, "chunks hold whole slices");
   For([&](int64_t i0, int64_t i1, int64_t c) {
-    // Pass 1: each row's neighbours (in cand) and each slice's slot count.
+    // Pass 1: each row's neighbours (in cand, at off), the lanes, and each slice's
+    // slot count.
     auto& r2_run = w.chunk_r2[c];
     auto& cand = w.chunk_cand[c];
     uint64_t last_key = ~0ull;
     int64_t ranges[9][2];
     int64_t bound[9][2] = {};  // positions in cell_key of each run's first and end cell
-    int64_t m_chunk = 0;
-    ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
-      // 1. Each row: the exact test over the 9 cell runs (contiguous: vectorised),
-      //    then a branch-free compaction of the neighbours' indices, rows one after
-      //    the other in cand.
-      int64_t m = m_chunk;
-      int32_t width = 0;
-      for (int64_t i = r0; i < r0 + rows; ++i) {
-        const uint64_t key = w.keyed[i].first;
-        if (key != last_key) {
-          last_key = key;
-          const uint64_t cx = key >> 42, cy = (key >> 21) & kMask, cz = key & kMask;
-          int r = 0;
-          for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy, ++r) {
-              const uint64_t base = ((cx + dx) << 42) | ((cy + dy) << 21);
-              // Keys rise along the chunk, so each bound only moves forward.
-              bound[r][0] = AdvanceToKey(w.cell_key, bound[r][0], base | (cz - 1));
-              bound[r][1] = AdvanceToKey(w.cell_key, std::max(bound[r][0], bound[r][1]),
-                                         (base | (cz + 1)) + 1);
-              ranges[r][0] = w.cell_start[bound[r][0]];
-              ranges[r][1] = w.cell_start[bound[r][1]];
-            }
-        }
-        const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
-        const int64_t m0 = m;
-        for (int r = 0; r < 9; ++r) {
-          const int64_t j0 = ranges[r][0], len = ranges[r][1] - j0;
-          if (int64_t(r2_run.size()) < len) r2_run.resize(len);
-          if (int64_t(cand.size()) < m + len + 8) cand.resize(2 * (m + len + 8));
-          m += RunNeighbours(len, xi, yi, zi, &s_.x[j0], &s_.y[j0], &s_.z[j0], h2,
-                             static_cast<int32_t>(j0), i - j0, r2_run.data(), cand.data() + m);
-        }
-        w.nb.count[i] = static_cast<int32_t>(m - m0);
-        width = std::max(width, w.nb.count[i]);
+    auto& off = w.chunk_off[c];
+    off.resize(i1 - i0 + 1);
+    // Each row: the exact test over the 9 cell runs (contiguous: vectorised), then a
+    // branch-free compaction of the neighbours' indices, rows one after the other.
+    int64_t m = 0;
+    for (int64_t i = i0; i < i1; ++i) {
+      const uint64_t key = w.keyed[i].first;
+      if (key != last_key) {
+        last_key = key;
+        const uint64_t cx = key >> 42, cy = (key >> 21) & kMask, cz = key & kMask;
+        int r = 0;
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dy = -1; dy <= 1; ++dy, ++r) {
+            const uint64_t base = ((cx + dx) << 42) | ((cy + dy) << 21);
+            // Keys rise along the chunk, so each bound only moves forward.
+            bound[r][0] = AdvanceToKey(w.cell_key, bound[r][0], base | (cz - 1));
+            bound[r][1] = AdvanceToKey(w.cell_key, std::max(bound[r][0], bound[r][1]),
+                                       (base | (cz + 1)) + 1);
+            ranges[r][0] = w.cell_start[bound[r][0]];
+            ranges[r][1] = w.cell_start[bound[r][1]];
+          }
       }
-      m_chunk = m;
-      w.nb.first_slot[sl] = int64_t(kLanes) * width;  // its slot count, for now
+      const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
+      off[i - i0] = m;
+      for (int r = 0; r < 9; ++r) {
+        const int64_t j0 = ranges[r][0], len = ranges[r][1] - j0;
+        if (int64_t(r2_run.size()) < len) r2_run.resize(len);
+        if (int64_t(cand.size()) < m + len + 8) cand.resize(2 * (m + len + 8));
+        m += RunNeighbours(len, xi, yi, zi, &s_.x[j0], &s_.y[j0], &s_.z[j0], h2,
+                           static_cast<int32_t>(j0), i - j0, r2_run.data(), cand.data() + m);
+      }
+      w.nb.count[i] = static_cast<int32_t>(m - off[i - i0]);
+    }
+    off[i1 - i0] = m;
+    // The lanes, longest rows first; a slice's first lane is its longest.
+    SortedLanes(w.nb.count.data(), i0, i1, &w.nb.lane[i0]);
+    ForSlices(i0, i1, [&](int64_t sl, int) {
+      w.nb.first_slot[sl] = int64_t(kLanes) * w.nb.count[w.nb.lanes(sl)[0]];  // its slot count, for now
     });
   });
   // Slot counts -> first slots.
@@ -769,13 +767,17 @@ void Solver::SortAndNeighbours() {
     const std::vector<int32_t>& cand = w.chunk_cand[c];
     auto& pair_buf = w.chunk_pair[c];
     auto& slot = w.chunk_slot[c];
-    int64_t row0 = 0;  // the slice's first row in cand
-    ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+    const std::vector<int64_t>& off = w.chunk_off[c];
+    ForSlices(i0, i1, [&](int64_t sl, int rows) {
+      const int32_t* lanes = w.nb.lanes(sl);
       int32_t count[kLanes] = {};
-      std::copy(&w.nb.count[r0], &w.nb.count[r0] + rows, count);
-      const int32_t width =
-          SlotIndices(cand.data() + row0, count, rows, static_cast<int32_t>(r0), slot);
-      for (int r = 0; r < rows; ++r) row0 += count[r];
+      int64_t row_off[kLanes] = {};
+      for (int r = 0; r < rows; ++r) {
+        count[r] = w.nb.count[lanes[r]];
+        row_off[r] = off[lanes[r] - i0];
+        w.nb.slot_of[lanes[r]] = w.nb.first_slot[sl] + r;
+      }
+      const int32_t width = SlotIndices(cand.data(), row_off, count, rows, lanes, slot);
       const int64_t S = int64_t(kLanes) * width;
       if (int64_t(pair_buf.size()) < 7 * S) pair_buf.resize(7 * S);
       double* __restrict out_w = pair_buf.data();
@@ -788,7 +790,7 @@ void Solver::SortAndNeighbours() {
       const int32_t* __restrict sj = slot.data();
       double xl[kLanes], yl[kLanes], zl[kLanes];
       for (int r = 0; r < kLanes; ++r) {
-        const int64_t i = LaneParticle(r0, rows, r);
+        const int64_t i = lanes[r];
         xl[r] = s_.x[i]; yl[r] = s_.y[i]; zl[r] = s_.z[i];
       }
       const double* __restrict px = s_.x.data();
@@ -890,22 +892,34 @@ void Solver::Contacts(const Poses& poses) {
       w.body_dist[i] = dmin;
     }
   });
-  // The wall terms, slice by slice.
+  // The wall terms, slice by slice, lane by lane.
   const int64_t slices = (n + kLanes - 1) / kLanes;
   w.wall_first.resize(slices + 1);
   int64_t total = 0;
   for (int64_t sl = 0; sl < slices; ++sl) {
     w.wall_first[sl] = total;
-    for (int64_t i = sl * kLanes; i < std::min(n, (sl + 1) * kLanes); ++i) total += w.n_contacts[i];
+    const int rows = static_cast<int>(std::min<int64_t>(kLanes, n - sl * kLanes));
+    for (int r = 0; r < rows; ++r) total += w.n_contacts[w.nb.lanes(sl)[r]];
   }
   w.wall_first[slices] = total;
   w.wall.resize(total);
+  w.wall_by_particle.resize(total);
   For([&](int64_t i0, int64_t i1, int64_t) {
-    int64_t t = w.wall_first[i0 / kLanes];
+    ForSlices(i0, i1, [&](int64_t sl, int rows) {
+      int64_t t = w.wall_first[sl];
+      for (int r = 0; r < rows; ++r) {
+        const int64_t i = w.nb.lanes(sl)[r];
+        for (int k = 0; k < w.n_contacts[i]; ++k) {
+          const Contact& ct = w.contacts[i * kMaxContacts + k];
+          w.wall[t++] = {ct.grad_psi, ct.v_b, i, r, ct.id};
+        }
+      }
+    });
+    int64_t t = w.wall_first[i0 / kLanes];  // the chunk's slices hold its particles
     for (int64_t i = i0; i < i1; ++i)
       for (int k = 0; k < w.n_contacts[i]; ++k) {
         const Contact& ct = w.contacts[i * kMaxContacts + k];
-        w.wall[t++] = {ct.grad_psi, ct.v_b, i, ct.id};
+        w.wall_by_particle[t++] = {ct.grad_psi, ct.v_b, i, -1, ct.id};
       }
   });
 }
@@ -922,7 +936,7 @@ void Solver::DensityAndFactor() {
   const NeighbourSlices& nb = w.nb;
   For([&](int64_t i0, int64_t i1, int64_t c) {
     double sum_err = 0.0, max_err = 0.0;
-    ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+    ForSlices(i0, i1, [&](int64_t sl, int rows) {
     LaneD ws_l = LaneD{} + w0, sx_l{}, sy_l{}, sz_l{}, s2_l{};
     for (int64_t k = 0; k < nb.width(sl); ++k) {
       const float* __restrict g = nb.grad_row(sl, k);
@@ -932,7 +946,7 @@ void Solver::DensityAndFactor() {
       s2_l += gx * gx + gy * gy + gz * gz;
     }
     for (int r = 0; r < rows; ++r) {
-      const int64_t i = r0 + r;
+      const int64_t i = nb.lanes(sl)[r];
       double sx = sx_l[r], sy = sy_l[r], sz = sz_l[r], s2 = s2_l[r];
       double rho = mass_ * ws_l[r];
       sx *= mass_; sy *= mass_; sz *= mass_;
@@ -956,11 +970,13 @@ void Solver::DensityAndFactor() {
       // only has to be close, so fall back to the symmetric one there.
       if (den < 0.25 * den_sym) den = den_sym;
       w.inv_diag[i] = den > 1e-30 ? 1.0 / den : 0.0;
-      const double e = std::max(rho - rho0_, 0.0) / rho0_;
+    }
+    });
+    for (int64_t i = i0; i < i1; ++i) {  // in particle order: the sum's order
+      const double e = std::max(w.rho[i] - rho0_, 0.0) / rho0_;
       sum_err += e;
       max_err = std::max(max_err, e);
     }
-    });
     w.partial[c] = sum_err;
     w.partial[chunks + c] = max_err;
   });
@@ -1008,9 +1024,10 @@ int Solver::PressureSolve(bool divergence, double dt) {
   const NeighbourSlices& nb = w.nb;
   auto jt = [&](const std::vector<double>& xv) {
     For([&](int64_t i0, int64_t i1, int64_t) {
-      ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+      ForSlices(i0, i1, [&](int64_t sl, int rows) {
         const double* __restrict xp = xv.data();
-        const LaneD xl = SliceLanes(xp, r0, rows);
+        const int32_t* lanes = nb.lanes(sl);
+        const LaneD xl = GatherLanes(xp, lanes);
         LaneD ax_l{}, ay_l{}, az_l{};
         for (int64_t k = 0; k < nb.width(sl); ++k) {
           const float* __restrict g = nb.grad_row(sl, k);
@@ -1020,12 +1037,12 @@ int Solver::PressureSolve(bool divergence, double dt) {
           az_l += f * LoadLanes(g + 2 * kLanes);
         }
         for (int r = 0; r < rows; ++r) {
-          const int64_t i = r0 + r;
+          const int64_t i = lanes[r];
           w.ax[i] = mass_ * ax_l[r]; w.ay[i] = mass_ * ay_l[r]; w.az[i] = mass_ * az_l[r];
         }
         for (int64_t t = w.wall_first[sl]; t < w.wall_first[sl + 1]; ++t) {
           const WallTerm& wt = w.wall[t];
-          const double xi = xl[wt.i - r0];
+          const double xi = xl[wt.lane];
           if (xi == 0.0) continue;
           const double f = wall_c_ * rho0_ * xi;
           w.ax[wt.i] += f * wt.grad_psi.x(); w.ay[wt.i] += f * wt.grad_psi.y();
@@ -1035,15 +1052,17 @@ int Solver::PressureSolve(bool divergence, double dt) {
     });
   };
   // Divergence of a per-particle vector field (fluid part, plus walls with velocity)
-  // at the rows of slice sl.
+  // at the particles of slice sl, into out (per particle). Callers sum over it in
+  // particle order afterwards: the lanes are in another order.
   auto div_of = [&](const std::vector<double>& vx, const std::vector<double>& vy,
                     const std::vector<double>& vz, bool with_wall_velocity, int64_t sl,
-                    int64_t r0, int rows, double* div) {
+                    int rows, std::vector<double>& out) {
+    double div[kLanes];
     const double* __restrict px = vx.data();
     const double* __restrict py = vy.data();
     const double* __restrict pz = vz.data();
-    const LaneD xl = SliceLanes(px, r0, rows), yl = SliceLanes(py, r0, rows),
-                zl = SliceLanes(pz, r0, rows);
+    const int32_t* lanes = nb.lanes(sl);
+    const LaneD xl = GatherLanes(px, lanes), yl = GatherLanes(py, lanes), zl = GatherLanes(pz, lanes);
     LaneD div_l{};
     for (int64_t k = 0; k < nb.width(sl); ++k) {
       const int32_t* __restrict nk = nb.nbr_row(sl, k);
@@ -1055,11 +1074,12 @@ int Solver::PressureSolve(bool divergence, double dt) {
     for (int r = 0; r < rows; ++r) div[r] = mass_ * div_l[r];
     for (int64_t t = w.wall_first[sl]; t < w.wall_first[sl + 1]; ++t) {
       const WallTerm& wt = w.wall[t];
-      const int r = static_cast<int>(wt.i - r0);
+      const int r = wt.lane;
       Eigen::Vector3d v(xl[r], yl[r], zl[r]);
       if (with_wall_velocity) v -= wt.v_b;
       div[r] += rho0_ * v.dot(wt.grad_psi);
     }
+    for (int r = 0; r < rows; ++r) out[lanes[r]] = div[r];
   };
   auto apply_velocity = [&](const std::vector<double>& xv) {  // v -= dt J^T x
     jt(xv);
@@ -1093,11 +1113,11 @@ int Solver::PressureSolve(bool divergence, double dt) {
   w.partial.assign(2 * chunks, 0.0);  // [0, chunks): r.z; [chunks, 2 chunks): sum max(r, 0)
   For([&](int64_t i0, int64_t i1, int64_t ch) {
     double rz = 0.0, rpos = 0.0;
-    ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
-    double div_l[kLanes];
-    div_of(s_.vx, s_.vy, s_.vz, true, sl, r0, rows, div_l);
-    for (int64_t i = r0; i < r0 + rows; ++i) {
-      const double div = div_l[i - r0];
+    ForSlices(i0, i1, [&](int64_t sl, int rows) {
+      div_of(s_.vx, s_.vy, s_.vz, true, sl, rows, Ap);  // Ap: scratch until the iterations
+    });
+    for (int64_t i = i0; i < i1; ++i) {
+      const double div = Ap[i];
       double e;
       char act;
       if (divergence) {
@@ -1118,7 +1138,6 @@ int Solver::PressureSolve(bool divergence, double dt) {
       rz += r[i] * z[i];
       rpos += std::max(r[i], 0.0);
     }
-    });
     w.partial[ch] = rz;
     w.partial[chunks + ch] = rpos;
   });
@@ -1187,16 +1206,15 @@ int Solver::PressureSolve(bool divergence, double dt) {
         For([&](int64_t i0, int64_t i1, int64_t ch) {
           double* acc = &w.partial[size_t(ch) * (m + 2)];
           for (int k = 0; k <= j + 1; ++k) acc[k] = 0.0;
-          ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
-            double div_l[kLanes];
-            div_of(w.ax, w.ay, w.az, false, sl, r0, rows, div_l);
-            for (int64_t i = r0; i < r0 + rows; ++i) {
-              const double a = active[i] ? div_l[i - r0] : 0.0;
-              Ap[i] = a;
-              for (int k = 0; k <= j; ++k) acc[k] += V[k][i] * a;
-              acc[j + 1] += a * a;
-            }
+          ForSlices(i0, i1, [&](int64_t sl, int rows) {
+            div_of(w.ax, w.ay, w.az, false, sl, rows, Ap);
           });
+          for (int64_t i = i0; i < i1; ++i) {
+            const double a = active[i] ? Ap[i] : 0.0;
+            Ap[i] = a;
+            for (int k = 0; k <= j; ++k) acc[k] += V[k][i] * a;
+            acc[j + 1] += a * a;
+          }
         });
         double w2 = sum_slot(j + 1);
         const double w2_full = w2;
@@ -1281,14 +1299,13 @@ int Solver::PressureSolve(bool divergence, double dt) {
       jt(w.dq);
       For([&](int64_t i0, int64_t i1, int64_t ch) {
         double s2 = 0.0;
-        ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
-          double div_l[kLanes];
-          div_of(w.ax, w.ay, w.az, false, sl, r0, rows, div_l);
-          for (int64_t i = r0; i < r0 + rows; ++i) {
-            r[i] = active[i] ? b[i] - div_l[i - r0] : 0.0;
-            s2 += r[i] * r[i];
-          }
+        ForSlices(i0, i1, [&](int64_t sl, int rows) {
+          div_of(w.ax, w.ay, w.az, false, sl, rows, r);
         });
+        for (int64_t i = i0; i < i1; ++i) {
+          r[i] = active[i] ? b[i] - r[i] : 0.0;
+          s2 += r[i] * r[i];
+        }
         w.partial[size_t(ch) * (m + 2)] = s2;
       });
       beta = std::sqrt(sum_slot(0));
@@ -1304,14 +1321,13 @@ int Solver::PressureSolve(bool divergence, double dt) {
     w.partial.assign(2 * chunks, 0.0);
     For([&](int64_t i0, int64_t i1, int64_t ch) {
       double pap = 0.0;
-      ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
-        double div_l[kLanes];
-        div_of(w.ax, w.ay, w.az, false, sl, r0, rows, div_l);
-        for (int64_t i = r0; i < r0 + rows; ++i) {
-          Ap[i] = active[i] ? div_l[i - r0] : 0.0;
-          pap += pv[i] * Ap[i];
-        }
+      ForSlices(i0, i1, [&](int64_t sl, int rows) {
+        div_of(w.ax, w.ay, w.az, false, sl, rows, Ap);
       });
+      for (int64_t i = i0; i < i1; ++i) {
+        Ap[i] = active[i] ? Ap[i] : 0.0;
+        pap += pv[i] * Ap[i];
+      }
       w.partial[ch] = pap;
     });
     const double pAp = sum_partials(0);
@@ -1365,8 +1381,8 @@ void Solver::AddLoads(const std::vector<double>& qv, double dt, double scale) {
   For([&](int64_t i0, int64_t i1, int64_t c) {
     BodyLoad* acc = &w.load_partial[size_t(c) * ids];
     const int64_t t1 = w.wall_first[(i1 + kLanes - 1) / kLanes];
-    for (int64_t t = w.wall_first[i0 / kLanes]; t < t1; ++t) {
-      const WallTerm& wt = w.wall[t];
+    for (int64_t t = w.wall_first[i0 / kLanes]; t < t1; ++t) {  // particle order: the sums'
+      const WallTerm& wt = w.wall_by_particle[t];
       const int64_t i = wt.i;
       if (qv[i] == 0.0) continue;
       const Eigen::Vector3d J = scale * wall_c_ * mass_ * dt * qv[i] * rho0_ * wt.grad_psi;
@@ -1404,7 +1420,7 @@ void Solver::NonPressure(double dt, const Poses& poses) {
   if (tension) {  // Akinci normals n_i = h sum m / rho_j grad W_ij
     w.nx.resize(n); w.ny.resize(n); w.nz.resize(n);
     For([&](int64_t i0, int64_t i1, int64_t) {
-      ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+      ForSlices(i0, i1, [&](int64_t sl, int rows) {
         LaneD ax{}, ay{}, az{};
         for (int64_t k = 0; k < nb.width(sl); ++k) {
           const float* __restrict g = nb.grad_row(sl, k);
@@ -1412,7 +1428,7 @@ void Solver::NonPressure(double dt, const Poses& poses) {
           ax += f * LoadLanes(g); ay += f * LoadLanes(g + kLanes); az += f * LoadLanes(g + 2 * kLanes);
         }
         for (int r = 0; r < rows; ++r) {
-          const int64_t i = r0 + r;
+          const int64_t i = nb.lanes(sl)[r];
           w.nx[i] = h_ * mass_ * ax[r]; w.ny[i] = h_ * mass_ * ay[r]; w.nz[i] = h_ * mass_ * az[r];
         }
       });
@@ -1422,7 +1438,7 @@ void Solver::NonPressure(double dt, const Poses& poses) {
   struct Hit { int id; Eigen::Vector3d J, p; };
   std::vector<std::vector<Hit>> hits(Chunks());
   For([&](int64_t i0, int64_t i1, int64_t c) {
-    ForSlices(i0, i1, [&](int64_t sl, int64_t r0, int rows) {
+    ForSlices(i0, i1, [&](int64_t sl, int rows) {
     // Viscosity (Morris 1997 Laplacian), lane by lane.
     const double* __restrict px = s_.x.data();
     const double* __restrict py = s_.y.data();
@@ -1431,9 +1447,10 @@ void Solver::NonPressure(double dt, const Poses& poses) {
     const double* __restrict pvy = s_.vy.data();
     const double* __restrict pvz = s_.vz.data();
     const double* __restrict rho = w.rho.data();
-    const LaneD xl = SliceLanes(px, r0, rows), yl = SliceLanes(py, r0, rows),
-                zl = SliceLanes(pz, r0, rows), vxl = SliceLanes(pvx, r0, rows),
-                vyl = SliceLanes(pvy, r0, rows), vzl = SliceLanes(pvz, r0, rows);
+    const int32_t* lanes = nb.lanes(sl);
+    const LaneD xl = GatherLanes(px, lanes), yl = GatherLanes(py, lanes),
+                zl = GatherLanes(pz, lanes), vxl = GatherLanes(pvx, lanes),
+                vyl = GatherLanes(pvy, lanes), vzl = GatherLanes(pvz, lanes);
     LaneD ax_l{}, ay_l{}, az_l{};
     for (int64_t k = 0; k < nb.width(sl); ++k) {
       const int32_t* __restrict nk = nb.nbr_row(sl, k);
@@ -1446,15 +1463,20 @@ void Solver::NonPressure(double dt, const Poses& poses) {
       const LaneD f = vdotx / (GatherLanes(rho, nk) * (r2 + 0.01 * h2));
       ax_l += f * LoadLanes(g); ay_l += f * LoadLanes(g + kLanes); az_l += f * LoadLanes(g + 2 * kLanes);
     }
-    for (int64_t i = r0; i < r0 + rows; ++i) {
-      const int r = static_cast<int>(i - r0);
-      const double xi = xl[r], yi = yl[r], zi = zl[r];
-      const double vxi = vxl[r], vyi = vyl[r], vzi = vzl[r];
-      const double ax = ax_l[r], ay = ay_l[r], az = az_l[r];
+    for (int r = 0; r < rows; ++r) {
+      const int64_t i = lanes[r];
+      w.ax[i] = ax_l[r]; w.ay[i] = ay_l[r]; w.az[i] = az_l[r];
+    }
+    });
+    // The rest in particle order (the wall reactions' order).
+    for (int64_t i = i0; i < i1; ++i) {
+      const double xi = s_.x[i], yi = s_.y[i], zi = s_.z[i];
+      const double vxi = s_.vx[i], vyi = s_.vy[i], vzi = s_.vz[i];
+      const double ax = w.ax[i], ay = w.ay[i], az = w.az[i];
       double tx = 0, ty = 0, tz = 0;  // surface tension force / m_i
       if (tension)
         for (int64_t k = 0; k < nb.count[i]; ++k) {
-          const int32_t j = nb.nbr_row(sl, k)[r];
+          const int32_t j = nb.nbr[nb.slot_of[i] + kLanes * k];
           const double dx = xi - s_.x[j], dy = yi - s_.y[j], dz = zi - s_.z[j];
           const double r2 = dx * dx + dy * dy + dz * dz;
           if (!(r2 > 0.0)) continue;
@@ -1480,7 +1502,6 @@ void Solver::NonPressure(double dt, const Poses& poses) {
       }
       w.ax[i] = vx; w.ay[i] = vy; w.az[i] = vz;
     }
-    });
   });
   for (auto& list : hits)
     for (const Hit& hit : list) AddImpulse(hit.id, hit.J, hit.p);

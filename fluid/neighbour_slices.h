@@ -1,16 +1,19 @@
 #pragma once
-// Neighbour lists stored in slices of kLanes consecutive particles (internal to
-// fluid.cpp; included by its test only).
+// Neighbour lists stored in slices of kLanes particles (internal to fluid.cpp;
+// included by its test only).
 //
 // Sliced ELLPACK ("SELL-C" with C = kLanes, Kreutzer et al. 2014): slot
-// k * kLanes + r of a slice holds neighbour k of the slice's particle r. A sweep
-// then walks kLanes rows at once with contiguous loads and GCC vectorises it
+// k * kLanes + r of a slice holds neighbour k of the particle in lane r. A sweep
+// then walks kLanes rows at once with contiguous loads and vectorises it
 // across particles, each lane summing its own row in list order: the sums equal
 // the row-by-row loop's bit for bit. Row by row, the sweeps were scalar (a
 // floating-point sum over one row is not reassociated) at about 3 cycles per
 // neighbour (measured: fluid/README.md).
-// Rows shorter than their slice's longest are padded with the particle itself
-// (past the last particle: the slice's first) at zero weight and gradient, so
+// Within each work chunk the particles are assigned to lanes longest row first
+// ("SELL-C-sigma" with sigma = the chunk): slices of consecutive particles padded
+// 13% of the Bowl's slots and 21% of the 3 cm box's, the sorted ones 1%. Rows
+// shorter than their slice's longest are padded with the particle itself (lanes
+// past the last particle: the slice's first lane) at zero weight and gradient, so
 // every padded term is +0 or -0 and leaves a sum that started at +0 unchanged.
 
 #include <algorithm>
@@ -47,12 +50,15 @@ inline LaneD GatherLanes(const double* base, const int32_t* idx) {
 
 struct NeighbourSlices {
   std::vector<int64_t> first_slot;  // per slice, then one past the last slot
+  std::vector<int32_t> lane;        // per slice, kLanes: the particle in each lane (SortedLanes)
+  std::vector<int64_t> slot_of;     // per particle: its first slot (neighbour k: + k kLanes)
   std::vector<int32_t> count;       // per particle: its real neighbours
   std::vector<int32_t> nbr;         // per slot: neighbour index
   std::vector<double> w;            // per slot: W_ij (1/m^3)
   std::vector<float> grad;          // 3 per slot, grad_i W_ij (1/m^4): per slice row x[8] y[8] z[8]
 
   int64_t width(int64_t s) const { return (first_slot[s + 1] - first_slot[s]) / kLanes; }
+  const int32_t* lanes(int64_t s) const { return &lane[kLanes * s]; }
   // Slice row k of slice s: kLanes neighbour indices, weights, 3 x kLanes gradients.
   const int32_t* nbr_row(int64_t s, int64_t k) const { return &nbr[first_slot[s] + kLanes * k]; }
   const double* w_row(int64_t s, int64_t k) const { return &w[first_slot[s] + kLanes * k]; }
@@ -61,22 +67,35 @@ struct NeighbourSlices {
   }
 };
 
-/// Slot order of the slice whose rows are particles first .. first + rows - 1
-/// (rows <= kLanes): row r's neighbours are row_nbr[offset_r, offset_r + count[r]),
-/// the rows one after the other. slot[k * kLanes + r] = neighbour k of row r, or the
-/// padding index. Returns the slice's width.
-inline int32_t SlotIndices(const int32_t* row_nbr, const int32_t* count, int rows,
-                           int32_t first, std::vector<int32_t>& slot) {
+/// The lanes of the slices of particles [i0, i1): the particles sorted by
+/// count[i], longest first, ties in index order (so the same for any thread
+/// count); lanes past the last particle repeat their slice's first. lane has
+/// room for (i1 - i0) rounded up to kLanes.
+/// A counting sort: std::stable_sort was 1.7% of a Bowl sub-step.
+inline void SortedLanes(const int32_t* count, int64_t i0, int64_t i1, int32_t* lane) {
+  const int64_t m = i1 - i0;
+  int32_t most = 0;
+  for (int64_t i = i0; i < i1; ++i) most = std::max(most, count[i]);
+  std::vector<int64_t> start(size_t(most) + 2, 0);  // rows with more neighbours go first
+  for (int64_t i = i0; i < i1; ++i) ++start[most - count[i] + 1];
+  for (size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+  for (int64_t i = i0; i < i1; ++i) lane[start[most - count[i]]++] = static_cast<int32_t>(i);
+  for (int64_t t = m; t % kLanes != 0; ++t) lane[t] = lane[t - t % kLanes];
+}
+
+/// Slot order of one slice: lane r (of rows real ones) holds particle lanes[r],
+/// whose neighbours are row_nbr[row_off[r], row_off[r] + count[r]).
+/// slot[k * kLanes + r] = neighbour k of lane r, or lanes[r] (padding); lanes
+/// past rows are all padding. Returns the slice's width.
+inline int32_t SlotIndices(const int32_t* row_nbr, const int64_t* row_off, const int32_t* count,
+                           int rows, const int32_t* lanes, std::vector<int32_t>& slot) {
   int32_t width = 0;
   for (int r = 0; r < rows; ++r) width = std::max(width, count[r]);
   slot.resize(size_t(kLanes) * width);
-  int64_t offset = 0;
   for (int r = 0; r < kLanes; ++r) {
     const int32_t cnt = r < rows ? count[r] : 0;
-    const int32_t pad = r < rows ? first + r : first;
-    for (int32_t k = 0; k < width; ++k)
-      slot[size_t(kLanes) * k + r] = k < cnt ? row_nbr[offset + k] : pad;
-    offset += cnt;
+    const int32_t* row = r < rows ? row_nbr + row_off[r] : nullptr;
+    for (int32_t k = 0; k < width; ++k) slot[size_t(kLanes) * k + r] = k < cnt ? row[k] : lanes[r];
   }
   return width;
 }
