@@ -371,7 +371,6 @@ double VolumeM3(const FluidModel& model, const FluidState& state) {
 namespace {
 
 using detail::Contact;
-using detail::WallTerm;
 using detail::GatherLanes;
 using detail::kLanes;
 using detail::LaneD;
@@ -380,8 +379,8 @@ using detail::NearlySortedSort;
 using detail::NeighbourSlices;
 using detail::SlotIndices;
 using detail::SortedLanes;
+using detail::WallTerm;
 using detail::Workspace;
-
 
 struct Poses {
   std::vector<Eigen::Isometry3d> X_W_body;
