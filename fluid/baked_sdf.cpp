@@ -37,7 +37,7 @@ BakedSdf::BakedSdf(const RigidBoundaryDesc& desc, double spacing, int threads)
           const Eigen::Vector3d g(f(p + Eigen::Vector3d(e, 0, 0)) - f(p - Eigen::Vector3d(e, 0, 0)),
                                   f(p + Eigen::Vector3d(0, e, 0)) - f(p - Eigen::Vector3d(0, e, 0)),
                                   f(p + Eigen::Vector3d(0, 0, e)) - f(p - Eigen::Vector3d(0, 0, e)));
-          float* d = &data[4 * ((size_t(k) * ny + j) * nx + i)];
+          float* d = &data[4 * Node(i, j, k)];
           d[0] = static_cast<float>(f(p));
           d[1] = static_cast<float>(g.x() / (2 * e));
           d[2] = static_cast<float>(g.y() / (2 * e));
@@ -86,7 +86,7 @@ void BakedSdf::BakeVolumeDistance(double h, double shift, double scale,
     for (int k = k0; k < k1; ++k)
       for (int j = 0; j < ny; ++j)
         for (int i = 0; i < nx; ++i) {
-          const size_t idx = (size_t(k) * ny + j) * nx + i;
+          const size_t idx = Node(i, j, k);
           const double d = data[4 * idx];
           if (std::abs(d) >= h + 2.0 * dx) continue;
           const Eigen::Vector3d p = lo + dx * Eigen::Vector3d(i, j, k);
@@ -121,12 +121,12 @@ void BakedSdf::BakeVolumeDistance(double h, double shift, double scale,
   corr.assign(4 * c.size(), 0.0f);
   auto at = [&](int i, int j, int k) {
     i = std::clamp(i, 0, nx - 1); j = std::clamp(j, 0, ny - 1); k = std::clamp(k, 0, nz - 1);
-    return double(c[(size_t(k) * ny + j) * nx + i]);
+    return double(c[Node(i, j, k)]);
   };
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
-        float* o = &corr[4 * ((size_t(k) * ny + j) * nx + i)];
+        float* o = &corr[4 * Node(i, j, k)];
         o[0] = static_cast<float>(at(i, j, k));
         o[1] = static_cast<float>((at(i + 1, j, k) - at(i - 1, j, k)) / (2 * dx));
         o[2] = static_cast<float>((at(i, j + 1, k) - at(i, j - 1, k)) / (2 * dx));
@@ -134,20 +134,26 @@ void BakedSdf::BakeVolumeDistance(double h, double shift, double scale,
       }
 }
 
+Eigen::Vector3d BakedSdf::Cell(const Eigen::Vector3d& c, int* i, int* j, int* k) const {
+  const Eigen::Vector3d u = (c - lo) / dx;
+  *i = std::clamp(static_cast<int>(u.x()), 0, nx - 2);
+  *j = std::clamp(static_cast<int>(u.y()), 0, ny - 2);
+  *k = std::clamp(static_cast<int>(u.z()), 0, nz - 2);
+  return u;
+}
+
 double BakedSdf::VolumeDistance(const Eigen::Vector3d& p_B, Eigen::Vector3d* grad_B) const {
   if (corr.empty()) return Distance(p_B, grad_B);
   const Eigen::Vector3d c = p_B.cwiseMax(lo).cwiseMin(hi);
-  const Eigen::Vector3d u = (c - lo) / dx;
-  const int i = std::clamp(static_cast<int>(u.x()), 0, nx - 2);
-  const int j = std::clamp(static_cast<int>(u.y()), 0, ny - 2);
-  const int k = std::clamp(static_cast<int>(u.z()), 0, nz - 2);
+  int i, j, k;
+  const Eigen::Vector3d u = Cell(c, &i, &j, &k);
   const double fx = u.x() - i, fy = u.y() - j, fz = u.z() - k;
   double acc[4] = {0, 0, 0, 0};
   for (int dk = 0; dk < 2; ++dk)
     for (int dj = 0; dj < 2; ++dj)
       for (int di = 0; di < 2; ++di) {
         const double w = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz);
-        const float* d = &corr[4 * ((size_t(k + dk) * ny + (j + dj)) * nx + (i + di))];
+        const float* d = &corr[4 * Node(i + di, j + dj, k + dk)];
         for (int q = 0; q < 4; ++q) acc[q] += w * d[q];
       }
   const double outside = (p_B - c).norm();
@@ -157,13 +163,11 @@ double BakedSdf::VolumeDistance(const Eigen::Vector3d& p_B, Eigen::Vector3d* gra
 }
 
 void BakedSdf::Prefetch(const Eigen::Vector3d& p_B) const {
-  const Eigen::Vector3d u = (p_B.cwiseMax(lo).cwiseMin(hi) - lo) / dx;
-  const int i = std::clamp(static_cast<int>(u.x()), 0, nx - 2);
-  const int j = std::clamp(static_cast<int>(u.y()), 0, ny - 2);
-  const int k = std::clamp(static_cast<int>(u.z()), 0, nz - 2);
+  int i, j, k;
+  Cell(p_B.cwiseMax(lo).cwiseMin(hi), &i, &j, &k);
   for (int dk = 0; dk < 2; ++dk)
     for (int dj = 0; dj < 2; ++dj) {
-      const size_t node = (size_t(k + dk) * ny + (j + dj)) * nx + i;  // and node + 1
+      const size_t node = Node(i, j + dj, k + dk);  // and node + 1
       __builtin_prefetch(&data[4 * node]);
       __builtin_prefetch(&data[4 * node + 7]);
       if (!corr.empty()) {
@@ -176,18 +180,15 @@ void BakedSdf::Prefetch(const Eigen::Vector3d& p_B) const {
 double BakedSdf::Distance(const Eigen::Vector3d& p_B, Eigen::Vector3d* n_B) const {
   const Eigen::Vector3d c = p_B.cwiseMax(lo).cwiseMin(hi);
   const double outside = (p_B - c).norm();
-  const Eigen::Vector3d u = (c - lo) / dx;
-  int i = std::min(static_cast<int>(u.x()), nx - 2);
-  int j = std::min(static_cast<int>(u.y()), ny - 2);
-  int k = std::min(static_cast<int>(u.z()), nz - 2);
-  i = std::max(i, 0); j = std::max(j, 0); k = std::max(k, 0);
+  int i, j, k;
+  const Eigen::Vector3d u = Cell(c, &i, &j, &k);
   const double fx = u.x() - i, fy = u.y() - j, fz = u.z() - k;
   double acc[4] = {0, 0, 0, 0};
   for (int dk = 0; dk < 2; ++dk)
     for (int dj = 0; dj < 2; ++dj)
       for (int di = 0; di < 2; ++di) {
         const double w = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz);
-        const float* d = &data[4 * ((size_t(k + dk) * ny + (j + dj)) * nx + (i + di))];
+        const float* d = &data[4 * Node(i + di, j + dj, k + dk)];
         for (int q = 0; q < 4; ++q) acc[q] += w * d[q];
       }
   if (n_B) {

@@ -37,6 +37,12 @@ struct BakedSdf {
   /// Trilinear d_eff (m) and its gradient, body frame; the plain distance without a bake.
   double VolumeDistance(const Eigen::Vector3d& p_B, Eigen::Vector3d* grad_B) const;
   std::vector<float> corr;  // per node: d_eff, gradient x, y, z
+
+ private:
+  size_t Node(int i, int j, int k) const { return (size_t(k) * ny + j) * nx + i; }
+  /// The grid cell (i, j, k: its lowest node) of a point c inside the box, and c in
+  /// node units: what Distance, VolumeDistance and Prefetch all look up.
+  Eigen::Vector3d Cell(const Eigen::Vector3d& c, int* i, int* j, int* k) const;
 };
 
 }  // namespace ctcr::fluid::detail

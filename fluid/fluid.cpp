@@ -834,19 +834,20 @@ void Solver::Contacts(const Poses& poses) {
   const bool have_lb = int64_t(w.body_lb.size()) == n;
   // A capsule adds a contact only for d + wall_shift < h.
   const CapsuleCull cull(poses.capsules, h_ - m_.wall_shift_);
+  // Out of every body's reach by its carried bound: no body query.
+  auto far = [&](int64_t i) { return have_lb && w.body_lb[i] + m_.wall_shift_ >= h_; };
   For([&](int64_t i0, int64_t i1, int64_t) {
     for (int64_t i = i0; i < i1; ++i) {
       // The grid nodes of a particle kPrefetchAhead on, loading while this one runs.
       const int64_t ia = i + kPrefetchAhead;
-      if (ia < i1 && !(have_lb && w.body_lb[ia] + m_.wall_shift_ >= h_))
+      if (ia < i1 && !far(ia))
         for (int b = 0; b < nb; ++b)
           m_.bodies_[b]->Prefetch(poses.X_body_W[b] * Eigen::Vector3d(s_.x[ia], s_.y[ia], s_.z[ia]));
       const Eigen::Vector3d p(s_.x[i], s_.y[i], s_.z[i]);
       int nc = 0;
       double dmin = std::numeric_limits<double>::infinity();
-      // Out of every body's reach by its carried bound: no query, keep the bound.
-      const bool far = have_lb && w.body_lb[i] + m_.wall_shift_ >= h_;
-      if (far) dmin = w.body_lb[i];
+      const bool far_i = far(i);
+      if (far_i) dmin = w.body_lb[i];  // keep the bound
       // d: distance (adhesion, normal); dv, gv_W: volume distance and its gradient.
       auto add = [&](double d, const Eigen::Vector3d& n_W, const Eigen::Vector3d& v_b, int id,
                      double dv, const Eigen::Vector3d& gv_W) {
@@ -868,7 +869,7 @@ void Solver::Contacts(const Poses& poses) {
                      &c.hydro_n);
         c.id = id;
       };
-      for (int b = 0; b < nb && !far; ++b) {
+      for (int b = 0; b < nb && !far_i; ++b) {
         Eigen::Vector3d n_B;
         const Eigen::Vector3d p_B = poses.X_body_W[b] * p;
         const double d = m_.BodyDistance(b, p_B, &n_B);
