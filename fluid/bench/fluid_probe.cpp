@@ -9,12 +9,12 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <cstdlib>
 #include <numbers>
 #include <string>
 
 #include "fluid/bench/bench_scenes.h"
+#include "fluid/state_digest.h"
 
 namespace {
 using namespace ctcr::fluid;
@@ -144,17 +144,7 @@ int main(int argc, char** argv) {
       blk_iters = blk_subs = 0;
     }
   }
-  // FNV-1a over the final positions and velocities: equal digests = bit-identical
-  // runs, to check that an optimisation changed no result.
-  uint64_t digest = 1469598103934665603ull;
-  for (const auto* col : {&sc.state.x, &sc.state.y, &sc.state.z, &sc.state.vx, &sc.state.vy,
-                          &sc.state.vz})
-    for (double v : *col) {
-      uint64_t bits;
-      std::memcpy(&bits, &v, sizeof bits);
-      digest = (digest ^ bits) * 1099511628211ull;
-    }
-  std::printf("state digest %016llx (%lld particles)\n", static_cast<unsigned long long>(digest),
+  std::printf("state digest %016llx (%lld particles)\n", static_cast<unsigned long long>(StateDigest(sc.state)),
               static_cast<long long>(sc.state.size()));
   double load[3];
   LoadAverage(load);

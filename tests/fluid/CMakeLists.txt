@@ -1,8 +1,7 @@
 # Fluid tests: kernels (unit), physics regressions (small, default) and a slow dam break.
 add_project_test(test_kernels SOURCES test_kernels.cpp LIBS ctcr::fluid LABELS unit)
 add_project_test(test_neighbour_slices SOURCES test_neighbour_slices.cpp LIBS ctcr::fluid LABELS unit)
-# Its sums compare term order; with contraction one loop may get FMAs and the other not.
-target_compile_options(test_neighbour_slices PRIVATE -ffp-contract=off -Wno-psabi)
+target_compile_options(test_neighbour_slices PRIVATE -Wno-psabi)
 add_project_test(test_nearly_sorted SOURCES test_nearly_sorted.cpp LIBS ctcr::fluid LABELS unit)
 add_project_test(test_thread_pool SOURCES test_thread_pool.cpp LIBS ctcr::fluid LABELS unit TIMEOUT 120)
 foreach(t hydrostatic closed_box sink moving_boundary determinism)

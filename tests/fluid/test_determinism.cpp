@@ -1,6 +1,9 @@
-// Same input, any thread count: bit-identical state.
+// Same input, any thread count, any machine: bit-identical state.
 #include <gtest/gtest.h>
 
+#include <cstdint>
+
+#include "fluid/state_digest.h"
 #include "tests/fluid/fluid_test_util.h"
 
 namespace ctcr::fluid {
@@ -31,6 +34,19 @@ TEST(Determinism, BitIdenticalWithOneAndTwoThreads) {
   EXPECT_EQ(a.vy, b.vy);
   EXPECT_EQ(a.vz, b.vz);
   EXPECT_EQ(a.pressure_pa, b.pressure_pa);
+}
+
+// The build pins the instruction set and turns multiply-add contraction off
+// (cmake/ProjectOptions.cmake), so this state is the same on every x86-64 machine;
+// under -march=native it was not (fluid README, "Reproducible on every machine").
+// Recorded at the commit that pinned the build. A change that alters results on
+// purpose records the new digest here, and reruns the reference tables
+// (experiments/reference/), which this digest stands for.
+constexpr uint64_t kBoxDigest = 0xf319ab4f401533f2ull;
+
+TEST(Determinism, SameStateOnEveryMachine) {
+  const uint64_t digest = StateDigest(RunWithThreads(2));
+  EXPECT_EQ(digest, kBoxDigest) << std::hex << "digest 0x" << digest;
 }
 
 }  // namespace
