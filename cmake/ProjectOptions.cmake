@@ -19,6 +19,9 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
   add_compile_options(-march=x86-64-v3 -mtune=generic)  # AVX2 + FMA: Haswell, Zen 1 and later
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# What, besides the sources, decides the floating-point results. Caches of computed
+# data (the IK lookup table) are keyed by it, so one build never reads another's.
+set(CTCR_BUILD_ID "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_SYSTEM_PROCESSOR} native=${CTCR_NATIVE}")
 
 if(CTCR_SANITIZE)
   message(STATUS "Sanitizers: ${CTCR_SANITIZE}")

@@ -12,6 +12,7 @@
 #include <numeric>
 #include <random>
 #include <stdexcept>
+#include <string_view>
 
 #include "robot/joint_limits.h"
 #include "robot/kinematics.h"
@@ -61,7 +62,9 @@ bool Better(double c, int k, double best_c, int best_k) {
 std::uint64_t LookupTable::Key(const CtcrModel& model, const LookupTableConfig& cfg) {
   std::uint64_t h = model.ParamHash();
   const std::uint64_t parts[3] = {static_cast<std::uint64_t>(cfg.num_samples), cfg.seed, kFormatVersion};
-  return Fnv1a(parts, sizeof parts, h);
+  // Another build (compiler, instruction set) computes other last bits: its file is not ours.
+  const std::string_view build = CTCR_BUILD_ID;
+  return Fnv1a(build.data(), build.size(), Fnv1a(parts, sizeof parts, h));
 }
 
 LookupTable LookupTable::Build(const CtcrModel& model, const LookupTableConfig& cfg) {

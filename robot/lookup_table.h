@@ -87,7 +87,8 @@ class LookupTable {
   std::uint64_t key() const { return key_; }
   const LookupTableConfig& config() const { return cfg_; }
 
-  /// Cache key: model.ParamHash() combined with the sampling parameters.
+  /// Cache key: model.ParamHash() combined with the sampling parameters and the build
+  /// (compiler, instruction set), which decides the samples' last bits.
   static std::uint64_t Key(const CtcrModel& model, const LookupTableConfig& cfg);
 
  private:
