@@ -5,7 +5,7 @@
 # another CPU (fluid_probe digests differ between -mtune=znver3 and generic; with
 # -ffp-contract=off they agree for -march=x86-64, x86-64-v3 and native). So: one
 # instruction set for every x86-64 build, generic tuning, and no contraction.
-option(CTCR_NATIVE "Build for this CPU (-march=native): AVX-512 paths where the CPU has them; records may differ from the pinned build's" OFF)
+option(CTCR_NATIVE "Build for this CPU (-march=native); records may differ from the pinned build's" OFF)
 set(CTCR_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter
