@@ -2,7 +2,10 @@
 #   make run    installs what is missing, builds Release into build/, runs the main job
 #   make test   the same set-up, then the whole default test suite
 # SANITIZE=address,undefined builds into build-san/ with those sanitizers.
+# NATIVE=ON builds for this CPU (-march=native); the default pins the instruction set,
+# so results match the reference tables on every machine (README).
 SANITIZE ?=
+NATIVE ?= OFF
 ifeq ($(SANITIZE),)
 BUILD ?= build
 BUILD_TYPE ?= Release
@@ -22,7 +25,7 @@ deps:
 	@bash tools/bootstrap.sh
 
 configure: deps
-	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DCTCR_SANITIZE=$(SANITIZE) >/dev/null
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DCTCR_SANITIZE=$(SANITIZE) -DCTCR_NATIVE=$(NATIVE) >/dev/null
 
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
