@@ -9,6 +9,7 @@
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -51,6 +52,18 @@ std::string UtcNow() {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
   return buf;
+}
+
+// The processor's name, from /proc/cpuinfo ("" elsewhere): with the build it says
+// which machine a run's wall times and records come from.
+std::string CpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      return colon == std::string::npos ? "" : line.substr(line.find_first_not_of(" \t", colon + 1));
+    }
+  return "";
 }
 
 int Spawn(const std::vector<std::string>& args, std::ostream& err) {
@@ -170,6 +183,8 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
                              {"failed", res.failed},
                              {"jobs", req.jobs},
                              {"shard", run_sel.shard},
+                             {"build", CTCR_BUILD_ID},
+                             {"cpu", CpuModel()},
                              {"wall_s", res.wall_s}};
       WriteFileAtomic((fs::path(req.out_dir) / "run.json").string(), info.dump(1) + "\n");
       WriteFileAtomic((fs::path(req.out_dir) / "report.txt").string(), FormatReport(records));

@@ -58,7 +58,9 @@ TEST(Cli, RunSelectionAndShardsThenReport) {
       << cli.err.str();
   EXPECT_EQ(cli.calls.calls, 10);
   EXPECT_EQ(LoadRecords(d.path()).size(), 10u);
-  EXPECT_TRUE(std::filesystem::exists(d / "run.json"));
+  const std::string info = ReadFile(d / "run.json");
+  EXPECT_NE(info.find("native="), std::string::npos) << "run.json names the build: " << info;
+  EXPECT_NE(info.find("\"cpu\""), std::string::npos) << info;
   EXPECT_TRUE(std::filesystem::exists(d / "report.txt"));
   EXPECT_NE(cli.out.str().find("Two Spheres"), std::string::npos) << "table covers both shards";
 
