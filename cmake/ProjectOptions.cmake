@@ -21,7 +21,9 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 # What, besides the sources, decides the floating-point results. Caches of computed
 # data (the IK lookup table) are keyed by it, so one build never reads another's.
+# run.json names it too.
 set(CTCR_BUILD_ID "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_SYSTEM_PROCESSOR} native=${CTCR_NATIVE}")
+add_compile_definitions(CTCR_BUILD_ID="${CTCR_BUILD_ID}")
 
 if(CTCR_SANITIZE)
   message(STATUS "Sanitizers: ${CTCR_SANITIZE}")

@@ -12,8 +12,6 @@ target_link_libraries(ctcr_experiments_core
   PUBLIC ctcr::config Threads::Threads
          Eigen3::Eigen  # trial_config.h reaches robot/engine/controller config headers
   PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
-set_source_files_properties(cli.cpp PROPERTIES
-  COMPILE_DEFINITIONS "CTCR_BUILD_ID=\"${CTCR_BUILD_ID}\"")  # written to run.json
 
 add_executable(ctcr-suction main.cpp trial.cpp)
 target_link_libraries(ctcr-suction PRIVATE ctcr::engine ctcr::controller)

@@ -10,7 +10,8 @@
 
 namespace ctcr::fluid {
 
-/// FNV-1a (64 bit) over the bits of x, y, z, vx, vy, vz, in particle order.
+/// FNV-1a (64 bit) taken a double at a time, not a byte: over the bits of x, y, z,
+/// vx, vy, vz, in particle order.
 inline uint64_t StateDigest(const FluidState& state) {
   uint64_t digest = 1469598103934665603ull;
   for (const auto* col : {&state.x, &state.y, &state.z, &state.vx, &state.vy, &state.vz})

@@ -12,8 +12,6 @@ add_library(ctcr_robot STATIC
 add_library(ctcr::robot ALIAS ctcr_robot)
 target_include_directories(ctcr_robot PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctcr_robot PUBLIC Eigen3::Eigen)
-set_source_files_properties(lookup_table.cpp PROPERTIES
-  COMPILE_DEFINITIONS "CTCR_BUILD_ID=\"${CTCR_BUILD_ID}\"")  # in the table cache's key
 
 # Row parsing and the run loop of ctcr_fk, a library so the tests can call it.
 add_library(ctcr_robot_tools STATIC tools/fk_rows.cpp)
