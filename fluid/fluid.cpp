@@ -482,14 +482,15 @@ __attribute__((target("avx512f,avx512vl"))) int64_t RunNeighboursAvx512(
     int64_t len, double xi, double yi, double zi, const double* __restrict x,
     const double* __restrict y, const double* __restrict z, double h2, int32_t j0,
     int64_t skip, int32_t* __restrict out) {
+  using Vec8 = double __attribute__((vector_size(64)));
   int64_t m = 0;
   const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   for (int64_t t = 0; t < len; t += 8) {
     const __mmask8 valid = len - t >= 8 ? __mmask8(0xFF) : __mmask8((1u << (len - t)) - 1);
-    const LaneD dx = xi - LaneD(_mm512_maskz_loadu_pd(valid, x + t));
-    const LaneD dy = yi - LaneD(_mm512_maskz_loadu_pd(valid, y + t));
-    const LaneD dz = zi - LaneD(_mm512_maskz_loadu_pd(valid, z + t));
-    const LaneD d2 = dx * dx + dy * dy + dz * dz;  // as the portable form
+    const Vec8 dx = xi - Vec8(_mm512_maskz_loadu_pd(valid, x + t));
+    const Vec8 dy = yi - Vec8(_mm512_maskz_loadu_pd(valid, y + t));
+    const Vec8 dz = zi - Vec8(_mm512_maskz_loadu_pd(valid, z + t));
+    const Vec8 d2 = dx * dx + dy * dy + dz * dz;  // as the portable form
     __mmask8 k = _mm512_mask_cmp_pd_mask(valid, __m512d(d2), _mm512_set1_pd(h2), _CMP_LT_OQ);
     if (skip >= t && skip < t + 8) k &= __mmask8(~(1u << (skip - t)));  // not its own
     const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(j0 + int32_t(t)), step);

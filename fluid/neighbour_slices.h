@@ -25,27 +25,51 @@ namespace ctcr::fluid::detail {
 
 inline constexpr int kLanes = 8;
 
-// One value per lane, as a compiler vector (GCC and Clang vector extensions). A
-// sweep keeps its lane sums in these: as arrays of kLanes, GCC kept them in memory
-// and loaded and stored them at every slice row.
-using LaneD = double __attribute__((vector_size(8 * kLanes)));
-using LaneF = float __attribute__((vector_size(4 * kLanes)));
+// One value per lane, as two compiler vectors of four lanes (GCC and Clang vector
+// extensions), each an AVX2 register of the x86-64-v3 build. A sweep keeps its lane
+// sums in these: as arrays of kLanes, GCC kept them in memory and loaded and stored
+// them at every slice row; as one 8-wide vector, wider than the build's registers,
+// it still did, through the integer registers (perf: 10% of J^T x on two stores).
+// The arithmetic is lane by lane, so the lane width leaves every sum unchanged.
+using QuadD = double __attribute__((vector_size(8 * kLanes / 2)));
+using QuadF = float __attribute__((vector_size(4 * kLanes / 2)));
+struct LaneD {
+  QuadD lo, hi;  // lanes [0, kLanes / 2), [kLanes / 2, kLanes)
+  double operator[](int r) const { return r < kLanes / 2 ? lo[r] : hi[r - kLanes / 2]; }
+  LaneD& operator+=(const LaneD& b) {
+    lo += b.lo;
+    hi += b.hi;
+    return *this;
+  }
+};
+// Lane by lane, and with a scalar on either side (broadcast).
+#define CTCR_LANE_OPERATOR(op)                                                                \
+  inline LaneD operator op(const LaneD& a, const LaneD& b) { return {a.lo op b.lo, a.hi op b.hi}; } \
+  inline LaneD operator op(const LaneD& a, double b) { return {a.lo op b, a.hi op b}; }       \
+  inline LaneD operator op(double a, const LaneD& b) { return {a op b.lo, a op b.hi}; }
+CTCR_LANE_OPERATOR(+)
+CTCR_LANE_OPERATOR(-)
+CTCR_LANE_OPERATOR(*)
+CTCR_LANE_OPERATOR(/)
+#undef CTCR_LANE_OPERATOR
 
 inline LaneD LoadLanes(const double* p) {
   LaneD v;
-  std::memcpy(&v, p, sizeof v);
+  std::memcpy(&v.lo, p, sizeof v.lo);
+  std::memcpy(&v.hi, p + kLanes / 2, sizeof v.hi);
   return v;
 }
 inline LaneD LoadLanes(const float* p) {
-  LaneF v;
-  std::memcpy(&v, p, sizeof v);
-  return __builtin_convertvector(v, LaneD);
+  QuadF lo, hi;
+  std::memcpy(&lo, p, sizeof lo);
+  std::memcpy(&hi, p + kLanes / 2, sizeof hi);
+  return {__builtin_convertvector(lo, QuadD), __builtin_convertvector(hi, QuadD)};
 }
 /// base[idx[r]] in lane r.
 inline LaneD GatherLanes(const double* base, const int32_t* idx) {
   static_assert(kLanes == 8);
-  return LaneD{base[idx[0]], base[idx[1]], base[idx[2]], base[idx[3]],
-               base[idx[4]], base[idx[5]], base[idx[6]], base[idx[7]]};
+  return {QuadD{base[idx[0]], base[idx[1]], base[idx[2]], base[idx[3]]},
+          QuadD{base[idx[4]], base[idx[5]], base[idx[6]], base[idx[7]]}};
 }
 
 struct NeighbourSlices {
