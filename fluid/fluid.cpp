@@ -377,6 +377,7 @@ using detail::LaneD;
 using detail::LoadLanes;
 using detail::NearlySortedSort;
 using detail::NeighbourSlices;
+using detail::QuadD;
 using detail::SlotIndices;
 using detail::SortedLanes;
 using detail::WallTerm;
@@ -420,24 +421,37 @@ class CapsuleCull {
 struct PairKernelConstants {
   double inv_h, kw, l_h, l_h2;
 };
+// m: a multiple of kLanes / 2 (the slots of whole slices). Written in lane vectors:
+// as a scalar loop GCC did not vectorise it (it may not run the piece the branch on q
+// skips, since an operation there could trap) and the branch was unpredictable. Each
+// lane forms the scalar loop's operations, so the values are the same.
 void PairKernels(int64_t m, const double* __restrict cdx, const double* __restrict cdy,
                  const double* __restrict cdz, const PairKernelConstants& c,
                  double* __restrict out_w, double* __restrict out_gx,
                  double* __restrict out_gy, double* __restrict out_gz) {
+  constexpr int kQuad = kLanes / 2;
   const double inv_h = c.inv_h, kw = c.kw, l_h = c.l_h, l_h2 = c.l_h2;
-  for (int64_t t = 0; t < m; ++t) {
-    const double dx = cdx[t], dy = cdy[t], dz = cdz[t];
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double rr = std::sqrt(r2);
-    const double q = rr * inv_h;
-    const double a = 1.0 - q;
-    const bool inner = q <= 0.5;
+  const QuadD one = QuadD{} + 1.0;
+  auto load = [](const double* p) {
+    QuadD v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  auto store = [](double* p, const QuadD& v) { std::memcpy(p, &v, sizeof v); };
+  for (int64_t t = 0; t < m; t += kQuad) {
+    const QuadD dx = load(cdx + t), dy = load(cdy + t), dz = load(cdz + t);
+    const QuadD r2 = dx * dx + dy * dy + dz * dz;
+    QuadD rr;
+    for (int l = 0; l < kQuad; ++l) rr[l] = std::sqrt(r2[l]);
+    const QuadD q = rr * inv_h;
+    const QuadD a = 1.0 - q;
+    const auto inner = q <= 0.5;
     // Cubic spline: dW/dr / r and W, inner (q <= 1/2) and outer pieces.
-    const double f = inner ? l_h2 * (3.0 * q - 2.0) : -l_h * a * a / (rr > 0.0 ? rr : 1.0);
-    out_w[t] = inner ? kw * (6.0 * q * q * (q - 1.0) + 1.0) : 2.0 * kw * a * a * a;
-    out_gx[t] = f * dx;
-    out_gy[t] = f * dy;
-    out_gz[t] = f * dz;
+    const QuadD f = inner ? l_h2 * (3.0 * q - 2.0) : -l_h * a * a / (rr > 0.0 ? rr : one);
+    store(out_w + t, inner ? kw * (6.0 * q * q * (q - 1.0) + 1.0) : 2.0 * kw * a * a * a);
+    store(out_gx + t, f * dx);
+    store(out_gy + t, f * dy);
+    store(out_gz + t, f * dz);
   }
 }
 
