@@ -24,13 +24,11 @@
 #include <numbers>
 #include <stdexcept>
 
-#if defined(__x86_64__)
-#include <immintrin.h>  // the AVX-512 neighbour compaction, chosen at run time
-#endif
 
 #include "fluid/baked_sdf.h"
 #include "fluid/kernels.h"
 #include "fluid/nearly_sorted.h"
+#include "fluid/neighbour_runs.h"
 #include "fluid/neighbour_slices.h"
 #include "fluid/thread_pool.h"
 
@@ -377,6 +375,7 @@ using detail::LaneD;
 using detail::LoadLanes;
 using detail::NearlySortedSort;
 using detail::NeighbourSlices;
+using detail::RunNeighbours;
 using detail::QuadD;
 using detail::SlotIndices;
 using detail::SortedLanes;
@@ -464,74 +463,6 @@ int64_t AdvanceToKey(const std::vector<uint64_t>& keys, int64_t from, uint64_t k
   for (int step = 0; step < 4; ++step, ++from)
     if (from == size || keys[from] >= key) return from;
   return std::lower_bound(keys.begin() + from, keys.end(), key) - keys.begin();
-}
-
-// The particles of a contiguous run [j0, j0 + len) nearer than sqrt(h2) to
-// (xi, yi, zi), but the one at run position skip: their indices in order, into
-// out (room for len + 8). Returns how many. r2: room for len distances.
-int64_t RunNeighboursPortable(int64_t len, double xi, double yi, double zi,
-                              const double* __restrict x, const double* __restrict y,
-                              const double* __restrict z, double h2, int32_t j0, int64_t skip,
-                              double* __restrict r2, int32_t* __restrict out) {
-  int64_t m = 0;
-  for (int64_t t = 0; t < len; ++t) {  // vectorised
-    const double dx = xi - x[t], dy = yi - y[t], dz = zi - z[t];
-    r2[t] = dx * dx + dy * dy + dz * dz;
-  }
-  if (skip >= 0 && skip < len) r2[skip] = h2;  // not its own neighbour
-  for (int64_t t = 0; t < len; ++t) {  // branch-free: store always, advance when it is a neighbour
-    out[m] = j0 + static_cast<int32_t>(t);
-    m += r2[t] < h2;
-  }
-  return m;
-}
-
-#if defined(__x86_64__)
-// The same with AVX-512, 8 candidates at a time, the last ones masked: distances,
-// test, and a compress of the indices into a register, one store (the memory form is
-// microcoded). Runs hold ~24 particles, so a scalar tail cost as much as the vector
-// part. The distances are the portable form's operations (no contraction), and the
-// compress keeps the order, so the lists, and every result, are the same.
-__attribute__((target("avx512f,avx512vl"))) int64_t RunNeighboursAvx512(
-    int64_t len, double xi, double yi, double zi, const double* __restrict x,
-    const double* __restrict y, const double* __restrict z, double h2, int32_t j0,
-    int64_t skip, int32_t* __restrict out) {
-  using Vec8 = double __attribute__((vector_size(64)));
-  int64_t m = 0;
-  const __m256i step = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  for (int64_t t = 0; t < len; t += 8) {
-    const __mmask8 valid = len - t >= 8 ? __mmask8(0xFF) : __mmask8((1u << (len - t)) - 1);
-    const Vec8 dx = xi - Vec8(_mm512_maskz_loadu_pd(valid, x + t));
-    const Vec8 dy = yi - Vec8(_mm512_maskz_loadu_pd(valid, y + t));
-    const Vec8 dz = zi - Vec8(_mm512_maskz_loadu_pd(valid, z + t));
-    const Vec8 d2 = dx * dx + dy * dy + dz * dz;  // as the portable form
-    __mmask8 k = _mm512_mask_cmp_pd_mask(valid, __m512d(d2), _mm512_set1_pd(h2), _CMP_LT_OQ);
-    if (skip >= t && skip < t + 8) k &= __mmask8(~(1u << (skip - t)));  // not its own
-    const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(j0 + int32_t(t)), step);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(k, idx));
-    m += __builtin_popcount(k);
-  }
-  return m;
-}
-#endif
-
-// Whether this CPU runs RunNeighboursAvx512 (the build itself targets x86-64-v3).
-bool CpuHasAvx512() {
-#if defined(__x86_64__)
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
-#else
-  return false;
-#endif
-}
-
-int64_t RunNeighbours(bool avx512, int64_t len, double xi, double yi, double zi,
-                      const double* __restrict x, const double* __restrict y,
-                      const double* __restrict z, double h2, int32_t j0, int64_t skip,
-                      double* __restrict r2, int32_t* __restrict out) {
-#if defined(__x86_64__)
-  if (avx512) return RunNeighboursAvx512(len, xi, yi, zi, x, y, z, h2, j0, skip, out);
-#endif
-  return RunNeighboursPortable(len, xi, yi, zi, x, y, z, h2, j0, skip, r2, out);
 }
 
 Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double t) {
@@ -740,7 +671,6 @@ void Solver::SortAndNeighbours() {
   w.nb.slot_of.resize(n);
   const PairKernelConstants kern{1.0 / h_, k_.k, k_.l / h_, k_.l / (h_ * h_)};
   const double h2 = h_ * h_;
-  const bool avx512 = CpuHasAvx512();
   static_assert(kChunk % kLanes == 0, "chunks hold whole slices");
   For([&](int64_t i0, int64_t i1, int64_t c) {
     // Pass 1: each row's neighbours (in cand, at off), the lanes, and each slice's
@@ -778,7 +708,7 @@ void Solver::SortAndNeighbours() {
         const int64_t j0 = ranges[r][0], len = ranges[r][1] - j0;
         if (int64_t(r2_run.size()) < len) r2_run.resize(len);
         if (int64_t(cand.size()) < m + len + 8) cand.resize(2 * (m + len + 8));
-        m += RunNeighbours(avx512, len, xi, yi, zi, &s_.x[j0], &s_.y[j0], &s_.z[j0], h2,
+        m += RunNeighbours(len, xi, yi, zi, &s_.x[j0], &s_.y[j0], &s_.z[j0], h2,
                            static_cast<int32_t>(j0), i - j0, r2_run.data(), cand.data() + m);
       }
       w.nb.count[i] = static_cast<int32_t>(m - off[i - i0]);
