@@ -110,6 +110,11 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
   j["controller_rate_hz"] = r.controller_rate_hz;
   j["state_durations_s"] = json::object();
   for (const auto& [k, v] : r.state_durations_s) j["state_durations_s"][k] = v;
+  j["state_work"] = json::object();
+  for (const auto& [k, v] : r.state_work)
+    j["state_work"][k] = {{"fluid_substeps", v.fluid_substeps},
+                          {"solver_iterations", v.solver_iterations},
+                          {"world_step_wall_s", v.world_step_wall_s}};
   json col = json::array();
   for (const auto& c : r.collisions)
     col.push_back({{"t_start_s", c.t_start_s},
@@ -160,6 +165,13 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
     for (const auto& [k, v] : j.at("state_durations_s").items())
       r.state_durations_s[k] = v.is_null() ? std::numeric_limits<double>::quiet_NaN()
                                            : v.get<double>();
+    if (j.contains("state_work"))  // records before it have none
+      for (const auto& [k, v] : j.at("state_work").items()) {
+        StateWork& w = r.state_work[k];
+        w.fluid_substeps = v.at("fluid_substeps").get<std::int64_t>();
+        w.solver_iterations = v.at("solver_iterations").get<std::int64_t>();
+        w.world_step_wall_s = Num(v, "world_step_wall_s");
+      }
     for (const auto& c : j.at("collisions")) {
       CollisionEvent e;
       e.t_start_s = Num(c, "t_start_s");

@@ -14,6 +14,7 @@ namespace ctcr::experiments {
 namespace {
 
 constexpr double kMmPerM = 1000.0;
+constexpr double kMsPerS = 1000.0;
 
 std::string F(const char* fmt, double a) {
   char buf[64];
@@ -127,6 +128,32 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
   }
   o << Pad("all", w0) << Pad(std::to_string(records.size()), w1) << Pad("", 20)
     << F("%.1f", wall_sum) << "  (with --jobs J, about sum / J of elapsed time)\n";
+
+  // Where the simulated time goes: the fluid's sub-steps per controller state (records
+  // written before this count have none).
+  std::map<std::string, std::pair<double, StateWork>> by_state;  // simulated s, work
+  for (const auto& r : records)
+    for (const auto& [state, work] : r.record.state_work) {
+      auto& [sim_s, sum] = by_state[state];
+      const auto d = r.record.state_durations_s.find(state);
+      if (d != r.record.state_durations_s.end() && std::isfinite(d->second)) sim_s += d->second;
+      sum.fluid_substeps += work.fluid_substeps;
+      sum.solver_iterations += work.solver_iterations;
+      sum.world_step_wall_s += work.world_step_wall_s;
+    }
+  if (!by_state.empty()) {
+    o << "\nWorld steps per controller state, all trials (wall clock as measured)\n"
+      << Pad("state", w0) << Pad("simulated s", 14) << Pad("mean sub-step ms", 18)
+      << Pad("iterations per sub-step", 25) << "world-step wall s per simulated s\n";
+    for (const auto& [state, v] : by_state) {
+      const auto& [sim_s, sum] = v;
+      const double steps = double(sum.fluid_substeps);
+      o << Pad(state, w0) << Pad(F("%.1f", sim_s), 14)
+        << Pad(steps > 0 ? F("%.3f", kMsPerS * sim_s / steps) : "-", 18)
+        << Pad(steps > 0 ? F("%.2f", sum.solver_iterations / steps) : "-", 25)
+        << (sim_s > 0 ? F("%.2f", sum.world_step_wall_s / sim_s) : "-") << "\n";
+    }
+  }
 
   std::map<std::string, int> reasons;
   for (const auto& r : records)

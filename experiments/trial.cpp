@@ -163,7 +163,12 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
       world.SetJointTargets(in_flight.front().second);
       in_flight.pop_front();
     }
+    const auto s0 = Clock::now();
     const engine::WorldStepInfo& info = world.Step();
+    StateWork& work = rec.state_work[state];
+    work.world_step_wall_s += std::chrono::duration<double>(Clock::now() - s0).count();
+    work.fluid_substeps += info.fluid.substeps;
+    work.solver_iterations += info.fluid.solver_iterations;
     rec.state_durations_s[state] += world.dt_s();
     if (info.collision.in_contact)
       rec.max_penetration_m = std::max(rec.max_penetration_m, info.collision.deepest.penetration_m);

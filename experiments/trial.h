@@ -40,6 +40,14 @@ struct TimelineSample {
 };
 
 /// The outcome of one trial (DESIGN.md step 6).
+/// The world's work while the controller was in one state: the fluid's sub-steps
+/// and solver iterations set a trial's cost (fluid/README.md, "Benchmark").
+struct StateWork {
+  std::int64_t fluid_substeps = 0;
+  std::int64_t solver_iterations = 0;  ///< density + divergence, summed over sub-steps
+  double world_step_wall_s = 0.0;      ///< wall-clock time in World::Step (not deterministic)
+};
+
 struct TrialRecord {
   TrialSpec spec;
   std::string status = "failed";  ///< "finished", "timeout" or "failed"
@@ -54,6 +62,7 @@ struct TrialRecord {
   double max_penetration_m = 0.0;
   double controller_rate_hz = 0.0;  ///< measured wall-clock rate of one controller cycle
   std::map<std::string, double> state_durations_s;
+  std::map<std::string, StateWork> state_work;  ///< per controller state, as state_durations_s
   std::vector<CollisionEvent> collisions;
   std::vector<TimelineSample> timeline;
 };

@@ -36,6 +36,10 @@ TrialRecord FakeTrial(const TrialConfig& config, const TrialSpec& spec, const Pr
     s.min_clearance_m = 0.004 * u(rng) - 0.0003;
     r.timeline.push_back(s);
     r.state_durations_s[s.state] += kDecisionDtS;
+    StateWork& work = r.state_work[s.state];
+    work.fluid_substeps += 200 + static_cast<int>(50 * u(rng));  // 0.8-1 ms sub-steps
+    work.solver_iterations += 1500;
+    work.world_step_wall_s += kDecisionDtS * 5.0 * u(rng);
     if (progress) progress({t, s.state, removed});
   }
   const char* tubes[] = {"inner", "middle", "outer"};

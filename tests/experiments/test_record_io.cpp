@@ -39,6 +39,19 @@ TEST(RecordIo, RoundTripIsExactIncludingNaN) {
   EXPECT_EQ(back.record.reason, r.reason);
   EXPECT_EQ(back.record.timeline.back().decision, r.timeline.back().decision);
   EXPECT_EQ(back.wall_s, 1.25);
+  ASSERT_EQ(back.record.state_work.size(), r.state_work.size());
+  EXPECT_EQ(back.record.state_work.at("Suction Liquid").fluid_substeps,
+            r.state_work.at("Suction Liquid").fluid_substeps);
+}
+
+TEST(RecordIo, RecordsWithoutStateWorkStillLoad) {
+  // Records written before the per-state work existed.
+  TrialRecord r = Sample();
+  nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(TrialConfig{}), 1.25));
+  j.erase("state_work");
+  StoredRecord back = RecordFromJson(j.dump(1), "old.json");
+  EXPECT_TRUE(back.record.state_work.empty());
+  EXPECT_EQ(back.record.actions, r.actions);
 }
 
 TEST(RecordIo, RecordsWithoutDecisionsStillLoad) {

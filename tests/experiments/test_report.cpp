@@ -43,6 +43,24 @@ TEST(Report, ComputeSectionSumsTheTrialsWallTimes) {
   EXPECT_NE(t.find("all             3                           350.0"), std::string::npos) << t;
 }
 
+TEST(Report, WorldStepsPerStateGiveMeanSubStepAndWallPerSimulatedSecond) {
+  StoredRecord a = Rec("bowl", 0, 99.0, 20.0), b = Rec("bowl", 1, 98.0, 30.0);
+  a.record.state_durations_s["suction_liquid"] = 2.0;
+  a.record.state_work["suction_liquid"] = {2500, 20000, 10.0};
+  b.record.state_durations_s["suction_liquid"] = 3.0;
+  b.record.state_work["suction_liquid"] = {2500, 15000, 15.0};
+  b.record.state_durations_s["homing"] = 1.0;
+  b.record.state_work["homing"] = {1000, 5000, 2.0};
+  const std::string t = FormatTable2({a, b});
+  // suction: 5 s over 5000 sub-steps = 1 ms, 35000 / 5000 = 7 iterations, 25 s / 5 s.
+  EXPECT_NE(t.find("suction_liquid  5.0           1.000             7.00                     5.00"),
+            std::string::npos) << t;
+  EXPECT_NE(t.find("homing          1.0           1.000             5.00                     2.00"),
+            std::string::npos) << t;
+  EXPECT_EQ(FormatTable2({Rec("bowl", 0, 99.0, 20.0)}).find("World steps per controller state"),
+            std::string::npos) << "no section for records without the counts";
+}
+
 TEST(Report, CollisionAnalysisAggregatesPerScenarioStateAndTube) {
   StoredRecord a = Rec("bowl", 0, 99, 20);
   a.record.collisions = {{1.0, 1.5, 0.0002, "outer", "Homing"},
