@@ -24,7 +24,6 @@
 #include <numbers>
 #include <stdexcept>
 
-
 #include "fluid/baked_sdf.h"
 #include "fluid/kernels.h"
 #include "fluid/nearly_sorted.h"
@@ -375,8 +374,8 @@ using detail::LaneD;
 using detail::LoadLanes;
 using detail::NearlySortedSort;
 using detail::NeighbourSlices;
-using detail::RunNeighbours;
 using detail::QuadD;
+using detail::RunNeighbours;
 using detail::SlotIndices;
 using detail::SortedLanes;
 using detail::WallTerm;
