@@ -13,6 +13,7 @@ import sys
 
 MIN_REMOVED_PERCENT = 95.0  # issue 8: a short coarse Bowl trial removes at least 95%
 WALL_CLOCK_KEYS = ("wall_s", "controller_rate_hz")  # measured, not simulated
+STATE_WALL_CLOCK_KEYS = ("world_step_wall_s",)  # per state in state_work, measured too
 
 
 def run(runner, plan, out, jobs):
@@ -24,6 +25,9 @@ def run(runner, plan, out, jobs):
         r = json.loads(f.read_text())
         for k in WALL_CLOCK_KEYS:
             r.pop(k, None)
+        for work in r.get("state_work", {}).values():
+            for k in STATE_WALL_CLOCK_KEYS:
+                work.pop(k, None)
         records[f.name] = r
     if not records:
         sys.exit(f"FAIL: no trial records in {out}")
