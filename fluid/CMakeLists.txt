@@ -8,9 +8,7 @@ add_library(ctcr::fluid ALIAS ctcr_fluid)
 target_include_directories(ctcr_fluid PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctcr_fluid PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)
 # sqrt without errno, so pair loops can vectorise (results unchanged: sqrt is exact).
-# -Wno-psabi: the lane vectors of neighbour_slices.h (file-local inline helpers) make
-# GCC warn of an ABI change where AVX-512 is off (CTCR_NATIVE=OFF).
-target_compile_options(ctcr_fluid PRIVATE -fno-math-errno -fopenmp-simd -Wno-psabi)
+target_compile_options(ctcr_fluid PRIVATE -fno-math-errno -fopenmp-simd)
 
 add_project_bench(bench_fluid SOURCES bench/bench_fluid.cpp LIBS ctcr::fluid)
 # Stability / cost probe (plain program): chooses dt_max by measurement (README).

@@ -2,8 +2,6 @@
 add_project_test(test_kernels SOURCES test_kernels.cpp LIBS ctcr::fluid LABELS unit)
 add_project_test(test_neighbour_slices SOURCES test_neighbour_slices.cpp LIBS ctcr::fluid LABELS unit)
 add_project_test(test_neighbour_runs SOURCES test_neighbour_runs.cpp LIBS ctcr::fluid LABELS unit)
-target_compile_options(test_neighbour_runs PRIVATE -Wno-psabi)
-target_compile_options(test_neighbour_slices PRIVATE -Wno-psabi)
 add_project_test(test_nearly_sorted SOURCES test_nearly_sorted.cpp LIBS ctcr::fluid LABELS unit)
 add_project_test(test_thread_pool SOURCES test_thread_pool.cpp LIBS ctcr::fluid LABELS unit TIMEOUT 120)
 foreach(t hydrostatic closed_box sink moving_boundary determinism)
