@@ -311,7 +311,6 @@ struct Workspace {
   std::vector<double> tmp;
   // Neighbours (neighbour_slices.h), per-chunk build buffers.
   NeighbourSlices nb;
-  std::vector<std::vector<double>> chunk_r2;  // squared distances to one cell run
   std::vector<std::vector<int32_t>> chunk_cand;  // the chunk's rows, one after the other
   std::vector<std::vector<double>> chunk_pair;
   std::vector<std::vector<int32_t>> chunk_slot;  // one slice's slot indices
@@ -659,7 +658,6 @@ void Solver::SortAndNeighbours() {
     }
   w.cell_start.push_back(n);
 
-  w.chunk_r2.resize(chunks);
   w.chunk_cand.resize(chunks);
   w.chunk_pair.resize(chunks);
   w.chunk_slot.resize(chunks);
@@ -674,7 +672,6 @@ void Solver::SortAndNeighbours() {
   For([&](int64_t i0, int64_t i1, int64_t c) {
     // Pass 1: each row's neighbours (in cand, at off), the lanes, and each slice's
     // slot count.
-    auto& r2_run = w.chunk_r2[c];
     auto& cand = w.chunk_cand[c];
     uint64_t last_key = ~0ull;
     int64_t ranges[9][2];
@@ -705,10 +702,9 @@ void Solver::SortAndNeighbours() {
       off[i - i0] = m;
       for (int r = 0; r < 9; ++r) {
         const int64_t j0 = ranges[r][0], len = ranges[r][1] - j0;
-        if (int64_t(r2_run.size()) < len) r2_run.resize(len);
         if (int64_t(cand.size()) < m + len + 8) cand.resize(2 * (m + len + 8));
         m += RunNeighbours(len, xi, yi, zi, &s_.x[j0], &s_.y[j0], &s_.z[j0], h2,
-                           static_cast<int32_t>(j0), i - j0, r2_run.data(), cand.data() + m);
+                           static_cast<int32_t>(j0), i - j0, cand.data() + m);
       }
       w.nb.count[i] = static_cast<int32_t>(m - off[i - i0]);
     }

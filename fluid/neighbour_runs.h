@@ -15,21 +15,24 @@ namespace ctcr::fluid::detail {
 
 /// The particles of a contiguous run [j0, j0 + len) nearer than sqrt(h2) to
 /// (xi, yi, zi), but the one at run position skip: their indices in order, into
-/// out (room for len + 8). Returns how many. r2: room for len distances.
+/// out (room for len + 8). Returns how many. 8 candidates at a time, as the AVX2 form.
 inline int64_t RunNeighboursPortable(int64_t len, double xi, double yi, double zi,
                                      const double* __restrict x, const double* __restrict y,
                                      const double* __restrict z, double h2, int32_t j0,
-                                     int64_t skip, double* __restrict r2,
-                                     int32_t* __restrict out) {
+                                     int64_t skip, int32_t* __restrict out) {
   int64_t m = 0;
-  for (int64_t t = 0; t < len; ++t) {  // vectorised
-    const double dx = xi - x[t], dy = yi - y[t], dz = zi - z[t];
-    r2[t] = dx * dx + dy * dy + dz * dz;
-  }
-  if (skip >= 0 && skip < len) r2[skip] = h2;  // not its own neighbour
-  for (int64_t t = 0; t < len; ++t) {  // branch-free: store always, advance when it is a neighbour
-    out[m] = j0 + static_cast<int32_t>(t);
-    m += r2[t] < h2;
+  for (int64_t t0 = 0; t0 < len; t0 += 8) {
+    const int64_t n = len - t0 < 8 ? len - t0 : 8;
+    double r2[8];
+    for (int64_t t = 0; t < n; ++t) {  // vectorised
+      const double dx = xi - x[t0 + t], dy = yi - y[t0 + t], dz = zi - z[t0 + t];
+      r2[t] = dx * dx + dy * dy + dz * dz;
+    }
+    if (skip >= t0 && skip < t0 + n) r2[skip - t0] = h2;  // not its own neighbour
+    for (int64_t t = 0; t < n; ++t) {  // branch-free: store always, advance when it is one
+      out[m] = j0 + static_cast<int32_t>(t0 + t);
+      m += r2[t] < h2;
+    }
   }
   return m;
 }
@@ -89,11 +92,11 @@ inline int64_t RunNeighboursAvx2(int64_t len, double xi, double yi, double zi,
 inline int64_t RunNeighbours(int64_t len, double xi, double yi, double zi,
                              const double* __restrict x, const double* __restrict y,
                              const double* __restrict z, double h2, int32_t j0, int64_t skip,
-                             double* __restrict r2, int32_t* __restrict out) {
+                             int32_t* __restrict out) {
 #if defined(__AVX2__)
   return RunNeighboursAvx2(len, xi, yi, zi, x, y, z, h2, j0, skip, out);
 #else
-  return RunNeighboursPortable(len, xi, yi, zi, x, y, z, h2, j0, skip, r2, out);
+  return RunNeighboursPortable(len, xi, yi, zi, x, y, z, h2, j0, skip, out);
 #endif
 }
 

@@ -48,14 +48,12 @@ TEST(NeighbourRuns, EveryRunLengthAndSkipGivesTheCandidatesWithinTheRadiusInOrde
     const Candidates run = RandomRun(len, rng);
     for (int64_t skip : {-5, 0, len / 2, len - 1, len}) {
       const std::vector<int32_t> want = Expected(run, j0, skip);
-      std::vector<double> r2(len);
       std::vector<int32_t> portable(len + 8), fastest(len + 8);
       const int64_t m_portable =
           RunNeighboursPortable(len, 0.0, 0.0, 0.0, run.x.data(), run.y.data(), run.z.data(),
-                                kH * kH, j0, skip, r2.data(), portable.data());
+                                kH * kH, j0, skip, portable.data());
       const int64_t m_fastest = RunNeighbours(len, 0.0, 0.0, 0.0, run.x.data(), run.y.data(),
-                                              run.z.data(), kH * kH, j0, skip, r2.data(),
-                                              fastest.data());
+                                              run.z.data(), kH * kH, j0, skip, fastest.data());
       portable.resize(m_portable);
       fastest.resize(m_fastest);
       EXPECT_EQ(portable, want) << "len " << len << " skip " << skip;
