@@ -113,6 +113,7 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
   j["state_work"] = json::object();
   for (const auto& [k, v] : r.state_work)
     j["state_work"][k] = {{"fluid_substeps", v.fluid_substeps},
+                          {"fluid_particle_substeps", v.fluid_particle_substeps},
                           {"solver_iterations", v.solver_iterations},
                           {"world_step_wall_s", v.world_step_wall_s}};
   json col = json::array();
@@ -170,6 +171,8 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
         StateWork& w = r.state_work[k];
         w.fluid_substeps = v.at("fluid_substeps").get<std::int64_t>();
         w.solver_iterations = v.at("solver_iterations").get<std::int64_t>();
+        if (v.contains("fluid_particle_substeps"))  // records before it have none
+          w.fluid_particle_substeps = v.at("fluid_particle_substeps").get<std::int64_t>();
         w.world_step_wall_s = Num(v, "world_step_wall_s");
       }
     for (const auto& c : j.at("collisions")) {

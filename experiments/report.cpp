@@ -15,6 +15,7 @@ namespace {
 
 constexpr double kMmPerM = 1000.0;
 constexpr double kMsPerS = 1000.0;
+constexpr double kUsPerS = 1.0e6;
 
 std::string F(const char* fmt, double a) {
   char buf[64];
@@ -138,20 +139,26 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
       const auto d = r.record.state_durations_s.find(state);
       if (d != r.record.state_durations_s.end() && std::isfinite(d->second)) sim_s += d->second;
       sum.fluid_substeps += work.fluid_substeps;
+      sum.fluid_particle_substeps += work.fluid_particle_substeps;
       sum.solver_iterations += work.solver_iterations;
       sum.world_step_wall_s += work.world_step_wall_s;
     }
   if (!by_state.empty()) {
     o << "\nWorld steps per controller state, all trials (wall clock as measured)\n"
       << Pad("state", w0) << Pad("simulated s", 14) << Pad("mean sub-step ms", 18)
-      << Pad("iterations per sub-step", 25) << "world-step wall s per simulated s\n";
+      << Pad("iterations per sub-step", 25) << Pad("world-step wall s per simulated s", 35)
+      << "world-step wall us per particle-step\n";
     for (const auto& [state, v] : by_state) {
       const auto& [sim_s, sum] = v;
       const double steps = double(sum.fluid_substeps);
       o << Pad(state, w0) << Pad(F("%.1f", sim_s), 14)
         << Pad(steps > 0 ? F("%.3f", kMsPerS * sim_s / steps) : "-", 18)
         << Pad(steps > 0 ? F("%.2f", sum.solver_iterations / steps) : "-", 25)
-        << (sim_s > 0 ? F("%.2f", sum.world_step_wall_s / sim_s) : "-") << "\n";
+        << Pad(sim_s > 0 ? F("%.2f", sum.world_step_wall_s / sim_s) : "-", 35)
+        << (sum.fluid_particle_substeps > 0  // records before the count have none
+                ? F("%.3f", kUsPerS * sum.world_step_wall_s / double(sum.fluid_particle_substeps))
+                : "-")
+        << "\n";
     }
   }
 

@@ -44,6 +44,7 @@ struct TimelineSample {
 /// and solver iterations set a trial's cost (fluid/README.md, "Benchmark").
 struct StateWork {
   std::int64_t fluid_substeps = 0;
+  std::int64_t fluid_particle_substeps = 0;  ///< particles summed over sub-steps: the work
   std::int64_t solver_iterations = 0;  ///< density + divergence, summed over sub-steps
   double world_step_wall_s = 0.0;      ///< wall-clock time in World::Step (not deterministic)
 };

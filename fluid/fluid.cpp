@@ -1682,6 +1682,7 @@ StepResult Solver::Run() {
     dt = remain / std::max(pieces, 1.0);
     SetPoses((t + dt) / T, &end_);
 
+    res.particle_substeps += N();
     SortAndNeighbours();
     Contacts(start_);
     DensityAndFactor();

@@ -143,6 +143,7 @@ struct StepResult {
   int64_t removed_total = 0;
   int64_t emitted_this_step = 0;
   int substeps = 0;
+  int64_t particle_substeps = 0;       // particles summed over sub-steps (each at its start)
   double mean_dt_s = 0.0;              // s, over this step's sub-steps
   double min_dt_s = 0.0;               // s
   double mean_density_error = 0.0;     // mean max(rho - rho0, 0) / rho0, last sub-step

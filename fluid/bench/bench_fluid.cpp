@@ -1,7 +1,9 @@
 // Fluid benchmark: 3 cm box holding 1.41 mL at 0.5 and 0.25 mm spacing, and a
 // hemispherical bowl (radius 1.3 cm) holding 1.5 mL at 0.5 mm, blood, 2 threads;
 // the bowl again with a tube of 50 capsules dipped 2.6 mm into the liquid, as in a
-// trial's suction (the sink left out, so the particle count stays fixed).
+// trial's suction, once with the sink left out (the particle count stays fixed) and
+// once with the trial's sink drawing at its tip (0.41 mL/s: the suction phase's
+// solver work; 25 steps remove ~0.04 mL of the 1.5).
 // Each benchmark iteration is one engine step of 4 ms (sub-stepped inside).
 // Counters: us_per_particle_step (wall time / particles / fluid sub-steps),
 // cpu_main_us_per_particle_step (the calling thread's CPU time, CLOCK_THREAD_CPUTIME_ID),
@@ -33,28 +35,15 @@ Scene MakeBowl(double spacing, int threads) {
   return bench::MakeBowl(p);
 }
 
-// 50 capsules of 1 mm, radius 0.5 mm, hanging straight down 2 mm off the axis to
-// a tip 9 mm below the rim: 2.6 mm under the 1.5 mL surface.
-std::vector<Capsule> DippedTube() {
-  std::vector<Capsule> tube;
-  constexpr double kTipZ = -9e-3, kLen = 1e-3, kRadius = 0.5e-3, kX = 2e-3;
-  for (int i = 0; i < 50; ++i) {
-    Capsule c;
-    c.a_W = Eigen::Vector3d(kX, 0, kTipZ + (50 - i) * kLen);
-    c.b_W = Eigen::Vector3d(kX, 0, kTipZ + (49 - i) * kLen);
-    c.radius_m = kRadius;
-    tube.push_back(c);
-  }
-  return tube;
-}
-
-void Run(benchmark::State& bs, Scene sc, std::vector<Capsule> capsules = {}) {
+void Run(benchmark::State& bs, Scene sc, std::vector<Capsule> capsules = {},
+         std::vector<Sink> sinks = {}) {
   StepInputs in;
   in.dt_s = 0.004;
   in.capsules = std::move(capsules);
   // Relax the seeded lattice and settle 20 ms first: a fresh pool is not what a trial runs on.
   RelaxSeededState(*sc.model, sc.state, 10);
   for (int i = 0; i < 5; ++i) Step(*sc.model, sc.state, in);
+  in.sinks = std::move(sinks);  // the sink opens on the settled pool
   StepClock clock;
   double sim = 0, particle_steps = 0, dt_sum = 0;
   int64_t subs = 0, iters = 0;
@@ -64,7 +53,7 @@ void Run(benchmark::State& bs, Scene sc, std::vector<Capsule> capsules = {}) {
     subs += r.substeps;
     iters += r.solver_iterations;
     dt_sum += r.mean_dt_s * r.substeps;
-    particle_steps += double(r.particles) * r.substeps;
+    particle_steps += double(r.particle_substeps);
     if (r.status != FluidStatus::kOk) bs.SkipWithError(r.message.c_str());
   }
   bs.counters["particles"] = double(sc.state.size());
@@ -84,9 +73,13 @@ void BM_Box_0p5mm(benchmark::State& s) { Run(s, MakeBox(5e-4, 2)); }
 void BM_Box_0p25mm(benchmark::State& s) { Run(s, MakeBox(2.5e-4, 2)); }
 void BM_Bowl_0p5mm(benchmark::State& s) { Run(s, MakeBowl(5e-4, 2)); }
 void BM_Bowl_0p5mm_Tube(benchmark::State& s) { Run(s, MakeBowl(5e-4, 2), DippedTube()); }
+void BM_Bowl_0p5mm_Suction(benchmark::State& s) {
+  Run(s, MakeBowl(5e-4, 2), DippedTube(), {DippedTubeSink()});
+}
 BENCHMARK(BM_Box_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm_Tube)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
+BENCHMARK(BM_Bowl_0p5mm_Suction)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Box_0p25mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 }  // namespace
 

@@ -11,6 +11,7 @@
 #include "fluid/fluid.h"
 #include "fluid/seeding.h"
 #include "fluid/shapes.h"
+#include "fluid/sink.h"
 
 namespace ctcr::fluid::bench {
 
@@ -51,6 +52,34 @@ inline Scene MakeBowl(const FluidParams& p) {
   r.spacing_m = p.particle_spacing_m;
   r.target_volume_m3 = 1.5e-6;
   s.state = MakeState(*s.model, SeedLattice(r).positions_W);
+  return s;
+}
+
+/// 50 capsules of 1 mm, radius 0.5 mm, hanging straight down 2 mm off the bowl's axis
+/// to a tip 9 mm below the rim: 2.6 mm under the 1.5 mL surface.
+inline std::vector<Capsule> DippedTube() {
+  std::vector<Capsule> tube;
+  constexpr double kTipZ = -9e-3, kLen = 1e-3, kRadius = 0.5e-3, kX = 2e-3;
+  for (int i = 0; i < 50; ++i) {
+    Capsule c;
+    c.a_W = Eigen::Vector3d(kX, 0, kTipZ + (50 - i) * kLen);
+    c.b_W = Eigen::Vector3d(kX, 0, kTipZ + (49 - i) * kLen);
+    c.radius_m = kRadius;
+    tube.push_back(c);
+  }
+  return tube;
+}
+
+/// The trial's sink at the dipped tube's tip: the inner tube's bore (0.8 mm), a 1 mm
+/// capture zone and the Poiseuille flow of the default 20 kPa vacuum through its
+/// 139 mm (0.413 mL/s, engine/suction.h; the fluid library cannot call the engine).
+inline Sink DippedTubeSink() {
+  Sink s;
+  s.position_W = Eigen::Vector3d(2e-3, 0, -9e-3);
+  s.axis_W = -Eigen::Vector3d::UnitZ();
+  s.mouth_radius_m = 0.4e-3;
+  s.capture_radius_m = 1e-3;
+  s.flow_cap_m3_per_s = 0.413e-6;
   return s;
 }
 

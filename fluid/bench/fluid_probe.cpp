@@ -5,7 +5,9 @@
 //   ./build-fluid/fluid/fluid_probe --scene bowl --dt_max_ms 2 --steps 250
 // Scenes: box05 (3 cm box, 1.41 mL, 0.5 mm), box025 (same, 0.25 mm), bowl (r 1.3 cm,
 // 1.5 mL, 0.5 mm), slosh (the bowl tilted and shaken: a moving-boundary case), column
-// (8 x 8 mm box filled 6.7 mm deep: the Bowl's hydrostatic head on flat walls).
+// (8 x 8 mm box filled 6.7 mm deep: the Bowl's hydrostatic head on flat walls),
+// tube (the bowl with bench_fluid's dipped tube), suction (the same with the trial's sink
+// at the tube's tip).
 
 #include <cmath>
 #include <cstdio>
@@ -78,6 +80,7 @@ int main(int argc, char** argv) {
   const bool slosh = scene == "slosh";
   StepInputs in;
   in.dt_s = world_ms * 1e-3;
+  if (scene == "tube" || scene == "suction") in.capsules = DippedTube();
   if (settle > 0) {  // settle at a 0.5 ms cap first, then go on with the chosen cap
     FluidParams q = p;
     q.dt_max_s = 5e-4;
@@ -86,6 +89,7 @@ int main(int argc, char** argv) {
     for (int k = 0; k < settle; ++k) Step(*small.model, small.state, in);
     sc.state = small.state;
   }
+  if (scene == "suction") in.sinks = {DippedTubeSink()};  // opens on the settled pool
   std::printf("scene %s particles %lld dt_max %.2f ms cfl %.2f threads %d\n", scene.c_str(),
               static_cast<long long>(sc.state.size()), dt_max_ms, cfl, threads);
   StepClock clock;
@@ -106,7 +110,7 @@ int main(int argc, char** argv) {
       std::printf("step %d status %s: %s\n", k, ToString(r.status), r.message.c_str());
       return 1;
     }
-    psteps += double(r.particles) * r.substeps;
+    psteps += double(r.particle_substeps);
     subs += r.substeps;
     iters += r.solver_iterations;
     dt_sum += r.mean_dt_s * r.substeps;

@@ -37,7 +37,9 @@ TrialRecord FakeTrial(const TrialConfig& config, const TrialSpec& spec, const Pr
     r.timeline.push_back(s);
     r.state_durations_s[s.state] += kDecisionDtS;
     StateWork& work = r.state_work[s.state];
-    work.fluid_substeps += 200 + static_cast<int>(50 * u(rng));  // 0.8-1 ms sub-steps
+    const int substeps = 200 + static_cast<int>(50 * u(rng));  // 0.8-1 ms sub-steps
+    work.fluid_substeps += substeps;
+    work.fluid_particle_substeps += std::int64_t(12000.0 * (1.0 - removed)) * substeps;
     work.solver_iterations += 1500;
     work.world_step_wall_s += kDecisionDtS * 5.0 * u(rng);
     if (progress) progress({t, s.state, removed});

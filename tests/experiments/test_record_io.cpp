@@ -42,6 +42,20 @@ TEST(RecordIo, RoundTripIsExactIncludingNaN) {
   ASSERT_EQ(back.record.state_work.size(), r.state_work.size());
   EXPECT_EQ(back.record.state_work.at("Suction Liquid").fluid_substeps,
             r.state_work.at("Suction Liquid").fluid_substeps);
+  EXPECT_EQ(back.record.state_work.at("Suction Liquid").fluid_particle_substeps,
+            r.state_work.at("Suction Liquid").fluid_particle_substeps);
+}
+
+TEST(RecordIo, StateWorkWithoutParticleStepsStillLoads) {
+  // Records written before the particle count: the other counts load, it reads 0.
+  TrialRecord r = Sample();
+  nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(TrialConfig{}), 1.25));
+  for (auto& [state, work] : j.at("state_work").items()) work.erase("fluid_particle_substeps");
+  StoredRecord back = RecordFromJson(j.dump(1), "old.json");
+  ASSERT_EQ(back.record.state_work.size(), r.state_work.size());
+  EXPECT_EQ(back.record.state_work.at("Suction Liquid").fluid_particle_substeps, 0);
+  EXPECT_EQ(back.record.state_work.at("Suction Liquid").solver_iterations,
+            r.state_work.at("Suction Liquid").solver_iterations);
 }
 
 TEST(RecordIo, RecordsWithoutStateWorkStillLoad) {

@@ -46,16 +46,28 @@ TEST(Report, ComputeSectionSumsTheTrialsWallTimes) {
 TEST(Report, WorldStepsPerStateGiveMeanSubStepAndWallPerSimulatedSecond) {
   StoredRecord a = Rec("bowl", 0, 99.0, 20.0), b = Rec("bowl", 1, 98.0, 30.0);
   a.record.state_durations_s["suction_liquid"] = 2.0;
-  a.record.state_work["suction_liquid"] = {2500, 20000, 10.0};
+  a.record.state_work["suction_liquid"] = {.fluid_substeps = 2500,
+                                           .fluid_particle_substeps = 20'000'000,
+                                           .solver_iterations = 20000,
+                                           .world_step_wall_s = 10.0};
   b.record.state_durations_s["suction_liquid"] = 3.0;
-  b.record.state_work["suction_liquid"] = {2500, 15000, 15.0};
+  b.record.state_work["suction_liquid"] = {.fluid_substeps = 2500,
+                                           .fluid_particle_substeps = 30'000'000,
+                                           .solver_iterations = 15000,
+                                           .world_step_wall_s = 15.0};
   b.record.state_durations_s["homing"] = 1.0;
-  b.record.state_work["homing"] = {1000, 5000, 2.0};
+  // A record written before the particle count: its column reads "-".
+  b.record.state_work["homing"] = {.fluid_substeps = 1000,
+                                   .solver_iterations = 5000,
+                                   .world_step_wall_s = 2.0};
   const std::string t = FormatTable2({a, b});
-  // suction: 5 s over 5000 sub-steps = 1 ms, 35000 / 5000 = 7 iterations, 25 s / 5 s.
-  EXPECT_NE(t.find("suction_liquid  5.0           1.000             7.00                     5.00"),
+  // suction: 5 s over 5000 sub-steps = 1 ms, 35000 / 5000 = 7 iterations, 25 s / 5 s,
+  // 25 s / 5e7 particle-steps = 0.5 us.
+  EXPECT_NE(t.find("suction_liquid  5.0           1.000             7.00                     "
+                   "5.00                               0.500"),
             std::string::npos) << t;
-  EXPECT_NE(t.find("homing          1.0           1.000             5.00                     2.00"),
+  EXPECT_NE(t.find("homing          1.0           1.000             5.00                     "
+                   "2.00                               -"),
             std::string::npos) << t;
   EXPECT_EQ(FormatTable2({Rec("bowl", 0, 99.0, 20.0)}).find("World steps per controller state"),
             std::string::npos) << "no section for records without the counts";

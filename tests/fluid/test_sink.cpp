@@ -21,8 +21,13 @@ TEST(Sink, RemovesFlowCapIntegralWhileSubmerged) {
   in.sinks = {sink};
   const int steps = 15;
   for (int k = 0; k < steps; ++k) {
+    const int64_t before = sc.state.size();
     const StepResult r = Step(*sc.model, sc.state, in);
     ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
+    // The work count sums each sub-step's particles at its start: the first sub-step
+    // holds all of them, the later ones at least what is left at the end.
+    EXPECT_LE(r.particle_substeps, before * r.substeps);
+    EXPECT_GE(r.particle_substeps, before + int64_t(sc.state.size()) * (r.substeps - 1));
     // Never more than Q dt per world step (plus the one particle of carried budget).
     EXPECT_LE(r.removed_this_step, std::floor(sink.flow_cap_m3_per_s * in.dt_s / sc.model->particle_volume_m3()) + 1);
   }
@@ -44,7 +49,11 @@ TEST(Sink, RemovesNothingInAir) {
   StepInputs in;
   in.dt_s = 0.004;
   in.sinks = {sink};
-  for (int k = 0; k < 10; ++k) ASSERT_EQ(Step(*sc.model, sc.state, in).status, FluidStatus::kOk);
+  for (int k = 0; k < 10; ++k) {
+    const StepResult r = Step(*sc.model, sc.state, in);
+    ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
+    EXPECT_EQ(r.particle_substeps, n0 * r.substeps);
+  }
   EXPECT_EQ(sc.state.removed_count, 0);
   EXPECT_EQ(sc.state.size(), n0);
 }
