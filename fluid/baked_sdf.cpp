@@ -65,13 +65,19 @@ void ParallelSlabs(int nz, int threads, F&& f) {
 void BakedSdf::BakeVolumeDistance(double h, double shift, double scale,
                                   const std::function<double(double)>& kernel_w,
                                   const std::function<double(double)>& psi_flat, int threads) {
-  // Quadrature points on a cube grid of step h/4 inside the support ball; the
-  // same points integrate the true solid and the tangent half space, so the
-  // quadrature error cancels where the wall is flat.
-  const int m = 4;
-  const double step = h / m;
+  // Quadrature points on a lattice of step h/4 (or the nearest step that divides dx)
+  // offset half a step from the nodes, inside the support ball: every node's ball
+  // then holds points of one shared lattice, so the solid's indicator is sampled
+  // once per lattice point instead of once per node and point (~270 times). The
+  // same points integrate the tangent half space, so the quadrature error cancels
+  // where the wall is flat.
+  const int r = std::max(1, static_cast<int>(std::lround(dx / (0.25 * h))));  // steps per dx
+  const double step = dx / r;
+  const int m = static_cast<int>(std::ceil(h / step - 1e-9));  // steps to the support
+  const int sx = r * (nx - 1) + 2 * m, sy = r * (ny - 1) + 2 * m, sz = r * (nz - 1) + 2 * m;
   std::vector<Eigen::Vector3d> off;
   std::vector<double> wt;
+  std::vector<std::ptrdiff_t> lattice_off;  // the point's lattice index less the node's
   for (int i = -m; i < m; ++i)
     for (int j = -m; j < m; ++j)
       for (int k = -m; k < m; ++k) {
@@ -80,7 +86,19 @@ void BakedSdf::BakeVolumeDistance(double h, double shift, double scale,
         if (w <= 0.0) continue;
         off.push_back(o);
         wt.push_back(w * step * step * step);
+        lattice_off.push_back((std::ptrdiff_t(k) * sy + j) * sx + i);
       }
+  // Solid indicator per lattice point, the margin beyond the grid box too (there
+  // Distance reads the clamped distance, as everywhere).
+  std::vector<char> solid(size_t(sx) * sy * sz);
+  ParallelSlabs(sz, threads, [&](int k0, int k1) {
+    for (int k = k0; k < k1; ++k)
+      for (int j = 0; j < sy; ++j)
+        for (int i = 0; i < sx; ++i) {
+          const Eigen::Vector3d p = lo + step * Eigen::Vector3d(i - m + 0.5, j - m + 0.5, k - m + 0.5);
+          solid[(size_t(k) * sy + j) * sx + i] = Distance(p, nullptr) < -shift;
+        }
+  });
   std::vector<float> c(size_t(nx) * ny * nz, 0.0f);
   ParallelSlabs(nz, threads, [&](int k0, int k1) {
     for (int k = k0; k < k1; ++k)
@@ -89,49 +107,54 @@ void BakedSdf::BakeVolumeDistance(double h, double shift, double scale,
           const size_t idx = Node(i, j, k);
           const double d = data[4 * idx];
           if (std::abs(d) >= h + 2.0 * dx) continue;
-          const Eigen::Vector3d p = lo + dx * Eigen::Vector3d(i, j, k);
           Eigen::Vector3d n(data[4 * idx + 1], data[4 * idx + 2], data[4 * idx + 3]);
           if (n.norm() < 1e-9) continue;
           n.normalize();
+          // The lattice point at the node + (0.5, 0.5, 0.5) step.
+          const char* s = &solid[(size_t(r * k + m) * sy + (r * j + m)) * sx + (r * i + m)];
           double acc = 0.0;
           for (size_t q = 0; q < off.size(); ++q) {
-            const double solid = Distance(p + off[q], nullptr) < -shift ? 1.0 : 0.0;
+            const double in_solid = s[lattice_off[q]] ? 1.0 : 0.0;
             const double half = off[q].dot(n) < -(d + shift) ? 1.0 : 0.0;
-            acc += wt[q] * (solid - half);
+            acc += wt[q] * (in_solid - half);
           }
           c[idx] = static_cast<float>(acc);
         }
   });
   // Node volume = flat-wall table at the node distance + quadrature correction
   // (the quadrature error cancels at flat walls); invert the table for d_eff.
-  for (size_t idx = 0; idx < c.size(); ++idx) {
-    const double d = data[4 * idx];
-    if (c[idx] == 0.0f) {
-      c[idx] = static_cast<float>(d);
-      continue;
+  ParallelSlabs(nz, threads, [&](int k0, int k1) {
+    for (size_t idx = Node(0, 0, k0); idx < Node(0, 0, k1); ++idx) {
+      const double d = data[4 * idx];
+      if (c[idx] == 0.0f) {
+        c[idx] = static_cast<float>(d);
+        continue;
+      }
+      const double psi = psi_flat(d) + scale * c[idx];  // psi_flat carries the scale too
+      double a = -h - shift, b = h + 2.0 * dx;  // psi_flat falls with distance
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (a + b);
+        (psi_flat(mid) > psi ? a : b) = mid;
+      }
+      c[idx] = static_cast<float>(0.5 * (a + b));
     }
-    const double psi = psi_flat(d) + scale * c[idx];  // psi_flat carries the scale too
-    double a = -h - shift, b = h + 2.0 * dx;  // psi_flat falls with distance
-    for (int it = 0; it < 60; ++it) {
-      const double mid = 0.5 * (a + b);
-      (psi_flat(mid) > psi ? a : b) = mid;
-    }
-    c[idx] = static_cast<float>(0.5 * (a + b));
-  }
+  });
   corr.assign(4 * c.size(), 0.0f);
   auto at = [&](int i, int j, int k) {
     i = std::clamp(i, 0, nx - 1); j = std::clamp(j, 0, ny - 1); k = std::clamp(k, 0, nz - 1);
     return double(c[Node(i, j, k)]);
   };
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        float* o = &corr[4 * Node(i, j, k)];
-        o[0] = static_cast<float>(at(i, j, k));
-        o[1] = static_cast<float>((at(i + 1, j, k) - at(i - 1, j, k)) / (2 * dx));
-        o[2] = static_cast<float>((at(i, j + 1, k) - at(i, j - 1, k)) / (2 * dx));
-        o[3] = static_cast<float>((at(i, j, k + 1) - at(i, j, k - 1)) / (2 * dx));
-      }
+  ParallelSlabs(nz, threads, [&](int k0, int k1) {
+    for (int k = k0; k < k1; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          float* o = &corr[4 * Node(i, j, k)];
+          o[0] = static_cast<float>(at(i, j, k));
+          o[1] = static_cast<float>((at(i + 1, j, k) - at(i - 1, j, k)) / (2 * dx));
+          o[2] = static_cast<float>((at(i, j + 1, k) - at(i, j - 1, k)) / (2 * dx));
+          o[3] = static_cast<float>((at(i, j, k + 1) - at(i, j, k - 1)) / (2 * dx));
+        }
+  });
 }
 
 Eigen::Vector3d BakedSdf::Cell(const Eigen::Vector3d& c, int* i, int* j, int* k) const {

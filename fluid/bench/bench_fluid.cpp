@@ -69,6 +69,12 @@ void Run(benchmark::State& bs, Scene sc, std::vector<Capsule> capsules = {},
   bs.counters["iters_per_substep"] = double(iters) / double(subs);
 }
 
+// A trial's start-up: the bowl's FluidModel (its baked distance and volume grids,
+// 2 threads) and the seeded lattice.
+void BM_Bake_Bowl_0p5mm(benchmark::State& s) {
+  for (auto _ : s) benchmark::DoNotOptimize(MakeBowl(5e-4, 2).model.get());
+}
+
 void BM_Box_0p5mm(benchmark::State& s) { Run(s, MakeBox(5e-4, 2)); }
 void BM_Box_0p25mm(benchmark::State& s) { Run(s, MakeBox(2.5e-4, 2)); }
 void BM_Bowl_0p5mm(benchmark::State& s) { Run(s, MakeBowl(5e-4, 2)); }
@@ -80,6 +86,7 @@ BENCHMARK(BM_Box_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iteration
 BENCHMARK(BM_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm_Tube)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm_Suction)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
+BENCHMARK(BM_Bake_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(BM_Box_0p25mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 }  // namespace
 
