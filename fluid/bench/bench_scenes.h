@@ -55,15 +55,18 @@ inline Scene MakeBowl(const FluidParams& p) {
   return s;
 }
 
-/// 50 capsules of 1 mm, radius 0.5 mm, hanging straight down 2 mm off the bowl's axis
-/// to a tip 9 mm below the rim: 2.6 mm under the 1.5 mL surface.
+/// The dipped tube's tip (m, world): 2 mm off the bowl's axis, 9 mm below the rim.
+inline const Eigen::Vector3d kDippedTubeTip_W(2e-3, 0.0, -9e-3);
+
+/// 50 capsules of 1 mm, radius 0.5 mm, hanging straight down to kDippedTubeTip_W:
+/// 2.6 mm under the 1.5 mL surface.
 inline std::vector<Capsule> DippedTube() {
   std::vector<Capsule> tube;
-  constexpr double kTipZ = -9e-3, kLen = 1e-3, kRadius = 0.5e-3, kX = 2e-3;
+  constexpr double kLen = 1e-3, kRadius = 0.5e-3;
   for (int i = 0; i < 50; ++i) {
     Capsule c;
-    c.a_W = Eigen::Vector3d(kX, 0, kTipZ + (50 - i) * kLen);
-    c.b_W = Eigen::Vector3d(kX, 0, kTipZ + (49 - i) * kLen);
+    c.a_W = kDippedTubeTip_W + Eigen::Vector3d(0, 0, (50 - i) * kLen);
+    c.b_W = kDippedTubeTip_W + Eigen::Vector3d(0, 0, (49 - i) * kLen);
     c.radius_m = kRadius;
     tube.push_back(c);
   }
@@ -75,7 +78,7 @@ inline std::vector<Capsule> DippedTube() {
 /// 139 mm (0.413 mL/s, engine/suction.h; the fluid library cannot call the engine).
 inline Sink DippedTubeSink() {
   Sink s;
-  s.position_W = Eigen::Vector3d(2e-3, 0, -9e-3);
+  s.position_W = kDippedTubeTip_W;
   s.axis_W = -Eigen::Vector3d::UnitZ();
   s.mouth_radius_m = 0.4e-3;
   s.capture_radius_m = 1e-3;
