@@ -111,11 +111,13 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
   j["state_durations_s"] = json::object();
   for (const auto& [k, v] : r.state_durations_s) j["state_durations_s"][k] = v;
   j["state_work"] = json::object();
-  for (const auto& [k, v] : r.state_work)
-    j["state_work"][k] = {{"fluid_substeps", v.fluid_substeps},
-                          {"fluid_particle_substeps", v.fluid_particle_substeps},
-                          {"solver_iterations", v.solver_iterations},
-                          {"world_step_wall_s", v.world_step_wall_s}};
+  for (const auto& [k, v] : r.state_work) {
+    json& w = j["state_work"][k];
+    w = {{"fluid_substeps", v.fluid_substeps},
+         {"solver_iterations", v.solver_iterations},
+         {"world_step_wall_s", v.world_step_wall_s}};
+    if (v.fluid_particle_substeps) w["fluid_particle_substeps"] = *v.fluid_particle_substeps;
+  }
   json col = json::array();
   for (const auto& c : r.collisions)
     col.push_back({{"t_start_s", c.t_start_s},
@@ -171,8 +173,10 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
         StateWork& w = r.state_work[k];
         w.fluid_substeps = v.at("fluid_substeps").get<std::int64_t>();
         w.solver_iterations = v.at("solver_iterations").get<std::int64_t>();
-        if (v.contains("fluid_particle_substeps"))  // records before it have none
-          w.fluid_particle_substeps = v.at("fluid_particle_substeps").get<std::int64_t>();
+        w.fluid_particle_substeps =  // records before it have none
+            v.contains("fluid_particle_substeps")
+                ? std::optional(v.at("fluid_particle_substeps").get<std::int64_t>())
+                : std::nullopt;
         w.world_step_wall_s = Num(v, "world_step_wall_s");
       }
     for (const auto& c : j.at("collisions")) {

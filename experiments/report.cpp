@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -132,34 +133,56 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
 
   // Where the simulated time goes: the fluid's sub-steps per controller state (records
   // written before this count have none).
-  std::map<std::string, std::pair<double, StateWork>> by_state;  // simulated s, work
-  for (const auto& r : records)
+  struct StateSum {
+    double sim_s = 0.0;
+    StateWork work;
+    // The wall and particle-steps of only the records that count particle-steps.
+    double counted_wall_s = 0.0;
+    std::int64_t particle_substeps = 0;
+  };
+  std::map<std::string, StateSum> by_state;
+  int without_work = 0, uncounted = 0;  // records without these counts, without the particle's
+  for (const auto& r : records) {
+    if (r.record.state_work.empty()) ++without_work;
+    bool counted = true;
     for (const auto& [state, work] : r.record.state_work) {
-      auto& [sim_s, sum] = by_state[state];
+      StateSum& sum = by_state[state];
       const auto d = r.record.state_durations_s.find(state);
-      if (d != r.record.state_durations_s.end() && std::isfinite(d->second)) sim_s += d->second;
-      sum.fluid_substeps += work.fluid_substeps;
-      sum.fluid_particle_substeps += work.fluid_particle_substeps;
-      sum.solver_iterations += work.solver_iterations;
-      sum.world_step_wall_s += work.world_step_wall_s;
+      if (d != r.record.state_durations_s.end() && std::isfinite(d->second)) sum.sim_s += d->second;
+      sum.work.fluid_substeps += work.fluid_substeps;
+      sum.work.solver_iterations += work.solver_iterations;
+      sum.work.world_step_wall_s += work.world_step_wall_s;
+      if (work.fluid_particle_substeps) {
+        sum.counted_wall_s += work.world_step_wall_s;
+        sum.particle_substeps += *work.fluid_particle_substeps;
+      } else {
+        counted = false;
+      }
     }
+    if (!counted) ++uncounted;
+  }
   if (!by_state.empty()) {
     o << "\nWorld steps per controller state, all trials (wall clock as measured)\n"
       << Pad("state", w0) << Pad("simulated s", 14) << Pad("mean sub-step ms", 18)
       << Pad("iterations per sub-step", 25) << Pad("world-step wall s per simulated s", 35)
       << "world-step wall us per particle-step\n";
-    for (const auto& [state, v] : by_state) {
-      const auto& [sim_s, sum] = v;
-      const double steps = double(sum.fluid_substeps);
-      o << Pad(state, w0) << Pad(F("%.1f", sim_s), 14)
-        << Pad(steps > 0 ? F("%.3f", kMsPerS * sim_s / steps) : "-", 18)
-        << Pad(steps > 0 ? F("%.2f", sum.solver_iterations / steps) : "-", 25)
-        << Pad(sim_s > 0 ? F("%.2f", sum.world_step_wall_s / sim_s) : "-", 35)
-        << (sum.fluid_particle_substeps > 0  // records before the count have none
-                ? F("%.3f", kUsPerS * sum.world_step_wall_s / double(sum.fluid_particle_substeps))
+    for (const auto& [state, sum] : by_state) {
+      const double steps = double(sum.work.fluid_substeps);
+      o << Pad(state, w0) << Pad(F("%.1f", sum.sim_s), 14)
+        << Pad(steps > 0 ? F("%.3f", kMsPerS * sum.sim_s / steps) : "-", 18)
+        << Pad(steps > 0 ? F("%.2f", sum.work.solver_iterations / steps) : "-", 25)
+        << Pad(sum.sim_s > 0 ? F("%.2f", sum.work.world_step_wall_s / sum.sim_s) : "-", 35)
+        << (sum.particle_substeps > 0
+                ? F("%.3f", kUsPerS * sum.counted_wall_s / double(sum.particle_substeps))
                 : "-")
         << "\n";
     }
+    if (without_work > 0)
+      o << "  (" << without_work << " of " << records.size()
+        << " records, written before these counts, are left out)\n";
+    if (uncounted > 0)
+      o << "  (us per particle-step: " << uncounted << " of " << records.size()
+        << " records, written before the count, are left out of it)\n";
   }
 
   std::map<std::string, int> reasons;

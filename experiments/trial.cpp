@@ -168,7 +168,8 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
     StateWork& work = rec.state_work[state];
     work.world_step_wall_s += std::chrono::duration<double>(Clock::now() - s0).count();
     work.fluid_substeps += info.fluid.substeps;
-    work.fluid_particle_substeps += info.fluid.particle_substeps;
+    work.fluid_particle_substeps =
+        work.fluid_particle_substeps.value_or(0) + info.fluid.particle_substeps;
     work.solver_iterations += info.fluid.solver_iterations;
     rec.state_durations_s[state] += world.dt_s();
     if (info.collision.in_contact)

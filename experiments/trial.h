@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,7 +45,8 @@ struct TimelineSample {
 /// and solver iterations set a trial's cost (fluid/README.md, "Benchmark").
 struct StateWork {
   std::int64_t fluid_substeps = 0;
-  std::int64_t fluid_particle_substeps = 0;  ///< particles summed over sub-steps: the work
+  /// Particles summed over sub-steps: the work. Empty in records written before the count.
+  std::optional<std::int64_t> fluid_particle_substeps = 0;
   std::int64_t solver_iterations = 0;  ///< density + divergence, summed over sub-steps
   double world_step_wall_s = 0.0;      ///< wall-clock time in World::Step (not deterministic)
 };

@@ -39,7 +39,8 @@ TrialRecord FakeTrial(const TrialConfig& config, const TrialSpec& spec, const Pr
     StateWork& work = r.state_work[s.state];
     const int substeps = 200 + static_cast<int>(50 * u(rng));  // 0.8-1 ms sub-steps
     work.fluid_substeps += substeps;
-    work.fluid_particle_substeps += std::int64_t(12000.0 * (1.0 - removed)) * substeps;
+    work.fluid_particle_substeps = work.fluid_particle_substeps.value_or(0) +
+                                   std::int64_t(12000.0 * (1.0 - removed)) * substeps;
     work.solver_iterations += 1500;
     work.world_step_wall_s += kDecisionDtS * 5.0 * u(rng);
     if (progress) progress({t, s.state, removed});

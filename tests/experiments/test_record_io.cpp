@@ -47,13 +47,18 @@ TEST(RecordIo, RoundTripIsExactIncludingNaN) {
 }
 
 TEST(RecordIo, StateWorkWithoutParticleStepsStillLoads) {
-  // Records written before the particle count: the other counts load, it reads 0.
+  // Records written before the particle count: the other counts load, it reads empty.
   TrialRecord r = Sample();
   nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(TrialConfig{}), 1.25));
   for (auto& [state, work] : j.at("state_work").items()) work.erase("fluid_particle_substeps");
   StoredRecord back = RecordFromJson(j.dump(1), "old.json");
   ASSERT_EQ(back.record.state_work.size(), r.state_work.size());
-  EXPECT_EQ(back.record.state_work.at("Suction Liquid").fluid_particle_substeps, 0);
+  EXPECT_FALSE(back.record.state_work.at("Suction Liquid").fluid_particle_substeps.has_value());
+  // Written back, it stays absent rather than becoming a count of 0.
+  EXPECT_FALSE(nlohmann::json::parse(RecordToJson(back.record, ConfigToJson(TrialConfig{}), 1.25))
+                   .at("state_work")
+                   .at("Suction Liquid")
+                   .contains("fluid_particle_substeps"));
   EXPECT_EQ(back.record.state_work.at("Suction Liquid").solver_iterations,
             r.state_work.at("Suction Liquid").solver_iterations);
 }

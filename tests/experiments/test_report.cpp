@@ -58,6 +58,7 @@ TEST(Report, WorldStepsPerStateGiveMeanSubStepAndWallPerSimulatedSecond) {
   b.record.state_durations_s["homing"] = 1.0;
   // A record written before the particle count: its column reads "-".
   b.record.state_work["homing"] = {.fluid_substeps = 1000,
+                                   .fluid_particle_substeps = std::nullopt,
                                    .solver_iterations = 5000,
                                    .world_step_wall_s = 2.0};
   const std::string t = FormatTable2({a, b});
@@ -71,6 +72,33 @@ TEST(Report, WorldStepsPerStateGiveMeanSubStepAndWallPerSimulatedSecond) {
             std::string::npos) << t;
   EXPECT_EQ(FormatTable2({Rec("bowl", 0, 99.0, 20.0)}).find("World steps per controller state"),
             std::string::npos) << "no section for records without the counts";
+}
+
+TEST(Report, WallPerParticleStepLeavesOutRecordsWithoutTheCount) {
+  // An old record's wall has no particle-steps beside it: dividing the summed wall by the
+  // new records' count alone would overstate the cost.
+  StoredRecord a = Rec("bowl", 0, 99.0, 20.0), b = Rec("bowl", 1, 98.0, 30.0);
+  a.record.state_durations_s["suction_liquid"] = 2.0;
+  a.record.state_work["suction_liquid"] = {.fluid_substeps = 2000,
+                                           .fluid_particle_substeps = 20'000'000,
+                                           .solver_iterations = 20000,
+                                           .world_step_wall_s = 10.0};
+  b.record.state_durations_s["suction_liquid"] = 2.0;
+  b.record.state_work["suction_liquid"] = {.fluid_substeps = 2000,
+                                           .fluid_particle_substeps = std::nullopt,
+                                           .solver_iterations = 20000,
+                                           .world_step_wall_s = 30.0};
+  const std::string t = FormatTable2({a, b});
+  // 40 s / 4 s = 10.00 wall s per simulated s from both; 10 s / 2e7 = 0.500 us from a alone.
+  EXPECT_NE(t.find("suction_liquid  4.0           1.000             10.00                    "
+                   "10.00                              0.500"),
+            std::string::npos) << t;
+  EXPECT_NE(t.find("1 of 2 records, written before the count, are left out"), std::string::npos)
+      << t;
+  EXPECT_EQ(FormatTable2({a}).find("left out"), std::string::npos) << "no note when all count";
+  const std::string t3 = FormatTable2({a, Rec("bowl", 2, 97.0, 25.0)});
+  EXPECT_NE(t3.find("(1 of 2 records, written before these counts, are left out)"),
+            std::string::npos) << t3;
 }
 
 TEST(Report, CollisionAnalysisAggregatesPerScenarioStateAndTube) {
