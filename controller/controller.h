@@ -47,6 +47,8 @@ class Controller {
 
   ControlState state() const { return memory_.state; }
   bool finished() const { return memory_.state == ControlState::kFinishSuction; }
+  /// Whether the next Step may finish the suction (MayFinish).
+  bool may_finish_next_step() const { return MayFinish(config_.decision, memory_); }
   const DecisionMemory& memory() const { return memory_; }
   const ControllerStatus& status() const { return status_; }
   const ControllerConfig& config() const { return config_; }

@@ -240,6 +240,12 @@ DecisionOutput Decide(const DecisionConfig& c, const Observation& o, DecisionMem
   return Hold(m, "suction finished");
 }
 
+bool MayFinish(const DecisionConfig& c, const DecisionMemory& m) {
+  // Homing finishes where ++confirm_count reaches confirm_frames.
+  return m.state == ControlState::kFinishSuction ||
+         (m.state == ControlState::kHoming && m.confirm_count + 1 >= c.confirm_frames);
+}
+
 std::string NoteCommandFailure(const DecisionConfig& c, DecisionMemory& m) {
   ++m.command_failure_streak;
   if (m.command_failure_streak > c.max_command_failures && m.state != ControlState::kHoming &&

@@ -149,6 +149,12 @@ struct DecisionOutput {
 /// always give the same output and memory.
 DecisionOutput Decide(const DecisionConfig& config, const Observation& obs, DecisionMemory& memory);
 
+/// Whether Decide, given this memory, may enter kFinishSuction. Only Homing finishes, at
+/// home on the confirm_frames-th fresh frame without liquid in a row, so before that a
+/// caller may run on while the decision is made (experiments/trial.cpp steps the world
+/// meanwhile).
+bool MayFinish(const DecisionConfig& config, const DecisionMemory& memory);
+
 /// Tells the unit that the command it issued could not be turned into joint
 /// targets (IK failed); may send it home. Returns the reason to report.
 std::string NoteCommandFailure(const DecisionConfig& config, DecisionMemory& memory);

@@ -1,13 +1,16 @@
 // The closed loop of one trial (DESIGN.md): the world steps at a fixed dt;
 // at the camera rate it renders a frame that the controller turns, after a
 // configured sim-time latency, into joint targets. The controller sees only
-// frames, the calibration and the joint readings.
+// frames, the calibration and the joint readings. The frame is rendered and
+// decided on a thread of its own while the world steps on (RunLoop).
 #include <chrono>
 #include <deque>
 #include <cmath>
 #include <filesystem>
 #include <exception>
+#include <future>
 #include <memory>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -15,6 +18,7 @@
 #include "engine/render/dataset_writer.h"
 #include "engine/render/renderer.h"
 #include "engine/world.h"
+#include "experiments/job_thread.h"
 #include "experiments/run_trial.h"
 #include "robot/joint_limits.h"
 #include "robot/lookup_table.h"
@@ -83,6 +87,34 @@ scenes::ScenarioSpec JitteredScenario(const TrialConfig& cfg, const TrialSpec& s
   return s;
 }
 
+/// The renderer on a thread of its own: made, used and destroyed there, as its GL
+/// context needs. Jobs run one at a time, in order; the destructor waits for them.
+class FrameThread {
+ public:
+  explicit FrameThread(const engine::render::RenderConfig& config) {
+    thread_.Run([&] { renderer_ = std::make_unique<engine::render::Renderer>(config); }).get();
+  }
+  ~FrameThread() { thread_.Run([this] { renderer_.reset(); }).wait(); }
+  FrameThread(const FrameThread&) = delete;
+  FrameThread& operator=(const FrameThread&) = delete;
+  std::future<void> Run(std::function<void()> job) { return thread_.Run(std::move(job)); }
+  /// From a job only.
+  engine::render::Renderer& renderer() { return *renderer_; }
+
+ private:
+  JobThread thread_;
+  std::unique_ptr<engine::render::Renderer> renderer_;
+};
+
+/// One world step's counts, kept aside until the controller state they belong to is known.
+struct StepCount {
+  double wall_s = 0.0;
+  double dt_s = 0.0;
+  std::int64_t fluid_substeps = 0;
+  std::int64_t fluid_particle_substeps = 0;
+  std::int64_t solver_iterations = 0;
+};
+
 /// One closed-loop run; `on_frame` sees every rendered frame (for datasets).
 struct LoopHooks {
   bool labels = false;
@@ -101,7 +133,6 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   rec.liquid_particles = int(start.initial_particles);
   rec.liquid_mL = start.initial_mL();
 
-  engine::render::Renderer renderer(config.world.render);
   fs::create_directories(config.table_cache_dir);
   std::ostringstream key;
   key << std::hex << robot::LookupTable::Key(world.nominal_model(), config.table);
@@ -122,59 +153,102 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   rec.status = "timeout";
   rec.reason = "sim-time cap of " + std::to_string(config.sim_time_cap_s) + " s reached";
 
+  // The frame being rendered and decided on the frame thread while the world steps on.
+  // Its command is due only controller_latency_s later, and a decision outside Homing
+  // cannot finish the trial (controller::MayFinish), so the record is the same as when
+  // every frame is decided before the next world step: the steps meanwhile are kept
+  // aside and counted to the state the decision enters.
+  struct PendingFrame {
+    double t_s = 0.0;
+    TimelineSample sample;
+    controller::Decision decision;
+    std::future<void> done;
+    std::vector<StepCount> steps;
+  };
+  std::optional<PendingFrame> pending;
+  // After everything its jobs touch: unwinding waits here for the job in flight.
+  FrameThread frames(config.world.render);
+  auto count_step = [&](const StepCount& c) {
+    StateWork& work = rec.state_work[state];
+    work.world_step_wall_s += c.wall_s;
+    work.fluid_substeps += c.fluid_substeps;
+    work.fluid_particle_substeps = work.fluid_particle_substeps.value_or(0) + c.fluid_particle_substeps;
+    work.solver_iterations += c.solver_iterations;
+    rec.state_durations_s[state] += c.dt_s;
+  };
+  // Takes the pending frame's decision into the loop; true once the suction finished.
+  auto complete_frame = [&] {
+    if (!pending) return false;
+    pending->done.get();  // rethrows the renderer's failure
+    const controller::Decision& d = pending->decision;
+    ++controller_steps;
+    in_flight.emplace_back(pending->t_s + config.controller_latency_s, d.q_target);
+    const std::string new_state = controller::ToString(d.state);
+    if (new_state != state) {
+      state = new_state;
+      state_changes.emplace_back(pending->t_s, state);
+    }
+    pending->sample.state = state;
+    pending->sample.decision = d.reason;
+    rec.timeline.push_back(pending->sample);
+    for (const StepCount& c : pending->steps) count_step(c);
+    pending.reset();
+    if (!ctrl.finished()) return false;
+    rec.status = "finished";
+    rec.reason = rec.timeline.back().decision;
+    return true;
+  };
+
   while (world.time_s() < config.sim_time_cap_s) {
     const double t = world.time_s();
     if (t + 1e-9 >= next_frame_t) {
+      if (complete_frame()) break;
       next_frame_t += frame_period;
       engine::render::RenderScene scene = world.MakeRenderScene();
       scene.noise_stream = frame_no++;
-      engine::render::RenderRequest req;
-      req.labels = hooks.labels;
-      engine::render::RenderOutput out =
-          renderer.Render(scene, world.camera().intrinsics, world.camera().X_W_camera, req);
-      if (hooks.on_frame) hooks.on_frame(out, world);
-      const controller::Frame frame = ToFrame(std::move(out), t);
-      const auto w0 = Clock::now();
-      const controller::Decision d = ctrl.Step(&frame, world.joints());
-      controller_wall_s += std::chrono::duration<double>(Clock::now() - w0).count();
-      ++controller_steps;
-      in_flight.emplace_back(t + config.controller_latency_s, d.q_target);
-      const std::string new_state = controller::ToString(d.state);
-      if (new_state != state) {
-        state = new_state;
-        state_changes.emplace_back(t, state);
-      }
-      TimelineSample s;
+      pending.emplace();
+      pending->t_s = t;
+      TimelineSample& s = pending->sample;
       s.t_s = t;
-      s.state = state;
-      s.decision = d.reason;
       s.removed_fraction = world.liquid().removed_fraction();
       const Eigen::Vector3d tip = world.p_W_tip();
       for (int i = 0; i < 3; ++i) s.p_W_tip_m[i] = tip[i];
       s.min_clearance_m = world.ClearanceM();
-      rec.timeline.push_back(s);
-      if (ctrl.finished()) {
-        rec.status = "finished";
-        rec.reason = d.reason;
-        break;
-      }
+      // A dataset's hook reads the world at the frame's time: no stepping on meanwhile.
+      const bool overlap = !hooks.on_frame && !ctrl.may_finish_next_step();
+      pending->done = frames.Run([&, scene = std::move(scene), t, q = world.joints(),
+                                  K = world.camera().intrinsics,
+                                  X_W_camera = world.camera().X_W_camera] {
+        engine::render::RenderRequest req;
+        req.labels = hooks.labels;
+        engine::render::RenderOutput out = frames.renderer().Render(scene, K, X_W_camera, req);
+        if (hooks.on_frame) hooks.on_frame(out, world);
+        const controller::Frame frame = ToFrame(std::move(out), t);
+        const auto w0 = Clock::now();
+        pending->decision = ctrl.Step(&frame, q);
+        controller_wall_s += std::chrono::duration<double>(Clock::now() - w0).count();
+      });
+      if (!overlap && complete_frame()) break;
     }
+    if (pending && t + 1e-9 >= pending->t_s + config.controller_latency_s)
+      if (complete_frame()) break;
     while (!in_flight.empty() && t + 1e-9 >= in_flight.front().first) {
       world.SetJointTargets(in_flight.front().second);
       in_flight.pop_front();
     }
     const auto s0 = Clock::now();
     const engine::WorldStepInfo& info = world.Step();
-    StateWork& work = rec.state_work[state];
-    work.world_step_wall_s += std::chrono::duration<double>(Clock::now() - s0).count();
-    work.fluid_substeps += info.fluid.substeps;
-    work.fluid_particle_substeps =
-        work.fluid_particle_substeps.value_or(0) + info.fluid.particle_substeps;
-    work.solver_iterations += info.fluid.solver_iterations;
-    rec.state_durations_s[state] += world.dt_s();
+    const StepCount c{std::chrono::duration<double>(Clock::now() - s0).count(), world.dt_s(),
+                      info.fluid.substeps, info.fluid.particle_substeps,
+                      info.fluid.solver_iterations};
+    if (pending)
+      pending->steps.push_back(c);
+    else
+      count_step(c);
     if (info.collision.in_contact)
       rec.max_penetration_m = std::max(rec.max_penetration_m, info.collision.deepest.penetration_m);
     if (info.fluid.status != fluid::FluidStatus::kOk) {
+      complete_frame();  // cannot finish: the decision was overlapped
       rec.status = "failed";
       rec.reason = std::string("fluid ") + fluid::ToString(info.fluid.status) + ": " + info.fluid.message;
       break;
@@ -184,6 +258,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
       progress({world.time_s(), state, world.liquid().removed_fraction()});
     }
   }
+  complete_frame();  // the cap came while a frame was decided (never a finishing one)
 
   world.FinishContacts();
   auto state_at = [&](double t) {

@@ -502,5 +502,67 @@ TEST(DecisionUnit, DeterministicForSameInput) {
   EXPECT_EQ(x.reason, y.reason);
 }
 
+TEST(DecisionUnit, MayFinishHoldsBeforeEveryFinishingDecision) {
+  // MayFinish lets the trial loop step the world on while a frame is decided; a
+  // decision that finished where it said no would end the trial late. Every observation
+  // below, from every memory where MayFinish is false, must leave the state unfinished.
+  const DecisionConfig c;
+  std::vector<Observation> observations;
+  for (bool at_home : {false, true})
+    for (bool liquid : {false, true})
+      for (bool depth : {false, true})
+        for (bool green : {false, true})
+          for (bool yellow : {false, true})
+            for (int around : {0, 5, 200}) {
+              Observation o = InLiquid(green, yellow, around);
+              o.at_home = at_home;
+              o.liquid_found = liquid;
+              o.target_has_depth = depth;
+              o.local_surface_found = depth;
+              observations.push_back(o);
+            }
+  for (FrameStatus f : {FrameStatus::kMissing, FrameStatus::kStale, FrameStatus::kInvalid,
+                        FrameStatus::kImplausible}) {
+    Observation o = AtHome();
+    o.frame_status = f;
+    observations.push_back(o);
+  }
+  Observation moving = AtHome();
+  moving.motion_done = false;
+  observations.push_back(moving);
+  observations.push_back(AtHome());  // the one that finishes from the last confirming count
+
+  std::vector<DecisionMemory> memories;
+  for (ControlState s : {ControlState::kMoveToLiquid, ControlState::kSuctionLiquid})
+    for (int streak : {0, c.confirm_frames - 1, 1000}) {  // fresh, and past every limit
+      DecisionMemory m = InState(s);
+      m.confirm_count = m.missing_streak = m.bad_streak = m.lost_marker_streak =
+          m.wait_streak = m.stalled_hold_streak = m.move_steps = streak;
+      memories.push_back(m);
+    }
+  for (int count = 0; count + 1 < c.confirm_frames; ++count) {
+    DecisionMemory m = InState(ControlState::kHoming);
+    m.confirm_count = count;
+    memories.push_back(m);
+  }
+  int checked = 0;
+  for (const DecisionMemory& m0 : memories) {
+    ASSERT_FALSE(MayFinish(c, m0)) << ToString(m0.state) << " " << m0.confirm_count;
+    for (const Observation& o : observations) {
+      DecisionMemory m = m0;
+      EXPECT_NE(Decide(c, o, m).state, ControlState::kFinishSuction)
+          << ToString(m0.state) << " " << m0.confirm_count;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 1000);
+  // The last confirming frame at home does finish, and MayFinish says so.
+  DecisionMemory home = InState(ControlState::kHoming);
+  home.confirm_count = c.confirm_frames - 1;
+  EXPECT_TRUE(MayFinish(c, home));
+  EXPECT_EQ(Decide(c, AtHome(), home).state, ControlState::kFinishSuction);
+  EXPECT_TRUE(MayFinish(c, home));  // and stays finished
+}
+
 }  // namespace
 }  // namespace ctcr::controller
