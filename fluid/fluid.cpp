@@ -647,6 +647,7 @@ void Solver::SortAndNeighbours() {
     permute(s_.x); permute(s_.y); permute(s_.z);
     permute(s_.vx); permute(s_.vy); permute(s_.vz);
     permute(s_.pressure_pa);
+    if (!s_.mass_fraction.empty()) permute(s_.mass_fraction);
     if (int64_t(w.body_lb.size()) == n) permute(w.body_lb);
   }
   w.cell_key.clear();
@@ -772,6 +773,13 @@ void Solver::SortAndNeighbours() {
           cdz[t] = zl[r] - pz[j];
         }
       PairKernels(S, cdx, cdy, cdz, kern, out_w, out_gx, out_gy, out_gz);
+      if (!s_.mass_fraction.empty()) {  // a leaving neighbour j weighs m_j = m f_j
+        const double* __restrict f = s_.mass_fraction.data();
+        for (int64_t t = 0; t < S; ++t) {
+          const double fj = f[sj[t]];
+          out_w[t] *= fj; out_gx[t] *= fj; out_gy[t] *= fj; out_gz[t] *= fj;
+        }
+      }
       // Indices, weights, float gradients x[8] y[8] z[8] per slice row.
       const int64_t base = w.nb.first_slot[sl];
       std::memcpy(&w.nb.nbr[base], sj, S * sizeof(int32_t));
@@ -917,6 +925,7 @@ void Solver::DensityAndFactor() {
       const int64_t i = nb.lanes(sl)[r];
       double sx = sx_l[r], sy = sy_l[r], sz = sz_l[r], s2 = s2_l[r];
       double rho = mass_ * ws_l[r];
+      if (!s_.mass_fraction.empty()) rho -= mass_ * (1.0 - s_.mass_fraction[i]) * w0;  // itself
       sx *= mass_; sy *= mass_; sz *= mass_;
       s2 *= mass_ * mass_;
       // Row i of J (density rate) has the wall once, row i of J_c (pressure
@@ -1575,8 +1584,20 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
 
 int64_t Solver::SinkRemove(double dt) {
   const int64_t n = N();
+  const int fade = p_.sink_fade_substeps;
   std::vector<char> remove(n, 0);
   int64_t total = 0;
+  // Leaving particles fade on; one at (nearly) zero mass is removed. The fraction
+  // falls by repeated subtraction, so "zero" is below half a step.
+  std::vector<double>& frac = s_.mass_fraction;
+  for (int64_t i = 0; i < int64_t(frac.size()); ++i) {
+    if (frac[i] >= 1.0) continue;
+    frac[i] -= 1.0 / fade;
+    if (frac[i] < 0.5 / fade) {
+      remove[i] = 1;
+      ++total;
+    }
+  }
   s_.sink_budget.resize(in_.sinks.size(), 0.0);
   for (size_t k = 0; k < in_.sinks.size(); ++k) {
     const Sink& sk = in_.sinks[k];
@@ -1584,7 +1605,7 @@ int64_t Solver::SinkRemove(double dt) {
     std::vector<std::pair<double, int64_t>> cand;
     const double r2 = sk.capture_radius_m * sk.capture_radius_m;
     for (int64_t i = 0; i < n; ++i) {
-      if (remove[i]) continue;
+      if (remove[i] || (!frac.empty() && frac[i] < 1.0)) continue;  // captured already
       const double d2 = (Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]) - sk.position_W).squaredNorm();
       if (d2 < r2) cand.push_back({d2, i});
     }
@@ -1593,15 +1614,24 @@ int64_t Solver::SinkRemove(double dt) {
     budget += sk.flow_cap_m3_per_s * dt / m_.particle_volume_m3();
     const int64_t take = std::min<int64_t>(static_cast<int64_t>(std::floor(budget)), cand.size());
     std::sort(cand.begin(), cand.end());
-    for (int64_t c = 0; c < take; ++c) remove[cand[c].second] = 1;
+    if (fade > 1 && take > 0 && frac.empty()) frac.assign(n, 1.0);
+    for (int64_t c = 0; c < take; ++c) {
+      const int64_t i = cand[c].second;
+      if (fade > 1) {
+        frac[i] = 1.0 - 1.0 / fade;  // leaves over this and the next fade - 1 sub-steps
+      } else {
+        remove[i] = 1;
+        ++total;
+      }
+    }
     budget -= double(take);
     budget = std::min(budget, 1.0);  // a starved mouth does not bank flow for later bursts
-    total += take;
   }
   if (total == 0) return 0;
   // Every per-particle column, the carried wall bound too when it is known.
   std::vector<std::vector<double>*> cols = {&s_.x, &s_.y, &s_.z, &s_.vx, &s_.vy, &s_.vz,
                                             &s_.pressure_pa};
+  if (!frac.empty()) cols.push_back(&frac);
   if (int64_t(w_->body_lb.size()) == n) cols.push_back(&w_->body_lb);
   int64_t o = 0;
   for (int64_t i = 0; i < n; ++i) {
@@ -1610,6 +1640,8 @@ int64_t Solver::SinkRemove(double dt) {
     ++o;
   }
   for (auto* a : cols) a->resize(o);
+  // None leaving: back to whole particles everywhere (multiplying by 1 changes nothing).
+  if (std::all_of(frac.begin(), frac.end(), [](double f) { return f >= 1.0; })) frac.clear();
   s_.removed_count += total;
   return total;
 }
@@ -1643,6 +1675,7 @@ int64_t Solver::Emit(double dt) {
       const Eigen::Vector3d vel = src.speed_m_per_s * d;
       s_.vx.push_back(vel.x()); s_.vy.push_back(vel.y()); s_.vz.push_back(vel.z());
       s_.pressure_pa.push_back(0.0);
+      if (!s_.mass_fraction.empty()) s_.mass_fraction.push_back(1.0);
       budget -= 1.0;
       ++s_.source_emitted[k];
       ++total;

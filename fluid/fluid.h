@@ -91,6 +91,9 @@ struct FluidState {
   std::vector<double> x, y, z;     // m
   std::vector<double> vx, vy, vz;  // m/s
   std::vector<double> pressure_pa; // Pa, last density solve (warm start)
+  // Mass of each particle / the lattice mass: below 1 while a sink's capture fades it out
+  // (FluidParams::sink_fade_substeps). Empty while no particle is leaving.
+  std::vector<double> mass_fraction;
   std::vector<double> density_kg_per_m3;  // kg/m^3, at the start of the last sub-step
   double time_s = 0.0;
   int64_t initial_count = 0;       // particles at MakeState

@@ -38,6 +38,11 @@ struct FluidParams {
   // Wall volume slope at the first lattice layer / its missing density gradient;
   // 0 = value-only fit (README).
   double wall_slope_ratio = 0.0;
+  // Sub-steps over which a particle the sink captures leaves: its mass falls by 1 / this
+  // per sub-step, so the liquid closes over the mouth gradually. Removing it whole leaves
+  // a hole the head fills with a jolt (README: the suction probe needs 14.4 density +
+  // divergence iterations per sub-step whole, 10.0 over 8 sub-steps). 1 = whole, at once.
+  int sink_fade_substeps = 1;
 
   double kinematic_viscosity() const { return dynamic_viscosity_pa_s / rest_density_kg_per_m3; }
   double support_radius() const { return support_factor * particle_spacing_m; }
@@ -67,6 +72,8 @@ struct FluidParams {
     a("wall_clearance_factor", wall_clearance_factor, 0.0, 1.0, "Minimum wall distance / spacing");
     a("wall_slope_ratio", wall_slope_ratio, 0.0, 4.0, "Wall volume slope at the first layer / its missing density gradient (0 = off)");
     a("wall_pressure_factor", wall_pressure_factor, 0.0, 4.0, "Wall pressure / Akinci 2012 (2 = mirrored)");
+    a("sink_fade_substeps", sink_fade_substeps, 1, 1000,
+      "Sub-steps over which a captured particle's mass fades out (1 = removed at once)");
   }
 
   /// Empty when consistent, else a message naming the keys.

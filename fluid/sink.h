@@ -6,7 +6,8 @@
 namespace ctcr::fluid {
 
 /// Removes liquid at the mouth, at most flow_cap * dt per fluid sub-step
-/// (a fractional particle budget carries over while liquid is in reach).
+/// (a fractional particle budget carries over while liquid is in reach). A captured
+/// particle leaves at once or fades out over FluidParams::sink_fade_substeps sub-steps.
 /// Nothing is removed, and no budget accrues, while no particle lies in the
 /// capture zone (ball of capture_radius_m around position_W). Particles within
 /// 2 capture radii are drawn toward the mouth with the point-sink velocity

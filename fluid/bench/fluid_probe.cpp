@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   double wall_factor = -1.0;
   double slope_fit = -1;
   double density_tol = -1, divergence_tol = -1;
+  int sink_fade = -1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--scene") scene = v;
@@ -60,6 +61,7 @@ int main(int argc, char** argv) {
     else if (k == "--slope_fit") slope_fit = std::atof(v.c_str());
     else if (k == "--density_tol") density_tol = std::atof(v.c_str());
     else if (k == "--divergence_tol") divergence_tol = std::atof(v.c_str());
+    else if (k == "--sink_fade_substeps") sink_fade = std::atoi(v.c_str());
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -75,6 +77,7 @@ int main(int argc, char** argv) {
   if (slope_fit >= 0) p.wall_slope_ratio = slope_fit;
   if (density_tol > 0) p.density_tolerance = density_tol;
   if (divergence_tol > 0) p.divergence_tolerance = divergence_tol;
+  if (sink_fade >= 1) p.sink_fade_substeps = sink_fade;
   Scene sc = MakeScene(scene, p);
   RelaxSeededState(*sc.model, sc.state, 10);
   const bool slosh = scene == "slosh";

@@ -1,8 +1,11 @@
-// Suction sink: removal follows the flow cap while submerged, nothing in air.
+// Suction sink: removal follows the flow cap while submerged, nothing in air; a fading
+// capture leaves over sink_fade_substeps sub-steps and weighs its mass fraction meanwhile.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "fluid/kernels.h"
 #include "tests/fluid/fluid_test_util.h"
 
 namespace ctcr::fluid {
@@ -56,6 +59,106 @@ TEST(Sink, RemovesNothingInAir) {
   }
   EXPECT_EQ(sc.state.removed_count, 0);
   EXPECT_EQ(sc.state.size(), n0);
+}
+
+TEST(Sink, FadingCaptureLeavesOverFadeSubstepsAndAccountingStaysExact) {
+  FluidParams p = BloodParams();
+  p.sink_fade_substeps = 5;
+  auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(6e-3, 6e-3, 8e-3), Eigen::Vector3d(6e-3, 6e-3, 4e-3));
+  const int64_t n0 = sc.state.size();
+  Sink sink;
+  sink.position_W = Eigen::Vector3d(3e-3, 3e-3, 2e-3);
+  sink.axis_W = -Eigen::Vector3d::UnitZ();
+  sink.flow_cap_m3_per_s = 2e-7;
+  StepInputs in;
+  in.dt_s = 0.004;
+  in.sinks = {sink};
+  const int steps = 15;
+  int64_t most_leaving = 0;
+  for (int k = 0; k < steps; ++k) {
+    const StepResult r = Step(*sc.model, sc.state, in);
+    ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
+    // Exact in particles: a leaving particle is still present until its mass is gone.
+    EXPECT_EQ(n0, sc.state.size() + sc.state.removed_count);
+    const auto& f = sc.state.mass_fraction;
+    ASSERT_TRUE(f.empty() || int64_t(f.size()) == sc.state.size());
+    for (double fi : f) {
+      // 1, or one of 4/5 ... 1/5 (repeated subtraction: rounding only).
+      const double left = fi * p.sink_fade_substeps;
+      EXPECT_NEAR(left, std::round(left), 1e-9);
+      EXPECT_GE(std::round(left), 1.0);
+      EXPECT_LE(fi, 1.0);
+    }
+    most_leaving = std::max<int64_t>(
+        most_leaving, std::count_if(f.begin(), f.end(), [](double fi) { return fi < 1.0; }));
+  }
+  EXPECT_GT(most_leaving, 0) << "the capture must fade, not remove at once";
+  // Captured = removed + leaving follows the flow cap exactly as whole removal does.
+  const auto leaving = std::count_if(sc.state.mass_fraction.begin(), sc.state.mass_fraction.end(),
+                                     [](double fi) { return fi < 1.0; });
+  const double captured = double(sc.state.removed_count + leaving);
+  const double expected = sink.flow_cap_m3_per_s * steps * in.dt_s / sc.model->particle_volume_m3();
+  EXPECT_LE(captured, expected + 1e-9);
+  EXPECT_GE(captured, expected - 1.0);
+  // With the mouth closed, what is leaving is gone within fade - 1 sub-steps, and nothing more.
+  in.sinks[0].enabled = false;
+  const StepResult r = Step(*sc.model, sc.state, in);
+  ASSERT_GE(r.substeps, p.sink_fade_substeps - 1);
+  EXPECT_TRUE(sc.state.mass_fraction.empty());
+  EXPECT_EQ(double(sc.state.removed_count), captured);
+  EXPECT_EQ(n0, sc.state.size() + sc.state.removed_count);
+}
+
+TEST(Sink, ALeavingParticleWeighsItsMassFraction) {
+  // Two copies of a pool at rest; in one a particle weighs half. One sub-step forms the
+  // densities at the start positions (in the sort's order, the same in both): they differ
+  // by half its kernel weight at itself and at each neighbour, and nowhere else.
+  constexpr double kFraction = 0.5;
+  // Sums of ~50 terms of ~1e3 kg/m^3 in double: round-off, 1e-12 relative.
+  constexpr double kDensityTolKgPerM3 = 1e-9;
+  FluidParams p = BloodParams();
+  p.sink_fade_substeps = 1000;  // the light particle stays through the step
+  auto a = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 4e-3), Eigen::Vector3d(4e-3, 4e-3, 2e-3));
+  auto b = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 4e-3), Eigen::Vector3d(4e-3, 4e-3, 2e-3));
+  const int64_t n = a.state.size();
+  int64_t light = 0;  // the particle nearest the pool's centre: a full neighbourhood
+  const Eigen::Vector3d centre(2e-3, 2e-3, 1e-3);
+  for (int64_t i = 1; i < n; ++i)
+    if ((a.state.position(i) - centre).norm() < (a.state.position(light) - centre).norm()) light = i;
+  const Eigen::Vector3d p_light = a.state.position(light);
+  a.state.mass_fraction.assign(n, 1.0);
+  a.state.mass_fraction[light] = kFraction;
+  const CubicKernel kernel(a.model->support_radius_m());
+  const double m = a.model->mass_kg_;
+  double expected_sum = 0.0;  // over the start positions
+  int64_t within = 0;         // the light particle and its neighbours
+  for (int64_t i = 0; i < n; ++i) {
+    const double d = (1.0 - kFraction) * m * kernel.W((a.state.position(i) - p_light).norm());
+    expected_sum -= d;
+    if (d > kDensityTolKgPerM3) ++within;  // not those at the support's edge (W ~ 0)
+  }
+  StepInputs in;
+  in.dt_s = 1e-4;  // one sub-step
+  const StepResult ra = Step(*a.model, a.state, in), rb = Step(*b.model, b.state, in);
+  ASSERT_EQ(ra.status, FluidStatus::kOk) << ra.message;
+  ASSERT_EQ(rb.status, FluidStatus::kOk) << rb.message;
+  ASSERT_EQ(ra.substeps, 1);
+  double sum = 0.0, largest = 0.0;
+  int64_t changed = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const double d = a.state.density_kg_per_m3[i] - b.state.density_kg_per_m3[i];
+    sum += d;
+    if (std::abs(d) > kDensityTolKgPerM3) ++changed;
+    largest = std::max(largest, std::abs(d));
+  }
+  EXPECT_NEAR(sum, expected_sum, kDensityTolKgPerM3 * within);
+  EXPECT_NEAR(largest, (1.0 - kFraction) * m * kernel.W(0.0), kDensityTolKgPerM3);  // itself
+  EXPECT_EQ(changed, within);
+  EXPECT_GT(within, 20);
+  // And it faded by one step of 1/1000 meanwhile.
+  EXPECT_EQ(std::count_if(a.state.mass_fraction.begin(), a.state.mass_fraction.end(),
+                          [&](double f) { return f == kFraction - 1.0 / p.sink_fade_substeps; }),
+            1);
 }
 
 }  // namespace
