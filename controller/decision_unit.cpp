@@ -86,6 +86,11 @@ DecisionOutput MoveTowardTarget(const DecisionConfig& c, const Observation& o, D
               prefix + "moving to the liquid, " + Mm(dist) + " to the approach point");
 }
 
+// The confirm_count-th fresh frame at home without liquid in a row ends the suction.
+bool ConfirmsFinish(const DecisionConfig& c, int confirm_count) {
+  return confirm_count >= c.confirm_frames;
+}
+
 DecisionOutput Homing(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
   if (!o.at_home) return GoHome(m, "returning home");
   if (o.liquid_found && o.target_has_depth) {
@@ -101,7 +106,7 @@ DecisionOutput Homing(const DecisionConfig& c, const Observation& o, DecisionMem
     return Hold(m, "liquid seen from home but its depth is a hole: waiting for depth");
   }
   ++m.confirm_count;
-  if (m.confirm_count >= c.confirm_frames) {
+  if (ConfirmsFinish(c, m.confirm_count)) {
     m.state = ControlState::kFinishSuction;
     const std::string left =
         o.excluded_regions > 0 ? " (only given-up places hold liquid: " +
@@ -241,9 +246,8 @@ DecisionOutput Decide(const DecisionConfig& c, const Observation& o, DecisionMem
 }
 
 bool MayFinish(const DecisionConfig& c, const DecisionMemory& m) {
-  // Homing finishes where ++confirm_count reaches confirm_frames.
   return m.state == ControlState::kFinishSuction ||
-         (m.state == ControlState::kHoming && m.confirm_count + 1 >= c.confirm_frames);
+         (m.state == ControlState::kHoming && ConfirmsFinish(c, m.confirm_count + 1));
 }
 
 std::string NoteCommandFailure(const DecisionConfig& c, DecisionMemory& m) {

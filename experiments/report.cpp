@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -135,10 +134,8 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
   // written before this count have none).
   struct StateSum {
     double sim_s = 0.0;
-    StateWork work;
-    // The wall and particle-steps of only the records that count particle-steps.
-    double counted_wall_s = 0.0;
-    std::int64_t particle_substeps = 0;
+    StateWork work;  // its particle-steps only from the records that count them
+    double counted_wall_s = 0.0;  // the wall of those records
   };
   std::map<std::string, StateSum> by_state;
   int without_work = 0, uncounted = 0;  // records without these counts, without the particle's
@@ -149,15 +146,11 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
       StateSum& sum = by_state[state];
       const auto d = r.record.state_durations_s.find(state);
       if (d != r.record.state_durations_s.end() && std::isfinite(d->second)) sum.sim_s += d->second;
-      sum.work.fluid_substeps += work.fluid_substeps;
-      sum.work.solver_iterations += work.solver_iterations;
-      sum.work.world_step_wall_s += work.world_step_wall_s;
-      if (work.fluid_particle_substeps) {
+      sum.work += work;
+      if (work.fluid_particle_substeps)
         sum.counted_wall_s += work.world_step_wall_s;
-        sum.particle_substeps += *work.fluid_particle_substeps;
-      } else {
+      else
         counted = false;
-      }
     }
     if (!counted) ++uncounted;
   }
@@ -168,13 +161,12 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
       << "world-step wall us per particle-step\n";
     for (const auto& [state, sum] : by_state) {
       const double steps = double(sum.work.fluid_substeps);
+      const double particle_steps = double(sum.work.fluid_particle_substeps.value_or(0));
       o << Pad(state, w0) << Pad(F("%.1f", sum.sim_s), 14)
         << Pad(steps > 0 ? F("%.3f", kMsPerS * sum.sim_s / steps) : "-", 18)
         << Pad(steps > 0 ? F("%.2f", sum.work.solver_iterations / steps) : "-", 25)
         << Pad(sum.sim_s > 0 ? F("%.2f", sum.work.world_step_wall_s / sum.sim_s) : "-", 35)
-        << (sum.particle_substeps > 0
-                ? F("%.3f", kUsPerS * sum.counted_wall_s / double(sum.particle_substeps))
-                : "-")
+        << (particle_steps > 0 ? F("%.3f", kUsPerS * sum.counted_wall_s / particle_steps) : "-")
         << "\n";
     }
     if (without_work > 0)

@@ -106,13 +106,11 @@ class FrameThread {
   std::unique_ptr<engine::render::Renderer> renderer_;
 };
 
-/// One world step's counts, kept aside until the controller state they belong to is known.
+/// One world step's work and length, kept aside until the controller state they belong
+/// to is known.
 struct StepCount {
-  double wall_s = 0.0;
+  StateWork work;
   double dt_s = 0.0;
-  std::int64_t fluid_substeps = 0;
-  std::int64_t fluid_particle_substeps = 0;
-  std::int64_t solver_iterations = 0;
 };
 
 /// One closed-loop run; `on_frame` sees every rendered frame (for datasets).
@@ -169,11 +167,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   // After everything its jobs touch: unwinding waits here for the job in flight.
   FrameThread frames(config.world.render);
   auto count_step = [&](const StepCount& c) {
-    StateWork& work = rec.state_work[state];
-    work.world_step_wall_s += c.wall_s;
-    work.fluid_substeps += c.fluid_substeps;
-    work.fluid_particle_substeps = work.fluid_particle_substeps.value_or(0) + c.fluid_particle_substeps;
-    work.solver_iterations += c.solver_iterations;
+    rec.state_work[state] += c.work;
     rec.state_durations_s[state] += c.dt_s;
   };
   // Takes the pending frame's decision into the loop; true once the suction finished.
@@ -238,9 +232,11 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
     }
     const auto s0 = Clock::now();
     const engine::WorldStepInfo& info = world.Step();
-    const StepCount c{std::chrono::duration<double>(Clock::now() - s0).count(), world.dt_s(),
-                      info.fluid.substeps, info.fluid.particle_substeps,
-                      info.fluid.solver_iterations};
+    const StepCount c{{.fluid_substeps = info.fluid.substeps,
+                       .fluid_particle_substeps = info.fluid.particle_substeps,
+                       .solver_iterations = info.fluid.solver_iterations,
+                       .world_step_wall_s = std::chrono::duration<double>(Clock::now() - s0).count()},
+                      world.dt_s()};
     if (pending)
       pending->steps.push_back(c);
     else

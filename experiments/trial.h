@@ -49,6 +49,16 @@ struct StateWork {
   std::optional<std::int64_t> fluid_particle_substeps = 0;
   std::int64_t solver_iterations = 0;  ///< density + divergence, summed over sub-steps
   double world_step_wall_s = 0.0;      ///< wall-clock time in World::Step (not deterministic)
+
+  /// Adds another's counts; a particle count adds only where `o` has one.
+  StateWork& operator+=(const StateWork& o) {
+    fluid_substeps += o.fluid_substeps;
+    if (o.fluid_particle_substeps)
+      fluid_particle_substeps = fluid_particle_substeps.value_or(0) + *o.fluid_particle_substeps;
+    solver_iterations += o.solver_iterations;
+    world_step_wall_s += o.world_step_wall_s;
+    return *this;
+  }
 };
 
 struct TrialRecord {
