@@ -950,7 +950,9 @@ void Solver::DensityAndFactor() {
     }
     });
     for (int64_t i = i0; i < i1; ++i) {  // in particle order: the sum's order
-      const double e = std::max(w.rho[i] - rho0_, 0.0) / rho0_;
+      // A leaving particle is inside the sink, held by no constraint (PressureSolve).
+      const bool leaving = !s_.mass_fraction.empty() && s_.mass_fraction[i] < 1.0;
+      const double e = leaving ? 0.0 : std::max(w.rho[i] - rho0_, 0.0) / rho0_;
       sum_err += e;
       max_err = std::max(max_err, e);
     }
@@ -1066,11 +1068,18 @@ int Solver::PressureSolve(bool divergence, double dt) {
       }
     });
   };
+  // A leaving particle (sink_fade_substeps) holds no pressure: it still feels its
+  // neighbours' and adds its fading mass to their density, but as an unknown its
+  // column is scaled by its mass fraction while its row is not, and the solve gave
+  // it pressures 100x the bulk's, blowing up a coarse trial (fluid/README.md).
+  const bool any_leaving = !s_.mass_fraction.empty();
+  auto leaving = [&](int64_t i) { return any_leaving && s_.mass_fraction[i] < 1.0; };
   if (!divergence) {
     // Warm start from the last sub-step's pressure (physical, so no dt rescale).
     q.resize(n);
     For([&](int64_t i0, int64_t i1, int64_t) {
-      for (int64_t i = i0; i < i1; ++i) q[i] = s_.pressure_pa[i] / (w.cfac[i] * w.rho[i] * w.rho[i]);
+      for (int64_t i = i0; i < i1; ++i)
+        q[i] = leaving(i) ? 0.0 : s_.pressure_pa[i] / (w.cfac[i] * w.rho[i] * w.rho[i]);
     });
     apply_velocity(q);
   } else {
@@ -1105,7 +1114,7 @@ int Solver::PressureSolve(bool divergence, double dt) {
         e = w.rho[i] + dt * div - rho0_;
         act = e > 0.0 || q[i] > 0.0;
       }
-      if (w.inv_diag[i] == 0.0) act = 0;
+      if (w.inv_diag[i] == 0.0 || leaving(i)) act = 0;
       active[i] = act;
       b[i] = act ? e / (dt * dt) : 0.0;
       r[i] = b[i];

@@ -149,8 +149,8 @@ struct StepResult {
   int64_t particle_substeps = 0;       // particles summed over sub-steps (each at its start)
   double mean_dt_s = 0.0;              // s, over this step's sub-steps
   double min_dt_s = 0.0;               // s
-  double mean_density_error = 0.0;     // mean max(rho - rho0, 0) / rho0, last sub-step
-  double max_density_error = 0.0;      // max |rho - rho0| / rho0 over compressed particles
+  double mean_density_error = 0.0;     // mean max(rho - rho0, 0) / rho0, last sub-step (leaving: 0)
+  double max_density_error = 0.0;      // max (rho - rho0) / rho0 over compressed, not leaving particles
   double max_speed_m_per_s = 0.0;
   int solver_iterations = 0;           // density + divergence, summed over sub-steps
   int max_solver_iterations_hit = 0;   // sub-steps whose solve hit the cap

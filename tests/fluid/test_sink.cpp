@@ -1,5 +1,6 @@
 // Suction sink: removal follows the flow cap while submerged, nothing in air; a fading
-// capture leaves over sink_fade_substeps sub-steps and weighs its mass fraction meanwhile.
+// capture leaves over sink_fade_substeps sub-steps, weighs its mass fraction meanwhile
+// and is not shot out by the pressure solves.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -159,6 +160,49 @@ TEST(Sink, ALeavingParticleWeighsItsMassFraction) {
   EXPECT_EQ(std::count_if(a.state.mass_fraction.begin(), a.state.mass_fraction.end(),
                           [&](double f) { return f == kFraction - 1.0 / p.sink_fade_substeps; }),
             1);
+}
+
+// The pool of the tests above, at rest without gravity, its particles converging on
+// the one nearest the floor's centre at 20 mm/s per mm; that one weighs `fraction`.
+// Returns the fastest speed after one sub-step.
+double FastestAfterConvergingOn(double fraction) {
+  FluidParams p = BloodParams();
+  p.sink_fade_substeps = 1000;  // it stays light through the step
+  auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 4e-3), Eigen::Vector3d(4e-3, 4e-3, 2e-3));
+  const int64_t n = sc.state.size();
+  const Eigen::Vector3d floor_centre(2e-3, 2e-3, 0.0);
+  int64_t light = 0;
+  for (int64_t i = 1; i < n; ++i)
+    if ((sc.state.position(i) - floor_centre).norm() < (sc.state.position(light) - floor_centre).norm())
+      light = i;
+  const Eigen::Vector3d p_light = sc.state.position(light);
+  sc.state.mass_fraction.assign(n, 1.0);
+  sc.state.mass_fraction[light] = fraction;
+  for (int64_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d v = i == light ? Eigen::Vector3d(0.01, 0.0, -0.02)  // m/s, into the floor
+                                         : Eigen::Vector3d(-20.0 * (sc.state.position(i) - p_light));
+    sc.state.vx[i] = v.x(); sc.state.vy[i] = v.y(); sc.state.vz[i] = v.z();
+  }
+  StepInputs in;
+  in.dt_s = 1e-3;
+  in.gravity_scale = 0.0;
+  const StepResult r = Step(*sc.model, sc.state, in);
+  EXPECT_EQ(r.status, FluidStatus::kOk) << r.message;
+  EXPECT_EQ(r.substeps, 1);
+  return r.max_speed_m_per_s;
+}
+
+TEST(Sink, ALeavingParticleIsNotShotOutByTheSolve) {
+  // As an unknown of the pressure solves, a leaving particle's column scales with its
+  // mass fraction and its row does not; beside a wall that gave one 100x the bulk's
+  // pressure and blew a coarse trial up (fluid/README.md). So it holds no pressure and
+  // its neighbours' carry it: at fractions 1/8 and 1/20 the fastest particle reads 1.3x
+  // the all-full pool's; as an unknown, 4.7x and 3.4x.
+  constexpr double kSpeedRatioBound = 2.0;
+  const double full = FastestAfterConvergingOn(1.0);
+  ASSERT_GT(full, 0.02);  // m/s: the converging field itself
+  for (double fraction : {0.125, 0.05})
+    EXPECT_LT(FastestAfterConvergingOn(fraction), kSpeedRatioBound * full) << "fraction " << fraction;
 }
 
 }  // namespace
