@@ -41,8 +41,10 @@ struct FluidParams {
   // Sub-steps over which a particle the sink captures leaves: its mass falls by 1 / this
   // per sub-step, so the liquid closes over the mouth gradually. Removing it whole leaves
   // a hole the head fills with a jolt (README: the suction probe needs 14.4 density +
-  // divergence iterations per sub-step whole, 10.0 over 8 sub-steps). 1 = whole, at once.
-  int sink_fade_substeps = 1;
+  // divergence iterations per sub-step whole, 11.1 over 4, and its worst density error
+  // falls from 10% to 3.8%). 1 = whole, at once. Over 4, particles that hold no pressure
+  // that long crowd their neighbours (8: 5.0%), and the capture zone starves by 12.
+  int sink_fade_substeps = 4;
 
   double kinematic_viscosity() const { return dynamic_viscosity_pa_s / rest_density_kg_per_m3; }
   double support_radius() const { return support_factor * particle_spacing_m; }

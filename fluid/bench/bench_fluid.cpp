@@ -28,7 +28,7 @@ Scene MakeBox(double spacing, int threads) {
   return bench::MakeBox(p);
 }
 
-Scene MakeBowl(double spacing, int threads, int sink_fade_substeps = 1) {
+Scene MakeBowl(double spacing, int threads, int sink_fade_substeps = FluidParams{}.sink_fade_substeps) {
   FluidParams p = BloodParams();
   p.particle_spacing_m = spacing;
   p.thread_count = threads;
@@ -83,15 +83,15 @@ void BM_Bowl_0p5mm_Tube(benchmark::State& s) { Run(s, MakeBowl(5e-4, 2), DippedT
 void BM_Bowl_0p5mm_Suction(benchmark::State& s) {
   Run(s, MakeBowl(5e-4, 2), DippedTube(), {DippedTubeSink()});
 }
-// The same with each capture faded out over 8 sub-steps (FluidParams::sink_fade_substeps).
-void BM_Bowl_0p5mm_SuctionFade8(benchmark::State& s) {
-  Run(s, MakeBowl(5e-4, 2, 8), DippedTube(), {DippedTubeSink()});
+// The same with each capture removed whole, at once (FluidParams::sink_fade_substeps 1).
+void BM_Bowl_0p5mm_SuctionWhole(benchmark::State& s) {
+  Run(s, MakeBowl(5e-4, 2, 1), DippedTube(), {DippedTubeSink()});
 }
 BENCHMARK(BM_Box_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm_Tube)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm_Suction)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
-BENCHMARK(BM_Bowl_0p5mm_SuctionFade8)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
+BENCHMARK(BM_Bowl_0p5mm_SuctionWhole)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bake_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(BM_Box_0p25mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 }  // namespace

@@ -14,6 +14,7 @@ namespace {
 
 TEST(Sink, RemovesFlowCapIntegralWhileSubmerged) {
   FluidParams p = BloodParams();
+  p.sink_fade_substeps = 1;  // removed whole at capture; the fading sink is tested below
   auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(6e-3, 6e-3, 8e-3), Eigen::Vector3d(6e-3, 6e-3, 4e-3));
   const int64_t n0 = sc.state.size();
   Sink sink;
@@ -76,12 +77,19 @@ TEST(Sink, FadingCaptureLeavesOverFadeSubstepsAndAccountingStaysExact) {
   in.sinks = {sink};
   const int steps = 15;
   int64_t most_leaving = 0;
+  int64_t captured_before = 0;
   for (int k = 0; k < steps; ++k) {
     const StepResult r = Step(*sc.model, sc.state, in);
     ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
     // Exact in particles: a leaving particle is still present until its mass is gone.
     EXPECT_EQ(n0, sc.state.size() + sc.state.removed_count);
     const auto& f = sc.state.mass_fraction;
+    // Never more captured than Q dt per world step (plus the one of carried budget).
+    const int64_t captured_now =
+        sc.state.removed_count + std::count_if(f.begin(), f.end(), [](double fi) { return fi < 1.0; });
+    EXPECT_LE(captured_now - captured_before,
+              std::floor(sink.flow_cap_m3_per_s * in.dt_s / sc.model->particle_volume_m3()) + 1);
+    captured_before = captured_now;
     ASSERT_TRUE(f.empty() || int64_t(f.size()) == sc.state.size());
     for (double fi : f) {
       // 1, or one of 4/5 ... 1/5 (repeated subtraction: rounding only).
