@@ -14,3 +14,5 @@ add_project_bench(bench_fluid SOURCES bench/bench_fluid.cpp LIBS ctcr::fluid)
 # Stability / cost probe (plain program): chooses dt_max by measurement (README).
 add_executable(fluid_probe bench/fluid_probe.cpp)
 target_link_libraries(fluid_probe PRIVATE ctcr::fluid)
+add_executable(drop_probe bench/drop_probe.cpp)
+target_link_libraries(drop_probe PRIVATE ctcr::fluid)
