@@ -510,6 +510,8 @@ class Solver {
 
  private:
   int64_t N() const { return s_.size(); }
+  // A particle a sink's capture is fading out (FluidParams::sink_fade_substeps).
+  bool Leaving(int64_t i) const { return !s_.mass_fraction.empty() && s_.mass_fraction[i] < 1.0; }
   int64_t Chunks() const { return (N() + kChunk - 1) / kChunk; }
   template <class F>
   void For(F&& f) {  // f(i0, i1, chunk)
@@ -951,8 +953,7 @@ void Solver::DensityAndFactor() {
     });
     for (int64_t i = i0; i < i1; ++i) {  // in particle order: the sum's order
       // A leaving particle is inside the sink, held by no constraint (PressureSolve).
-      const bool leaving = !s_.mass_fraction.empty() && s_.mass_fraction[i] < 1.0;
-      const double e = leaving ? 0.0 : std::max(w.rho[i] - rho0_, 0.0) / rho0_;
+      const double e = Leaving(i) ? 0.0 : std::max(w.rho[i] - rho0_, 0.0) / rho0_;
       sum_err += e;
       max_err = std::max(max_err, e);
     }
@@ -1068,18 +1069,11 @@ int Solver::PressureSolve(bool divergence, double dt) {
       }
     });
   };
-  // A leaving particle (sink_fade_substeps) holds no pressure: it still feels its
-  // neighbours' and adds its fading mass to their density, but as an unknown its
-  // column is scaled by its mass fraction while its row is not, and the solve gave
-  // it pressures 100x the bulk's, blowing up a coarse trial (fluid/README.md).
-  const bool any_leaving = !s_.mass_fraction.empty();
-  auto leaving = [&](int64_t i) { return any_leaving && s_.mass_fraction[i] < 1.0; };
   if (!divergence) {
     // Warm start from the last sub-step's pressure (physical, so no dt rescale).
     q.resize(n);
     For([&](int64_t i0, int64_t i1, int64_t) {
-      for (int64_t i = i0; i < i1; ++i)
-        q[i] = leaving(i) ? 0.0 : s_.pressure_pa[i] / (w.cfac[i] * w.rho[i] * w.rho[i]);
+      for (int64_t i = i0; i < i1; ++i) q[i] = s_.pressure_pa[i] / (w.cfac[i] * w.rho[i] * w.rho[i]);
     });
     apply_velocity(q);
   } else {
@@ -1114,7 +1108,11 @@ int Solver::PressureSolve(bool divergence, double dt) {
         e = w.rho[i] + dt * div - rho0_;
         act = e > 0.0 || q[i] > 0.0;
       }
-      if (w.inv_diag[i] == 0.0 || leaving(i)) act = 0;
+      // A leaving particle holds no pressure (zeroed at capture, SinkRemove): it still
+      // feels its neighbours' and adds its fading mass to their density, but as an
+      // unknown its column is scaled by its mass fraction while its row is not, and the
+      // solve gave it pressures 100x the bulk's, blowing up a coarse trial (README).
+      if (w.inv_diag[i] == 0.0 || Leaving(i)) act = 0;
       active[i] = act;
       b[i] = act ? e / (dt * dt) : 0.0;
       r[i] = b[i];
@@ -1599,12 +1597,15 @@ int64_t Solver::SinkRemove(double dt) {
   // Leaving particles fade on; one at (nearly) zero mass is removed. The fraction
   // falls by repeated subtraction, so "zero" is below half a step.
   std::vector<double>& frac = s_.mass_fraction;
+  int64_t leaving = 0;  // after this sub-step
   for (int64_t i = 0; i < int64_t(frac.size()); ++i) {
-    if (frac[i] >= 1.0) continue;
+    if (!Leaving(i)) continue;
     frac[i] -= 1.0 / fade;
     if (frac[i] < 0.5 / fade) {
       remove[i] = 1;
       ++total;
+    } else {
+      ++leaving;
     }
   }
   s_.sink_budget.resize(in_.sinks.size(), 0.0);
@@ -1614,7 +1615,7 @@ int64_t Solver::SinkRemove(double dt) {
     std::vector<std::pair<double, int64_t>> cand;
     const double r2 = sk.capture_radius_m * sk.capture_radius_m;
     for (int64_t i = 0; i < n; ++i) {
-      if (remove[i] || (!frac.empty() && frac[i] < 1.0)) continue;  // captured already
+      if (remove[i] || Leaving(i)) continue;  // captured already
       const double d2 = (Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]) - sk.position_W).squaredNorm();
       if (d2 < r2) cand.push_back({d2, i});
     }
@@ -1628,6 +1629,8 @@ int64_t Solver::SinkRemove(double dt) {
       const int64_t i = cand[c].second;
       if (fade > 1) {
         frac[i] = 1.0 - 1.0 / fade;  // leaves over this and the next fade - 1 sub-steps
+        s_.pressure_pa[i] = 0.0;     // and holds none meanwhile (PressureSolve)
+        ++leaving;
       } else {
         remove[i] = 1;
         ++total;
@@ -1650,7 +1653,7 @@ int64_t Solver::SinkRemove(double dt) {
   }
   for (auto* a : cols) a->resize(o);
   // None leaving: back to whole particles everywhere (multiplying by 1 changes nothing).
-  if (std::all_of(frac.begin(), frac.end(), [](double f) { return f >= 1.0; })) frac.clear();
+  if (leaving == 0) frac.clear();
   s_.removed_count += total;
   return total;
 }

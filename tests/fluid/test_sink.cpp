@@ -12,6 +12,14 @@
 namespace ctcr::fluid {
 namespace {
 
+// The particle nearest p_W (the first of equals).
+int64_t Nearest(const FluidState& s, const Eigen::Vector3d& p_W) {
+  int64_t best = 0;
+  for (int64_t i = 1; i < s.size(); ++i)
+    if ((s.position(i) - p_W).norm() < (s.position(best) - p_W).norm()) best = i;
+  return best;
+}
+
 TEST(Sink, RemovesFlowCapIntegralWhileSubmerged) {
   FluidParams p = BloodParams();
   p.sink_fade_substeps = 1;  // removed whole at capture; the fading sink is tested below
@@ -130,10 +138,8 @@ TEST(Sink, ALeavingParticleWeighsItsMassFraction) {
   auto a = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 4e-3), Eigen::Vector3d(4e-3, 4e-3, 2e-3));
   auto b = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 4e-3), Eigen::Vector3d(4e-3, 4e-3, 2e-3));
   const int64_t n = a.state.size();
-  int64_t light = 0;  // the particle nearest the pool's centre: a full neighbourhood
-  const Eigen::Vector3d centre(2e-3, 2e-3, 1e-3);
-  for (int64_t i = 1; i < n; ++i)
-    if ((a.state.position(i) - centre).norm() < (a.state.position(light) - centre).norm()) light = i;
+  // The particle nearest the pool's centre: a full neighbourhood.
+  const int64_t light = Nearest(a.state, Eigen::Vector3d(2e-3, 2e-3, 1e-3));
   const Eigen::Vector3d p_light = a.state.position(light);
   a.state.mass_fraction.assign(n, 1.0);
   a.state.mass_fraction[light] = kFraction;
@@ -178,11 +184,7 @@ double FastestAfterConvergingOn(double fraction) {
   p.sink_fade_substeps = 1000;  // it stays light through the step
   auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 4e-3), Eigen::Vector3d(4e-3, 4e-3, 2e-3));
   const int64_t n = sc.state.size();
-  const Eigen::Vector3d floor_centre(2e-3, 2e-3, 0.0);
-  int64_t light = 0;
-  for (int64_t i = 1; i < n; ++i)
-    if ((sc.state.position(i) - floor_centre).norm() < (sc.state.position(light) - floor_centre).norm())
-      light = i;
+  const int64_t light = Nearest(sc.state, Eigen::Vector3d(2e-3, 2e-3, 0.0));  // on the floor
   const Eigen::Vector3d p_light = sc.state.position(light);
   sc.state.mass_fraction.assign(n, 1.0);
   sc.state.mass_fraction[light] = fraction;
