@@ -44,6 +44,11 @@ constexpr int kGmresRestart = 24;     // Krylov vectors kept before a restart
 // <= sqrt 3), plus 1 for the distance outside the baked box: 3 bounds both.
 constexpr double kBakedLipschitz = 3.0;
 constexpr double kClearSlackM = 1e-9;  // m, float rounding of the baked grid
+// Explicit surface tension is stable only below a capillary time step (Brackbill, Kothe
+// and Zemach 1992): dt <= sqrt(rho s^3 / (2 pi sigma)). A free blood drop (0.056 N/m)
+// flew apart at 0.77-0.82 of it (0.5 mm spacing, R 5 mm, 0.5 ms; 0.25 mm, R 3 mm,
+// 0.167 ms) and held at 0.66 and below (drop_probe, fluid/README.md), so half of it.
+constexpr double kCapillaryStepFraction = 0.5;
 
 void RequireRange(const char* key, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi))
@@ -504,6 +509,9 @@ class Solver {
                                 (std::numbers::pi * n_density * n_density * mass_ * mass_ * moment)
                           : 0.0;
     beta_ = p_.adhesion * gamma_;
+    if (gamma_ > 0.0)
+      dt_capillary_ = kCapillaryStepFraction *
+                      std::sqrt(rho0_ * sp * sp * sp / (2.0 * std::numbers::pi * p_.surface_tension_n_per_m));
   }
 
   StepResult Run();
@@ -567,6 +575,7 @@ class Solver {
   CubicKernel k_;
   Workspace* w_ = nullptr;
   double rho0_ = 0, mass_ = 0, h_ = 0, gamma_ = 0, beta_ = 0;
+  double dt_capillary_ = std::numeric_limits<double>::infinity();  // s, with surface tension on
   double wall_c_ = 1.0;  // wall pressure factor (FluidParams::wall_pressure_factor)
 
   Eigen::Vector3d g_;
@@ -1716,13 +1725,15 @@ StepResult Solver::Run() {
   }
   while (res.status == FluidStatus::kOk && t < T * (1.0 - 1e-12)) {
     const double remain = T - t;
-    // CFL on the fastest particle or wall; split the rest of the world step evenly.
+    // CFL on the fastest particle or wall, and the capillary step; split the rest of the
+    // world step evenly.
     double vwall = 0.0;
     SetPoses(t / T, &start_);
     for (int b = 0; b < nb; ++b) vwall = std::max(vwall, start_.v_W[b].norm());
     for (const auto& c : start_.capsules) vwall = std::max(vwall, c.v_W.norm());
     const double vref = std::max({vmax, vwall, 1e-9});
-    double dt = std::clamp(p_.cfl_number * p_.particle_spacing_m / vref, p_.dt_min_s, p_.dt_max_s);
+    double dt = std::clamp(std::min(p_.cfl_number * p_.particle_spacing_m / vref, dt_capillary_),
+                           p_.dt_min_s, p_.dt_max_s);
     const double pieces = std::ceil(remain / dt - 1e-9);
     dt = remain / std::max(pieces, 1.0);
     SetPoses((t + dt) / T, &end_);

@@ -16,7 +16,9 @@ struct FluidParams {
   double surface_tension_n_per_m = 0.056;   // N/m (blood); Akinci 2013 cohesion + curvature
   double adhesion = 0.5;                    // Akinci 2013 beta (dimensionless wall attraction)
   // Off by default: the Akinci forces are mapped from sigma (Kirkwood-Buff) but not
-  // yet validated against a sessile drop; at 0.056 N/m they are far too strong (README).
+  // calibrated. A free drop rings as an elastic body near 4x the sigma set, its period
+  // growing as R, not R^1.5 (drop_probe, README). On, they bound the sub-step by the
+  // capillary step (0.3 ms for blood at 0.5 mm: about 5x the wall time).
   bool surface_tension_enabled = false;
   double cfl_number = 0.4;                  // dt <= cfl * spacing / max speed
   double dt_min_s = 1.0e-5;                 // s, lower bound of the adaptive step
@@ -60,7 +62,7 @@ struct FluidParams {
     a("support_factor", support_factor, 1.5, 4.0, "Kernel support radius / spacing");
     a("surface_tension_n_per_m", surface_tension_n_per_m, 0.0, 1.0, "Surface tension (Akinci 2013 cohesion)");
     a("adhesion", adhesion, 0.0, 100.0, "Wall adhesion beta (Akinci 2013)");
-    a("surface_tension_enabled", surface_tension_enabled, "Apply cohesion, curvature and adhesion (uncalibrated)");
+    a("surface_tension_enabled", surface_tension_enabled, "Apply cohesion, curvature and adhesion (uncalibrated; bounds the sub-step by the capillary step)");
     a("cfl_number", cfl_number, 0.01, 1.0, "CFL number of the adaptive time step");
     a("dt_min_s", dt_min_s, 1.0e-8, 1.0, "Smallest fluid sub-step");
     a("dt_max_s", dt_max_s, 1.0e-7, 1.0, "Largest fluid sub-step");

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   double slope_fit = -1;
   double density_tol = -1, divergence_tol = -1;
   int sink_fade = -1;
+  double sigma = -1, adhesion = -1;  // surface tension (N/m) on where >= 0
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--scene") scene = v;
@@ -62,6 +63,8 @@ int main(int argc, char** argv) {
     else if (k == "--density_tol") density_tol = std::atof(v.c_str());
     else if (k == "--divergence_tol") divergence_tol = std::atof(v.c_str());
     else if (k == "--sink_fade_substeps") sink_fade = std::atoi(v.c_str());
+    else if (k == "--surface_tension_n_per_m") sigma = std::atof(v.c_str());
+    else if (k == "--adhesion") adhesion = std::atof(v.c_str());
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -78,6 +81,11 @@ int main(int argc, char** argv) {
   if (density_tol > 0) p.density_tolerance = density_tol;
   if (divergence_tol > 0) p.divergence_tolerance = divergence_tol;
   if (sink_fade >= 1) p.sink_fade_substeps = sink_fade;
+  if (sigma >= 0) {
+    p.surface_tension_enabled = true;
+    p.surface_tension_n_per_m = sigma;
+  }
+  if (adhesion >= 0) p.adhesion = adhesion;
   Scene sc = MakeScene(scene, p);
   RelaxSeededState(*sc.model, sc.state, 10);
   const bool slosh = scene == "slosh";

@@ -1,0 +1,124 @@
+#pragma once
+// A free drop without gravity or walls, and its
+// l = 2 oscillation read against Rayleigh (1879) and Lamb (1932). Shared by drop_probe and
+// the surface tension test (tests/fluid/test_surface_tension.cpp).
+//   Rayleigh: w0^2 = l (l - 1) (l + 2) sigma / (rho R^3) = 8 sigma / (rho R^3) for l = 2.
+//   Lamb:     the amplitude decays at (l - 1) (2 l + 1) nu / R^2 = 5 nu / R^2.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "fluid/bench/damped_cosine_fit.h"
+#include "fluid/fluid.h"
+#include "fluid/shapes.h"
+
+namespace ctcr::fluid::bench {
+
+struct DropScene {
+  std::unique_ptr<FluidModel> model;
+  FluidState state;
+};
+
+/// A sphere of radius_m cut from the lattice about the origin; no walls at all.
+inline DropScene MakeDropScene(const FluidParams& p, double radius_m) {
+  const double s = p.particle_spacing_m;
+  DropScene d;
+  d.model = std::make_unique<FluidModel>(p);
+  std::vector<Eigen::Vector3d> p_W;
+  const int k = int(std::ceil(radius_m / s)) + 1;
+  for (int a = -k; a <= k; ++a)
+    for (int b = -k; b <= k; ++b)
+      for (int e = -k; e <= k; ++e) {
+        const Eigen::Vector3d q = s * Eigen::Vector3d(a + 0.5, b + 0.5, e + 0.5);
+        if (q.norm() <= radius_m) p_W.push_back(q);
+      }
+  d.state = MakeState(*d.model, p_W);
+  return d;
+}
+
+inline Eigen::Vector3d CentreOfMass(const FluidState& s) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int64_t i = 0; i < s.size(); ++i) c += s.position(i);
+  return c / double(s.size());
+}
+
+/// Mean of 2 z^2 - x^2 - y^2 about the centre of mass (m^2): the l = 2 mode's amplitude.
+inline double Quadrupole(const FluidState& s) {
+  const Eigen::Vector3d cm = CentreOfMass(s);
+  double q = 0.0;
+  for (int64_t i = 0; i < s.size(); ++i) {
+    const Eigen::Vector3d d = s.position(i) - cm;
+    q += 2.0 * d.z() * d.z() - d.x() * d.x() - d.y() * d.y();
+  }
+  return q / double(s.size());
+}
+
+inline void ZeroVelocities(FluidState& s) {
+  std::fill(s.vx.begin(), s.vx.end(), 0.0);
+  std::fill(s.vy.begin(), s.vy.end(), 0.0);
+  std::fill(s.vz.begin(), s.vz.end(), 0.0);
+}
+
+/// Lets the cut lattice round itself under surface tension, damped by zeroing the
+/// velocities every 5 steps, and ends at rest.
+inline void SettleDrop(const FluidModel& m, FluidState& s, const StepInputs& in, int steps) {
+  for (int t = 0; t < steps; ++t) {
+    Step(m, s, in);
+    if (t % 5 == 4) ZeroVelocities(s);
+  }
+  ZeroVelocities(s);
+}
+
+/// Starts the l = 2 mode with the divergence-free velocity a (-x, -y, 2 z) about the centre.
+inline void StartQuadrupoleMode(FluidState& s, double strain_rate_per_s) {
+  const Eigen::Vector3d c = CentreOfMass(s);
+  for (int64_t i = 0; i < s.size(); ++i) {
+    const Eigen::Vector3d r = s.position(i) - c;
+    s.vx[i] = -strain_rate_per_s * r.x();
+    s.vy[i] = -strain_rate_per_s * r.y();
+    s.vz[i] = 2.0 * strain_rate_per_s * r.z();
+  }
+}
+
+struct Oscillation {
+  DampedCosine fit;           // of the quadrupole moment, t = 0 at the start of the mode
+  double rayleigh_omega = 0;  // rad/s, for the sigma set
+  double lamb_lambda = 0;     // 1/s, for the viscosity set
+  std::vector<double> t_s, quadrupole_m2;
+  /// sigma that Rayleigh's law gives for the fitted natural frequency.
+  double effective_sigma(const FluidParams& p, double radius_m) const {
+    const double w = fit.natural_omega();
+    return w * w * p.rest_density_kg_per_m3 * radius_m * radius_m * radius_m / 8.0;
+  }
+};
+
+/// Settles a drop (settle_steps world steps of dt_s), starts its l = 2 mode, records the
+/// quadrupole each world step for `seconds` and fits it. Gravity off. A failed step ends
+/// the record early (the fit then sees fewer samples; `t_s` says how many).
+inline Oscillation MeasureQuadrupoleOscillation(const FluidParams& p, double radius_m,
+                                                double strain_rate_per_s, double seconds,
+                                                double dt_s = 1e-3, int settle_steps = 100) {
+  DropScene d = MakeDropScene(p, radius_m);
+  StepInputs in;
+  in.dt_s = dt_s;
+  in.gravity_scale = 0.0;
+  SettleDrop(*d.model, d.state, in, settle_steps);
+  StartQuadrupoleMode(d.state, strain_rate_per_s);
+  Oscillation o;
+  const double rho = p.rest_density_kg_per_m3, R = radius_m;
+  o.rayleigh_omega = std::sqrt(8.0 * p.surface_tension_n_per_m / (rho * R * R * R));
+  o.lamb_lambda = 5.0 * p.kinematic_viscosity() / (R * R);
+  const int steps = int(std::lround(seconds / dt_s));
+  for (int t = 0; t < steps; ++t) {
+    if (Step(*d.model, d.state, in).status != FluidStatus::kOk) break;
+    o.t_s.push_back((t + 1) * dt_s);
+    o.quadrupole_m2.push_back(Quadrupole(d.state));
+  }
+  o.fit = FitDampedCosine(o.t_s, o.quadrupole_m2, 0.25 * o.rayleigh_omega, 4.0 * o.rayleigh_omega,
+                          o.rayleigh_omega);
+  return o;
+}
+
+}  // namespace ctcr::fluid::bench

@@ -1,0 +1,80 @@
+// Surface tension (Akinci 2013 cohesion and curvature) on a free drop without gravity.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fluid/bench/drop_scene.h"
+
+namespace ctcr::fluid {
+namespace {
+
+using bench::CentreOfMass;
+using bench::MakeDropScene;
+
+// A free blood drop at rest shows the pair forces' spurious currents, 0.04-0.06 m/s at
+// 0.5 mm (drop_probe --mode static); one beyond the capillary step flies apart at
+// 0.4-1 m/s. The bound lies between.
+constexpr double kRestSpeedMPerS = 0.2;
+// The cut lattice rounds off by a few percent of a spacing; flying apart grew the RMS
+// radius by 11% in 0.2 s.
+constexpr double kRadiusTol = 0.02;
+// Cohesion and curvature act in equal and opposite pairs, pressure too, and no wall is
+// near: the total momentum is round-off (measured 5e-17 of N vmax).
+constexpr double kMomentumTol = 1e-9;
+
+FluidParams Blood(double spacing_m) {
+  FluidParams p = BloodParams();
+  p.particle_spacing_m = spacing_m;
+  p.surface_tension_enabled = true;
+  p.adhesion = 0.0;  // no wall within reach
+  return p;
+}
+
+double RmsRadius(const FluidState& s) {
+  const Eigen::Vector3d c = CentreOfMass(s);
+  double r2 = 0.0;
+  for (int64_t i = 0; i < s.size(); ++i) r2 += (s.position(i) - c).squaredNorm();
+  return std::sqrt(5.0 / 3.0 * r2 / double(s.size()));  // a solid sphere's radius
+}
+
+TEST(SurfaceTension, ABloodDropHoldsTogetherAtTheDefaultStep) {
+  const FluidParams p = Blood(5e-4);
+  ASSERT_DOUBLE_EQ(p.dt_max_s, 1e-3);  // twice the capillary step at 0.5 mm: the test's point
+  bench::DropScene d = MakeDropScene(p, 3e-3);
+  const double r0 = RmsRadius(d.state);
+  StepInputs in;
+  in.dt_s = 1e-3;
+  in.gravity_scale = 0.0;
+  double vmax = 0.0;
+  for (int t = 0; t < 200; ++t) {
+    const StepResult r = Step(*d.model, d.state, in);
+    ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
+    if (t >= 100) vmax = std::max(vmax, r.max_speed_m_per_s);
+  }
+  EXPECT_LT(vmax, kRestSpeedMPerS);
+  EXPECT_NEAR(RmsRadius(d.state) / r0, 1.0, kRadiusTol);
+}
+
+TEST(SurfaceTension, PairForcesKeepTheDropsMomentumZero) {
+  FluidParams p = Blood(5e-4);
+  // Viscosity off: its Morris form weights a pair by the neighbour's density alone, so it
+  // conserves momentum only where the two densities agree (here it left 2e-6 of N vmax).
+  p.dynamic_viscosity_pa_s = 0.0;
+  bench::DropScene d = MakeDropScene(p, 2.5e-3);
+  StepInputs in;
+  in.dt_s = 1e-3;
+  in.gravity_scale = 0.0;
+  bench::StartQuadrupoleMode(d.state, 10.0);  // symmetric about the centre: zero momentum
+  double speed_scale = 0.0;
+  for (int t = 0; t < 50; ++t) {
+    const StepResult r = Step(*d.model, d.state, in);
+    ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
+    speed_scale = std::max(speed_scale, r.max_speed_m_per_s);
+  }
+  Eigen::Vector3d v_sum = Eigen::Vector3d::Zero();
+  for (int64_t i = 0; i < d.state.size(); ++i) v_sum += d.state.velocity(i);
+  EXPECT_LT(v_sum.norm(), kMomentumTol * double(d.state.size()) * speed_scale);
+}
+
+}  // namespace
+}  // namespace ctcr::fluid
