@@ -45,10 +45,18 @@ constexpr int kGmresRestart = 24;     // Krylov vectors kept before a restart
 constexpr double kBakedLipschitz = 3.0;
 constexpr double kClearSlackM = 1e-9;  // m, float rounding of the baked grid
 // Explicit surface tension is stable only below a capillary time step (Brackbill, Kothe
-// and Zemach 1992): dt <= sqrt(rho s^3 / (2 pi sigma)). A free blood drop (0.056 N/m)
-// flew apart at 0.77-0.82 of it (0.5 mm spacing, R 5 mm, 0.5 ms; 0.25 mm, R 3 mm,
-// 0.167 ms) and held at 0.66 and below (drop_probe, fluid/README.md), so half of it.
-constexpr double kCapillaryStepFraction = 0.5;
+// and Zemach 1992): dt <= B = sqrt(rho s^3 / (2 pi sigma)). Free blood drops (0.056 N/m,
+// drop_probe, fluid/README.md) flew apart at 1.53 B (0.25 mm, R 3 mm) and 1.64 B (0.5 mm,
+// R 5 mm), and held at 1.15 B and 0.82 B. 0.85 B is 0.5 ms for blood at 0.5 mm.
+constexpr double kCapillaryStepFraction = 0.85;
+// The Kirkwood-Buff coefficient makes a free drop ring as if its surface tension were this
+// many times the one set: the l = 2 mode, fitted over 0.5 s with swings of 0.1-0.4 of the
+// mean square radius, reads 5.0x Rayleigh's sigma within 25% for R 3-5 mm at 0.5 mm
+// (drop_probe, fluid/README.md). The pair distribution at an SPH surface is not the
+// uniform one the relation assumes; and the bulk's cohesion adds a spurious elasticity
+// (the residual ringing's period grows as R^1.15, not R^1.5), so larger or finer drops
+// read stiffer (R 6 mm: 1.5x; R 3 mm at 0.25 mm: 1.4x).
+constexpr double kKirkwoodBuffExcess = 5.0;
 
 void RequireRange(const char* key, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi))
@@ -492,11 +500,10 @@ class Solver {
     h_ = m.h_;
     g_ = in.gravity_scale *
          Eigen::Vector3d(p_.gravity_m_per_s2[0], p_.gravity_m_per_s2[1], p_.gravity_m_per_s2[2]);
-    // Akinci cohesion coefficient from the surface tension (N/m) by the
-    // Kirkwood-Buff relation for a pair force F(r) = gamma m^2 C(r) at number
-    // density 1/s^3: sigma = (pi / 8) n^2 int r^4 F(r) dr (flat surface; the
-    // curvature term is left out of the calibration). Not yet checked against a
-    // sessile drop or capillary rise (README).
+    // Akinci cohesion coefficient from the surface tension (N/m) by the Kirkwood-Buff
+    // relation for a pair force F(r) = gamma m^2 C(r) at number density 1/s^3:
+    // sigma = (pi / 8) n^2 int r^4 F(r) dr (flat surface, uniform pair distribution),
+    // divided by the excess a free drop measures against Rayleigh (kKirkwoodBuffExcess).
     const double sp = p_.particle_spacing_m;
     double moment = 0.0;
     const int nq = 4000;
@@ -505,9 +512,10 @@ class Solver {
       moment += r * r * r * r * CohesionKernel(r, h_) * h_ / nq;
     }
     const double n_density = 1.0 / (sp * sp * sp);
-    gamma_ = (moment > 0.0 && p_.surface_tension_enabled) ? 8.0 * p_.surface_tension_n_per_m /
-                                (std::numbers::pi * n_density * n_density * mass_ * mass_ * moment)
-                          : 0.0;
+    gamma_ = (moment > 0.0 && p_.surface_tension_enabled)
+                 ? 8.0 * p_.surface_tension_n_per_m /
+                       (kKirkwoodBuffExcess * std::numbers::pi * n_density * n_density * mass_ * mass_ * moment)
+                 : 0.0;
     beta_ = p_.adhesion * gamma_;
     if (gamma_ > 0.0)
       dt_capillary_ = kCapillaryStepFraction *

@@ -15,10 +15,10 @@ struct FluidParams {
   double support_factor = 2.0;              // kernel support radius h = factor * spacing
   double surface_tension_n_per_m = 0.056;   // N/m (blood); Akinci 2013 cohesion + curvature
   double adhesion = 0.5;                    // Akinci 2013 beta (dimensionless wall attraction)
-  // Off by default: the Akinci forces are mapped from sigma (Kirkwood-Buff) but not
-  // calibrated. A free drop rings as an elastic body near 4x the sigma set, its period
-  // growing as R, not R^1.5 (drop_probe, README). On, they bound the sub-step by the
-  // capillary step (0.3 ms for blood at 0.5 mm: about 5x the wall time).
+  // Off by default. The Akinci forces are mapped from sigma (Kirkwood-Buff, calibrated on a
+  // free drop's Rayleigh frequency: 0.84-1.20x sigma over R 3-5 mm at 0.5 mm, README).
+  // On, they bound the sub-step by the capillary step (0.5 ms for blood at 0.5 mm) and
+  // cost about 4x the wall time; walls pull too little (README).
   bool surface_tension_enabled = false;
   double cfl_number = 0.4;                  // dt <= cfl * spacing / max speed
   double dt_min_s = 1.0e-5;                 // s, lower bound of the adaptive step

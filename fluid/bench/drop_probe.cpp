@@ -22,7 +22,7 @@ struct Options {
   std::string mode = "oscillate";
   double radius_m = 3e-3, sigma = 0.056, spacing_m = 5e-4, seconds = 0.4;
   double viscosity_pa_s = -1.0;  // < 0: blood's
-  double strain_rate = 5.0;      // 1/s, the l = 2 mode's initial amplitude a
+  double amplitude = 0.2;        // the l = 2 mode's quadrupole swing / mean square radius
   double dt_max_s = 1e-3;
   int every = 10;
   bool dump = false;  // print the quadrupole series
@@ -38,7 +38,7 @@ Options Parse(int argc, char** argv) {
     else if (k == "--spacing_mm") o.spacing_m = 1e-3 * std::atof(v.c_str());
     else if (k == "--seconds") o.seconds = std::atof(v.c_str());
     else if (k == "--viscosity_pa_s") o.viscosity_pa_s = std::atof(v.c_str());
-    else if (k == "--strain_rate") o.strain_rate = std::atof(v.c_str());
+    else if (k == "--amplitude") o.amplitude = std::atof(v.c_str());
     else if (k == "--every") o.every = std::atoi(v.c_str());
     else if (k == "--dt_max_ms") o.dt_max_s = 1e-3 * std::atof(v.c_str());
     else if (k == "--dump") o.dump = v == "1";
@@ -88,7 +88,7 @@ int Static(const FluidParams& p, const Options& o) {
 }
 
 int Oscillate(const FluidParams& p, const Options& o) {
-  const Oscillation osc = MeasureQuadrupoleOscillation(p, o.radius_m, o.strain_rate, o.seconds);
+  const Oscillation osc = MeasureQuadrupoleOscillation(p, o.radius_m, o.amplitude, o.seconds);
   if (o.dump)
     for (size_t i = 0; i < osc.t_s.size(); ++i)
       std::printf("q %.4f %.6e\n", osc.t_s[i], osc.quadrupole_m2[i] * 1e6);

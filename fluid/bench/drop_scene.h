@@ -95,21 +95,23 @@ struct Oscillation {
 };
 
 /// Settles a drop (settle_steps world steps of dt_s), starts its l = 2 mode, records the
-/// quadrupole each world step for `seconds` and fits it. Gravity off. A failed step ends
-/// the record early (the fit then sees fewer samples; `t_s` says how many).
+/// quadrupole each world step for `seconds` and fits it. The mode starts with the
+/// strain rate that swings the quadrupole to relative_amplitude times the mean square
+/// radius, were the drop to ring at Rayleigh's frequency: q' = 4 a <r^2> = w q_max.
+/// Gravity off. A failed step ends the record early (`t_s` says how many samples).
 inline Oscillation MeasureQuadrupoleOscillation(const FluidParams& p, double radius_m,
-                                                double strain_rate_per_s, double seconds,
+                                                double relative_amplitude, double seconds,
                                                 double dt_s = 1e-3, int settle_steps = 100) {
   DropScene d = MakeDropScene(p, radius_m);
   StepInputs in;
   in.dt_s = dt_s;
   in.gravity_scale = 0.0;
   SettleDrop(*d.model, d.state, in, settle_steps);
-  StartQuadrupoleMode(d.state, strain_rate_per_s);
   Oscillation o;
   const double rho = p.rest_density_kg_per_m3, R = radius_m;
   o.rayleigh_omega = std::sqrt(8.0 * p.surface_tension_n_per_m / (rho * R * R * R));
   o.lamb_lambda = 5.0 * p.kinematic_viscosity() / (R * R);
+  StartQuadrupoleMode(d.state, relative_amplitude * o.rayleigh_omega / 4.0);
   const int steps = int(std::lround(seconds / dt_s));
   for (int t = 0; t < steps; ++t) {
     if (Step(*d.model, d.state, in).status != FluidStatus::kOk) break;

@@ -11,16 +11,22 @@ namespace {
 using bench::CentreOfMass;
 using bench::MakeDropScene;
 
-// A free blood drop at rest shows the pair forces' spurious currents, 0.04-0.06 m/s at
+// A free blood drop at rest shows the pair forces' spurious currents, 0.014-0.04 m/s at
 // 0.5 mm (drop_probe --mode static); one beyond the capillary step flies apart at
-// 0.4-1 m/s. The bound lies between.
+// 0.9 m/s. The bound lies between.
 constexpr double kRestSpeedMPerS = 0.2;
 // The cut lattice rounds off by a few percent of a spacing; flying apart grew the RMS
-// radius by 11% in 0.2 s.
+// radius from 5 to 89 mm in 0.2 s.
 constexpr double kRadiusTol = 0.02;
 // Cohesion and curvature act in equal and opposite pairs, pressure too, and no wall is
 // near: the total momentum is round-off (measured 5e-17 of N vmax).
 constexpr double kMomentumTol = 1e-9;
+
+// Rayleigh's l = 2 frequency gives the surface tension the drop acts with. The model
+// reads 0.84-1.20x the sigma set over R 3-5 mm at 0.5 mm and swings of 0.1-0.2 of the
+// mean square radius (drop_probe; the spread is the cohesion's spurious elasticity,
+// fluid/README.md). Without the calibration it read 4-5x.
+constexpr double kRayleighSigmaTol = 0.25;
 
 FluidParams Blood(double spacing_m) {
   FluidParams p = BloodParams();
@@ -39,8 +45,8 @@ double RmsRadius(const FluidState& s) {
 
 TEST(SurfaceTension, ABloodDropHoldsTogetherAtTheDefaultStep) {
   const FluidParams p = Blood(5e-4);
-  ASSERT_DOUBLE_EQ(p.dt_max_s, 1e-3);  // twice the capillary step at 0.5 mm: the test's point
-  bench::DropScene d = MakeDropScene(p, 3e-3);
+  ASSERT_DOUBLE_EQ(p.dt_max_s, 1e-3);  // 1.64x the capillary step at 0.5 mm: the test's point
+  bench::DropScene d = MakeDropScene(p, 5e-3);
   const double r0 = RmsRadius(d.state);
   StepInputs in;
   in.dt_s = 1e-3;
@@ -53,6 +59,17 @@ TEST(SurfaceTension, ABloodDropHoldsTogetherAtTheDefaultStep) {
   }
   EXPECT_LT(vmax, kRestSpeedMPerS);
   EXPECT_NEAR(RmsRadius(d.state) / r0, 1.0, kRadiusTol);
+}
+
+TEST(SurfaceTension, ADropRingsAtRayleighsFrequency) {
+  const FluidParams p = Blood(5e-4);
+  for (double radius_m : {3e-3, 5e-3}) {
+    const bench::Oscillation o = bench::MeasureQuadrupoleOscillation(p, radius_m, 0.2, 0.4);
+    ASSERT_EQ(o.t_s.size(), 400u) << "a step failed";
+    EXPECT_NEAR(o.effective_sigma(p, radius_m) / p.surface_tension_n_per_m, 1.0, kRayleighSigmaTol)
+        << "R " << radius_m * 1e3 << " mm: w " << o.fit.natural_omega() << " rad/s, Rayleigh "
+        << o.rayleigh_omega;
+  }
 }
 
 TEST(SurfaceTension, PairForcesKeepTheDropsMomentumZero) {
