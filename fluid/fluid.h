@@ -65,7 +65,7 @@ class FluidModel {
   double mass_kg_ = 0.0;  // kg per particle (rest density on the lattice)
   std::vector<double> wall_volume_table_;    // boundary volume fraction vs distance
   std::vector<double> wall_volume_slope_;    // its derivative (1/m)
-  std::vector<double> wall_adhesion_table_;  // integrated Akinci adhesion kernel vs distance
+  std::vector<double> wall_cohesion_table_;  // Akinci cohesion kernel over the solid vs distance
   double table_d0_ = 0.0, table_step_ = 0.0;
   // Wall volume psi_eff(d) = wall_scale_ * psi(d + wall_shift_), fitted so the first
   // two lattice layers beside a flat wall sit exactly at rest density.

@@ -14,7 +14,11 @@ struct FluidParams {
   double particle_spacing_m = 5.0e-4;       // m; particle volume = spacing^3 (see fluid.h)
   double support_factor = 2.0;              // kernel support radius h = factor * spacing
   double surface_tension_n_per_m = 0.056;   // N/m (blood); Akinci 2013 cohesion + curvature
-  double adhesion = 0.5;                    // Akinci 2013 beta (dimensionless wall attraction)
+  // The wall's pull on the liquid as a fraction of the liquid's own cohesion (the Akinci
+  // cohesion kernel integrated over the solid). A free drop on a floor settles at a contact
+  // angle of 165, 127, 111 and 86 deg for 0.25, 0.5, 0.75 and 1, and spreads into a film
+  // at 1.5 (drop_probe --mode sessile, README).
+  double adhesion = 1.0;
   // Off by default. The Akinci forces are mapped from sigma (Kirkwood-Buff, calibrated on a
   // free drop's Rayleigh frequency: 0.84-1.20x sigma over R 3-5 mm at 0.5 mm, README).
   // On, they bound the sub-step by the capillary step (0.5 ms for blood at 0.5 mm) and
@@ -61,8 +65,8 @@ struct FluidParams {
     a("particle_spacing_m", particle_spacing_m, 1.0e-5, 1.0, "Lattice spacing; particle volume = spacing^3");
     a("support_factor", support_factor, 1.5, 4.0, "Kernel support radius / spacing");
     a("surface_tension_n_per_m", surface_tension_n_per_m, 0.0, 1.0, "Surface tension (Akinci 2013 cohesion)");
-    a("adhesion", adhesion, 0.0, 100.0, "Wall adhesion beta (Akinci 2013)");
-    a("surface_tension_enabled", surface_tension_enabled, "Apply cohesion, curvature and adhesion (uncalibrated; bounds the sub-step by the capillary step)");
+    a("adhesion", adhesion, 0.0, 10.0, "Wall pull / the liquid's own cohesion (1: contact angle ~86 deg; 1.5: a film)");
+    a("surface_tension_enabled", surface_tension_enabled, "Apply cohesion, curvature and adhesion (bounds the sub-step by the capillary step)");
     a("cfl_number", cfl_number, 0.01, 1.0, "CFL number of the adaptive time step");
     a("dt_min_s", dt_min_s, 1.0e-8, 1.0, "Smallest fluid sub-step");
     a("dt_max_s", dt_max_s, 1.0e-7, 1.0, "Largest fluid sub-step");

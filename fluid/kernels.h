@@ -41,11 +41,4 @@ inline double CohesionKernel(double r, double h) {
   return c * (2.0 * a - std::pow(h, 6) / 64.0);
 }
 
-/// Akinci et al. 2013 adhesion spline A(r), non-zero for h/2 < r < h.
-inline double AdhesionKernel(double r, double h) {
-  if (r >= h || 2.0 * r <= h) return 0.0;
-  const double v = -4.0 * r * r / h + 6.0 * r - 2.0 * h;
-  return v <= 0.0 ? 0.0 : 0.007 / std::pow(h, 3.25) * std::pow(v, 0.25);
-}
-
 }  // namespace ctcr::fluid

@@ -1,11 +1,12 @@
 // Surface tension probe (not a test): a free drop of blood without gravity in a closed
 // box, with the Akinci 2013 cohesion and curvature forces on (fluid/bench/drop_scene.h).
-// Two measurements against closed forms (fluid/README.md):
+// Measurements against closed forms (fluid/README.md):
 //   static:    mean pressure within R/2 of the centre after --seconds; Laplace: 2 sigma / R
 //              above the bulk's own cohesive pressure, so compare radii.
 //   oscillate: the drop starts in its l = 2 mode; a damped cosine fitted to its quadrupole
 //              moment gives the frequency (against Rayleigh's sqrt(8 sigma / (rho R^3)))
 //              and the decay rate (against Lamb's 5 nu / R^2).
+//   sessile:   the drop rests on a floor (--adhesion); its contact angle as a spherical cap.
 //   ./build/fluid/drop_probe --mode oscillate --radius_mm 3 --sigma_n_per_m 0.056
 #include <cmath>
 #include <cstdio>
@@ -26,6 +27,7 @@ struct Options {
   double dt_max_s = 1e-3;
   int every = 10;
   bool dump = false;  // print the quadrupole series
+  double adhesion = 1.0;  // FluidParams::adhesion (sessile mode; the free drop meets no wall)
 };
 
 Options Parse(int argc, char** argv) {
@@ -42,13 +44,14 @@ Options Parse(int argc, char** argv) {
     else if (k == "--every") o.every = std::atoi(v.c_str());
     else if (k == "--dt_max_ms") o.dt_max_s = 1e-3 * std::atof(v.c_str());
     else if (k == "--dump") o.dump = v == "1";
+    else if (k == "--adhesion") o.adhesion = std::atof(v.c_str());
     else {
       std::fprintf(stderr, "unknown flag %s\n", k.c_str());
       std::exit(2);
     }
   }
-  if (o.mode != "static" && o.mode != "oscillate") {
-    std::fprintf(stderr, "--mode: static or oscillate, not %s\n", o.mode.c_str());
+  if (o.mode != "static" && o.mode != "oscillate" && o.mode != "sessile") {
+    std::fprintf(stderr, "--mode: static, oscillate or sessile, not %s\n", o.mode.c_str());
     std::exit(2);
   }
   return o;
@@ -87,6 +90,31 @@ int Static(const FluidParams& p, const Options& o) {
   return 0;
 }
 
+// A drop on a floor without gravity settles to a spherical cap (MeasureCap).
+int Sessile(const FluidParams& p, const Options& o) {
+  DropScene d = MakeSessileScene(p, o.radius_m);
+  FluidState& s = d.state;
+  StepInputs in;
+  in.dt_s = 1e-3;
+  in.gravity_scale = 0.0;
+  const double sp = p.particle_spacing_m;
+  const int steps = int(std::lround(o.seconds / in.dt_s));
+  for (int t = 0; t < steps; ++t) {
+    const StepResult r = Step(*d.model, s, in);
+    if (r.status != FluidStatus::kOk) {
+      std::printf("stopped: %s\n", r.message.c_str());
+      return 1;
+    }
+    if ((t + 1) % o.every != 0) continue;
+    const Cap cap = MeasureCap(s, sp);
+    std::printf("t %.3f s  height %.3f mm  base radius %.3f mm  contact angle %.1f deg (volume, height), %.1f deg (base, height)  vmax %.4f m/s\n",
+                (t + 1) * in.dt_s, cap.height_m * 1e3, cap.base_radius_m * 1e3,
+                cap.theta_volume_rad * 180.0 / std::numbers::pi, cap.theta_base_rad * 180.0 / std::numbers::pi,
+                r.max_speed_m_per_s);
+  }
+  return 0;
+}
+
 int Oscillate(const FluidParams& p, const Options& o) {
   const Oscillation osc = MeasureQuadrupoleOscillation(p, o.radius_m, o.amplitude, o.seconds);
   if (o.dump)
@@ -110,12 +138,13 @@ int main(int argc, char** argv) {
   p.particle_spacing_m = o.spacing_m;
   p.surface_tension_enabled = true;
   p.surface_tension_n_per_m = o.sigma;
-  p.adhesion = 0.0;  // no wall within reach anyway
   p.thread_count = 1;
   p.dt_max_s = o.dt_max_s;
+  p.adhesion = o.adhesion;
   if (o.viscosity_pa_s >= 0.0) p.dynamic_viscosity_pa_s = o.viscosity_pa_s;
   std::printf("drop R %.2f mm, spacing %.3f mm, sigma %.4f N/m, viscosity %.2e Pa s, dt_max %.3f ms, mode %s\n",
               o.radius_m * 1e3, o.spacing_m * 1e3, o.sigma, p.dynamic_viscosity_pa_s, o.dt_max_s * 1e3,
               o.mode.c_str());
+  if (o.mode == "sessile") return Sessile(p, o);
   return o.mode == "static" ? Static(p, o) : Oscillate(p, o);
 }

@@ -6,7 +6,9 @@
 //   Lamb:     the amplitude decays at (l - 1) (2 l + 1) nu / R^2 = 5 nu / R^2.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <memory>
 #include <vector>
 
@@ -38,10 +40,67 @@ inline DropScene MakeDropScene(const FluidParams& p, double radius_m) {
   return d;
 }
 
+/// A sphere of radius_m cut from the lattice, resting on the floor z = 0 of a closed box
+/// whose other walls are out of its reach; its lowest layer at s / 2.
+inline DropScene MakeSessileScene(const FluidParams& p, double radius_m) {
+  const double s = p.particle_spacing_m, L = 6.0 * radius_m + 8.0 * p.support_radius();
+  const BoxCavitySdf box{Eigen::Vector3d(-L / 2, -L / 2, 0.0), Eigen::Vector3d(L / 2, L / 2, L), false};
+  const double margin = 2.0 * p.support_radius();
+  const RigidBoundaryDesc wall{"box", box, Eigen::Vector3d(-L / 2 - margin, -L / 2 - margin, -margin),
+                               Eigen::Vector3d(L / 2 + margin, L / 2 + margin, L + margin), 0.0};
+  DropScene d;
+  d.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{wall});
+  std::vector<Eigen::Vector3d> p_W;
+  const int k = int(std::ceil(radius_m / s)) + 1;
+  for (int a = -k; a <= k; ++a)
+    for (int b = -k; b <= k; ++b)
+      for (int e = -k; e <= k; ++e) {
+        const Eigen::Vector3d q = s * Eigen::Vector3d(a + 0.5, b + 0.5, e + 0.5);
+        if (q.norm() <= radius_m) p_W.push_back(q);
+      }
+  double zmin = 1e9;
+  for (const auto& q : p_W) zmin = std::min(zmin, q.z());
+  for (auto& q : p_W) q.z() += 0.5 * s - zmin;
+  d.state = MakeState(*d.model, p_W);
+  return d;
+}
+
+/// Contact angle (rad) of a spherical cap on the floor z = 0 from its volume V and
+/// height H: V = pi H^3 (2 + c) / (3 (1 - c)) with c = cos(theta).
+inline double CapContactAngle(double volume_m3, double height_m) {
+  const double k = 3.0 * volume_m3 / (std::numbers::pi * height_m * height_m * height_m);
+  return std::acos(std::clamp((k - 2.0) / (k + 1.0), -1.0, 1.0));
+}
+
 inline Eigen::Vector3d CentreOfMass(const FluidState& s) {
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (int64_t i = 0; i < s.size(); ++i) c += s.position(i);
   return c / double(s.size());
+}
+
+/// A drop on the floor z = 0 read as a spherical cap, its contact angle two ways: from
+/// the height and the volume, and from the height and the wetted base radius. A cap
+/// (uniform curvature, Laplace) makes them agree.
+struct Cap {
+  double height_m = 0.0;       // the highest particle within a spacing of the axis, + s / 2
+  double base_radius_m = 0.0;  // the farthest particle of the first layer from the axis, + s / 2
+  double theta_volume_rad = 0.0, theta_base_rad = 0.0;
+};
+
+inline Cap MeasureCap(const FluidState& s, double spacing_m) {
+  const Eigen::Vector3d c = CentreOfMass(s);
+  double top = 0.0, base = 0.0;
+  for (int64_t i = 0; i < s.size(); ++i) {
+    const double rxy = std::hypot(s.x[i] - c.x(), s.y[i] - c.y());
+    if (rxy < spacing_m) top = std::max(top, s.z[i]);
+    if (s.z[i] < spacing_m) base = std::max(base, rxy);
+  }
+  Cap cap;
+  cap.height_m = top + 0.5 * spacing_m;
+  cap.base_radius_m = base + 0.5 * spacing_m;
+  cap.theta_volume_rad = CapContactAngle(double(s.size()) * spacing_m * spacing_m * spacing_m, cap.height_m);
+  cap.theta_base_rad = 2.0 * std::atan(cap.height_m / cap.base_radius_m);
+  return cap;
 }
 
 /// Mean of 2 z^2 - x^2 - y^2 about the centre of mass (m^2): the l = 2 mode's amplitude.

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "fluid/bench/drop_scene.h"
 
@@ -28,11 +29,21 @@ constexpr double kMomentumTol = 1e-9;
 // fluid/README.md). Without the calibration it read 4-5x.
 constexpr double kRayleighSigmaTol = 0.25;
 
+// A drop on a floor settles to a spherical cap (Laplace: uniform curvature), so its
+// contact angle from height and volume and from height and base radius agree. Half a
+// spacing of error in the height moves either by ~4 deg at R 3 mm, 0.5 mm; they agreed
+// within 1.2-3.5 deg (drop_probe --mode sessile).
+constexpr double kCapAgreementRad = 8.0 * std::numbers::pi / 180.0;
+// adhesion 0.5 -> 1 moved the angle from 127-130 to 84-87 deg; a response of under 20 deg
+// would mean the wall's pull is lost.
+constexpr double kAngleResponseRad = 20.0 * std::numbers::pi / 180.0;
+// At adhesion 1.5 the drop spread into a film one layer thick (2.5 deg).
+constexpr double kFilmAngleRad = 15.0 * std::numbers::pi / 180.0;
+
 FluidParams Blood(double spacing_m) {
   FluidParams p = BloodParams();
   p.particle_spacing_m = spacing_m;
   p.surface_tension_enabled = true;
-  p.adhesion = 0.0;  // no wall within reach
   return p;
 }
 
@@ -70,6 +81,29 @@ TEST(SurfaceTension, ADropRingsAtRayleighsFrequency) {
         << "R " << radius_m * 1e3 << " mm: w " << o.fit.natural_omega() << " rad/s, Rayleigh "
         << o.rayleigh_omega;
   }
+}
+
+bench::Cap SettledCap(double adhesion) {
+  FluidParams p = Blood(5e-4);
+  p.adhesion = adhesion;
+  bench::DropScene d = bench::MakeSessileScene(p, 3e-3);
+  StepInputs in;
+  in.dt_s = 1e-3;
+  in.gravity_scale = 0.0;
+  for (int t = 0; t < 300; ++t) {
+    const StepResult r = Step(*d.model, d.state, in);
+    EXPECT_EQ(r.status, FluidStatus::kOk) << r.message;
+  }
+  return bench::MeasureCap(d.state, p.particle_spacing_m);
+}
+
+TEST(SurfaceTension, ADropOnAFloorSettlesToACapWhoseAngleFollowsTheAdhesion) {
+  const bench::Cap weak = SettledCap(0.5), neutral = SettledCap(1.0), film = SettledCap(1.5);
+  for (const bench::Cap& cap : {weak, neutral})
+    EXPECT_NEAR(cap.theta_volume_rad, cap.theta_base_rad, kCapAgreementRad)
+        << "height " << cap.height_m * 1e3 << " mm, base radius " << cap.base_radius_m * 1e3 << " mm";
+  EXPECT_GT(weak.theta_volume_rad - neutral.theta_volume_rad, kAngleResponseRad);
+  EXPECT_LT(film.theta_volume_rad, kFilmAngleRad);
 }
 
 TEST(SurfaceTension, PairForcesKeepTheDropsMomentumZero) {
