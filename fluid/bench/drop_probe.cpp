@@ -57,20 +57,29 @@ Options Parse(int argc, char** argv) {
   return o;
 }
 
-int Static(const FluidParams& p, const Options& o) {
-  DropScene d = MakeDropScene(p, o.radius_m);
-  FluidState& s = d.state;
+// Steps a scene without gravity for o.seconds in 1 ms world steps and calls report(t_s,
+// result) every o.every steps. 1 if a step failed.
+template <class Report>
+int RunAndReport(DropScene& d, const Options& o, Report report) {
   StepInputs in;
   in.dt_s = 1e-3;
   in.gravity_scale = 0.0;
   const int steps = int(std::lround(o.seconds / in.dt_s));
   for (int t = 0; t < steps; ++t) {
-    const StepResult r = Step(*d.model, s, in);
+    const StepResult r = Step(*d.model, d.state, in);
     if (r.status != FluidStatus::kOk) {
       std::printf("stopped: %s\n", r.message.c_str());
       return 1;
     }
-    if ((t + 1) % o.every != 0) continue;
+    if ((t + 1) % o.every == 0) report((t + 1) * in.dt_s, r);
+  }
+  return 0;
+}
+
+int Static(const FluidParams& p, const Options& o) {
+  DropScene d = MakeDropScene(p, o.radius_m);
+  const FluidState& s = d.state;
+  return RunAndReport(d, o, [&](double t_s, const StepResult& r) {
     const Eigen::Vector3d cm = CentreOfMass(s);
     double r2 = 0.0;
     for (int64_t i = 0; i < s.size(); ++i) r2 += (s.position(i) - cm).squaredNorm();
@@ -84,35 +93,21 @@ int Static(const FluidParams& p, const Options& o) {
       }
     p_in /= std::max(n_in, 1);
     std::printf("t %.3f s  R %.3f mm  p_in %.2f Pa (2 sigma / R %.2f)  vmax %.4f m/s  iters %d  substeps %d\n",
-                (t + 1) * in.dt_s, R * 1e3, p_in, 2.0 * o.sigma / R, r.max_speed_m_per_s,
-                r.solver_iterations, r.substeps);
-  }
-  return 0;
+                t_s, R * 1e3, p_in, 2.0 * o.sigma / R, r.max_speed_m_per_s, r.solver_iterations,
+                r.substeps);
+  });
 }
 
 // A drop on a floor without gravity settles to a spherical cap (MeasureCap).
 int Sessile(const FluidParams& p, const Options& o) {
   DropScene d = MakeSessileScene(p, o.radius_m);
-  FluidState& s = d.state;
-  StepInputs in;
-  in.dt_s = 1e-3;
-  in.gravity_scale = 0.0;
-  const double sp = p.particle_spacing_m;
-  const int steps = int(std::lround(o.seconds / in.dt_s));
-  for (int t = 0; t < steps; ++t) {
-    const StepResult r = Step(*d.model, s, in);
-    if (r.status != FluidStatus::kOk) {
-      std::printf("stopped: %s\n", r.message.c_str());
-      return 1;
-    }
-    if ((t + 1) % o.every != 0) continue;
-    const Cap cap = MeasureCap(s, sp);
+  return RunAndReport(d, o, [&](double t_s, const StepResult& r) {
+    const Cap cap = MeasureCap(d.state, p.particle_spacing_m);
     std::printf("t %.3f s  height %.3f mm  base radius %.3f mm  contact angle %.1f deg (volume, height), %.1f deg (base, height)  vmax %.4f m/s\n",
-                (t + 1) * in.dt_s, cap.height_m * 1e3, cap.base_radius_m * 1e3,
+                t_s, cap.height_m * 1e3, cap.base_radius_m * 1e3,
                 cap.theta_volume_rad * 180.0 / std::numbers::pi, cap.theta_base_rad * 180.0 / std::numbers::pi,
                 r.max_speed_m_per_s);
-  }
-  return 0;
+  });
 }
 
 int Oscillate(const FluidParams& p, const Options& o) {

@@ -23,20 +23,24 @@ struct DropScene {
   FluidState state;
 };
 
-/// A sphere of radius_m cut from the lattice about the origin; no walls at all.
-inline DropScene MakeDropScene(const FluidParams& p, double radius_m) {
-  const double s = p.particle_spacing_m;
-  DropScene d;
-  d.model = std::make_unique<FluidModel>(p);
-  std::vector<Eigen::Vector3d> p_W;
-  const int k = int(std::ceil(radius_m / s)) + 1;
+/// Lattice points within radius_m of the origin (cell centres of a lattice of spacing_m).
+inline std::vector<Eigen::Vector3d> LatticeBall(double radius_m, double spacing_m) {
+  std::vector<Eigen::Vector3d> p;
+  const int k = int(std::ceil(radius_m / spacing_m)) + 1;
   for (int a = -k; a <= k; ++a)
     for (int b = -k; b <= k; ++b)
       for (int e = -k; e <= k; ++e) {
-        const Eigen::Vector3d q = s * Eigen::Vector3d(a + 0.5, b + 0.5, e + 0.5);
-        if (q.norm() <= radius_m) p_W.push_back(q);
+        const Eigen::Vector3d q = spacing_m * Eigen::Vector3d(a + 0.5, b + 0.5, e + 0.5);
+        if (q.norm() <= radius_m) p.push_back(q);
       }
-  d.state = MakeState(*d.model, p_W);
+  return p;
+}
+
+/// A sphere of radius_m cut from the lattice about the origin; no walls at all.
+inline DropScene MakeDropScene(const FluidParams& p, double radius_m) {
+  DropScene d;
+  d.model = std::make_unique<FluidModel>(p);
+  d.state = MakeState(*d.model, LatticeBall(radius_m, p.particle_spacing_m));
   return d;
 }
 
@@ -50,14 +54,7 @@ inline DropScene MakeSessileScene(const FluidParams& p, double radius_m) {
                                Eigen::Vector3d(L / 2 + margin, L / 2 + margin, L + margin), 0.0};
   DropScene d;
   d.model = std::make_unique<FluidModel>(p, std::vector<RigidBoundaryDesc>{wall});
-  std::vector<Eigen::Vector3d> p_W;
-  const int k = int(std::ceil(radius_m / s)) + 1;
-  for (int a = -k; a <= k; ++a)
-    for (int b = -k; b <= k; ++b)
-      for (int e = -k; e <= k; ++e) {
-        const Eigen::Vector3d q = s * Eigen::Vector3d(a + 0.5, b + 0.5, e + 0.5);
-        if (q.norm() <= radius_m) p_W.push_back(q);
-      }
+  std::vector<Eigen::Vector3d> p_W = LatticeBall(radius_m, s);
   double zmin = 1e9;
   for (const auto& q : p_W) zmin = std::min(zmin, q.z());
   for (auto& q : p_W) q.z() += 0.5 * s - zmin;
