@@ -1483,12 +1483,10 @@ void Solver::NonPressure(double dt, const Poses& poses) {
           if (!(r2 > 0.0)) continue;
           const double rr = std::sqrt(r2);
           const double kij = 2.0 * rho0_ / (w.rho[i] + w.rho[j]);
-          static const double cs = getenv("COH") ? atof(getenv("COH")) : 1.0;
-          static const double ks = getenv("CURV") ? atof(getenv("CURV")) : 1.0;
-          const double coh = cs * mass_ * CohesionKernel(rr, h_) / rr;
-          tx -= gamma_ * kij * (coh * dx + ks * (w.nx[i] - w.nx[j]));
-          ty -= gamma_ * kij * (coh * dy + ks * (w.ny[i] - w.ny[j]));
-          tz -= gamma_ * kij * (coh * dz + ks * (w.nz[i] - w.nz[j]));
+          const double coh = mass_ * CohesionKernel(rr, h_) / rr;
+          tx -= gamma_ * kij * (coh * dx + (w.nx[i] - w.nx[j]));
+          ty -= gamma_ * kij * (coh * dy + (w.ny[i] - w.ny[j]));
+          tz -= gamma_ * kij * (coh * dz + (w.nz[i] - w.nz[j]));
         }
       const double visc = 10.0 * nu * mass_;
       double vx = vxi + dt * (g_.x() + visc * ax + tx);
