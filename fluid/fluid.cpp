@@ -165,8 +165,13 @@ FluidModel::FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc>
   // Without it a wall particle feels only the pressure gradient of its half
   // neighbourhood, the bulk carries the rest: measured, the hydrostatic slope in a
   // 4 mm wide column read 1.10 rho g (its wall ring holds 44% of the particles).
+  // Wall friction (FluidParams::wall_friction) integrates the Morris viscosity term the
+  // same way: sum_b V_b 10 nu (v_ib . x_ib) / (r^2 + 0.01 h^2) grad W_ib over the solid is
+  // -10 nu F(d) v_ib with F = -int y y^T W'(r) / (r (r^2 + 0.01 h^2)) dV, split alike.
   wall_hydro_t_.assign(kHydroTableSize, 0.0);
   wall_hydro_n_.assign(kHydroTableSize, 0.0);
+  wall_friction_t_.assign(kHydroTableSize, 0.0);
+  wall_friction_n_.assign(kHydroTableSize, 0.0);
   hydro_step_ = 2.0 * h_ / (kHydroTableSize - 1);
   {
     const int nq = 96;
@@ -174,7 +179,7 @@ FluidModel::FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc>
       const double d = -h_ + t * hydro_step_;
       const double z0 = -h_, z1 = std::min(-d, h_);  // solid: z < -d, particle at 0
       if (z1 <= z0) continue;
-      double bn = 0.0, bt = 0.0;
+      double bn = 0.0, bt = 0.0, fn = 0.0, ft = 0.0;
       const double dz = (z1 - z0) / nq;
       for (int a = 0; a < nq; ++a) {
         const double z = z0 + (a + 0.5) * dz;
@@ -187,10 +192,15 @@ FluidModel::FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc>
           const double f = -k.dW(r) / r * dz * dr;  // >= 0
           bn += 2.0 * std::numbers::pi * rho * z * z * f;
           bt += std::numbers::pi * rho * rho * rho * f;  // x^2 averaged over the angle
+          const double fv = f / (r * r + 0.01 * h_ * h_);
+          fn += 2.0 * std::numbers::pi * rho * z * z * fv;
+          ft += std::numbers::pi * rho * rho * rho * fv;
         }
       }
       wall_hydro_n_[t] = bn;
       wall_hydro_t_[t] = bt;
+      wall_friction_n_[t] = fn;
+      wall_friction_t_[t] = ft;
     }
   }
 
@@ -282,6 +292,15 @@ void FluidModel::WallHydro(double ds, double* t, double* n) const {
   *n = (1 - f) * wall_hydro_n_[i] + f * wall_hydro_n_[i + 1];
 }
 
+void FluidModel::WallFriction(double ds, double* t, double* n) const {
+  double u = (ds + h_) / hydro_step_;
+  u = std::clamp(u, 0.0, double(kHydroTableSize - 1) - 1e-9);
+  const int i = static_cast<int>(u);
+  const double f = u - i;
+  *t = (1 - f) * wall_friction_t_[i] + f * wall_friction_t_[i + 1];
+  *n = (1 - f) * wall_friction_n_[i] + f * wall_friction_n_[i + 1];
+}
+
 const std::string& FluidModel::body_name(int i) const { return bodies_.at(i)->name; }
 
 double FluidModel::BodyDistance(int i, const Eigen::Vector3d& p_B, Eigen::Vector3d* n_B) const {
@@ -298,6 +317,7 @@ struct Contact {
   Eigen::Vector3d n;         // unit normal, out of the solid
   double cohesion;           // cohesion kernel integrated over the solid, normal part (1)
   double hydro_t, hydro_n;   // hydrostatic wall pressure matrix (FluidModel::WallHydro)
+  double friction_t, friction_n;  // 1/m^2, wall viscosity matrix (FluidModel::WallFriction)
   double psi;                // wall volume fraction
   int id;                    // body index, or body_count() + capsule index
 };
@@ -517,6 +537,7 @@ class Solver {
                        (kKirkwoodBuffExcess * std::numbers::pi * n_density * n_density * mass_ * mass_ * moment)
                  : 0.0;
     wall_gamma_ = p_.adhesion * gamma_;
+    friction_ = 2.0 * 10.0 * p_.kinematic_viscosity() * p_.wall_friction;  // 2: the mirrored velocity
     if (gamma_ > 0.0)
       dt_capillary_ = kCapillaryStepFraction *
                       std::sqrt(rho0_ * sp * sp * sp / (2.0 * std::numbers::pi * p_.surface_tension_n_per_m));
@@ -583,6 +604,7 @@ class Solver {
   CubicKernel k_;
   Workspace* w_ = nullptr;
   double rho0_ = 0, mass_ = 0, h_ = 0, gamma_ = 0, wall_gamma_ = 0;
+  double friction_ = 0;  // 1/s per 1/m^2 of the friction tables: 20 nu wall_friction
   double dt_capillary_ = std::numeric_limits<double>::infinity();  // s, with surface tension on
   double wall_c_ = 1.0;  // wall pressure factor (FluidParams::wall_pressure_factor)
 
@@ -860,8 +882,9 @@ void Solver::Contacts(const Poses& poses) {
         // wall-driven circulation with 100x the settled kinetic energy).
         // At the shift-only fit's distance: B is the geometric half-space integral.
         const double dh = dv + m_.hydro_shift_;
-        m_.WallHydro(std::max(dh, 0.5 * p_.particle_spacing_m + m_.hydro_shift_), &c.hydro_t,
-                     &c.hydro_n);
+        const double dl = std::max(dh, 0.5 * p_.particle_spacing_m + m_.hydro_shift_);
+        m_.WallHydro(dl, &c.hydro_t, &c.hydro_n);
+        m_.WallFriction(dl, &c.friction_t, &c.friction_n);
         c.id = id;
       };
       for (int b = 0; b < nb && !far_i; ++b) {
@@ -1501,6 +1524,19 @@ void Solver::NonPressure(double dt, const Poses& poses) {
         vx += dt * a.x(); vy += dt * a.y(); vz += dt * a.z();
         hits[c].push_back({ct.id, -mass_ * dt * a, Eigen::Vector3d(xi, yi, zi)});
       }
+      // Wall friction: the Morris term against the wall's mirrored velocity 2 v_b - v_i
+      // (Adami et al. 2012), times wall_friction; backward Euler per contact, so a thin
+      // layer's large rate cannot overshoot the wall's velocity.
+      if (friction_ > 0.0)
+        for (int k = 0; k < w.n_contacts[i]; ++k) {
+          const Contact& ct = w.contacts[i * kMaxContacts + k];
+          const Eigen::Vector3d u = Eigen::Vector3d(vxi, vyi, vzi) - ct.v_b;
+          const double un = u.dot(ct.n);
+          const double kt = friction_ * ct.friction_t * dt, kn = friction_ * ct.friction_n * dt;
+          const Eigen::Vector3d dv = -(kt / (1.0 + kt)) * (u - un * ct.n) - (kn / (1.0 + kn)) * un * ct.n;
+          vx += dv.x(); vy += dv.y(); vz += dv.z();
+          hits[c].push_back({ct.id, -mass_ * dv, Eigen::Vector3d(xi, yi, zi)});
+        }
       w.ax[i] = vx; w.ay[i] = vy; w.az[i] = vz;
     }
   });

@@ -77,6 +77,9 @@ class FluidModel {
   double hydro_step_ = 0.0;
   /// Hydrostatic wall pressure coefficients (tangential, normal) at shifted distance ds.
   void WallHydro(double ds, double* t, double* n) const;
+  std::vector<double> wall_friction_t_, wall_friction_n_;  // wall viscosity vs distance (1/m^2)
+  /// Wall viscosity coefficients (tangential, normal) at shifted distance ds.
+  void WallFriction(double ds, double* t, double* n) const;
   double WallPsi(double d) const;
 
   FluidParams params_;

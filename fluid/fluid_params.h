@@ -41,6 +41,9 @@ struct FluidParams {
   // (p_b = p_i). 1.5: Bowl at 1 ms 1.9% max density error (1: 6.5%); >= 1.7 feeds a wall
   // circulation in a narrow column (README). Not 1: solved by GMRES.
   double wall_pressure_factor = 1.5;
+  // Walls' viscous grip: the Morris viscosity against the wall's mirrored velocity
+  // (Adami 2012) times this. 0 = free slip (the reference tables' walls), 1 = no slip.
+  double wall_friction = 0.0;
   // Wall volume slope at the first lattice layer / its missing density gradient;
   // 0 = value-only fit (README).
   double wall_slope_ratio = 0.0;
@@ -79,6 +82,7 @@ struct FluidParams {
     a("blowup_speed_m_per_s", blowup_speed_m_per_s, 1.0e-3, 1.0e6, "Speed that flags a blow-up");
     a("wall_clearance_factor", wall_clearance_factor, 0.0, 1.0, "Minimum wall distance / spacing");
     a("wall_slope_ratio", wall_slope_ratio, 0.0, 4.0, "Wall volume slope at the first layer / its missing density gradient (0 = off)");
+    a("wall_friction", wall_friction, 0.0, 1.0, "Wall viscosity / no slip (0 = free slip, 1 = no slip)");
     a("wall_pressure_factor", wall_pressure_factor, 0.0, 4.0, "Wall pressure / Akinci 2012 (2 = mirrored)");
     a("sink_fade_substeps", sink_fade_substeps, 1, 1000,
       "Sub-steps over which a captured particle's mass fades out (1 = removed at once)");
