@@ -604,7 +604,7 @@ class Solver {
   CubicKernel k_;
   Workspace* w_ = nullptr;
   double rho0_ = 0, mass_ = 0, h_ = 0, gamma_ = 0, wall_gamma_ = 0;
-  double friction_ = 0;  // 1/s per 1/m^2 of the friction tables: 20 nu wall_friction
+  double friction_ = 0;  // m^2/s, 20 nu wall_friction; times a friction table, a rate (1/s)
   double dt_capillary_ = std::numeric_limits<double>::infinity();  // s, with surface tension on
   double wall_c_ = 1.0;  // wall pressure factor (FluidParams::wall_pressure_factor)
 
@@ -1545,7 +1545,7 @@ void Solver::NonPressure(double dt, const Poses& poses) {
   // Adhesion: the wall pulls with the liquid's own cohesion kernel integrated over the
   // solid, times FluidParams::adhesion, and takes the reaction. Akinci's adhesion kernel
   // (h/2 < r < h) balanced too little of the cohesion a wall particle misses: the Bowl
-  // read 6% density error and 0.2 m/s currents along its floor, against 0.26% and 0.05.
+  // read 6% density error and 0.2 m/s currents along its floor; this, 1.5% and 0.033 m/s.
   if (wall_gamma_ > 0.0) {
     for (int64_t i = 0; i < n; ++i)
       for (int k = 0; k < w.n_contacts[i]; ++k) {

@@ -16,13 +16,13 @@ struct FluidParams {
   double surface_tension_n_per_m = 0.056;   // N/m (blood); Akinci 2013 cohesion + curvature
   // The wall's pull on the liquid as a fraction of the liquid's own cohesion (the Akinci
   // cohesion kernel integrated over the solid). A free drop on a floor settles at a contact
-  // angle of 165, 127, 111 and 86 deg for 0.25, 0.5, 0.75 and 1, and spreads into a film
-  // at 1.5 (drop_probe --mode sessile, README).
+  // angle of about 178, 130, 110 and 83 deg for 0.25, 0.5, 0.75 and 1, and spreads into a film
+  // at 1.5 (drop_probe --mode sessile, README). Acts only with surface tension on.
   double adhesion = 1.0;
   // Off by default. The Akinci forces are mapped from sigma (Kirkwood-Buff, calibrated on a
   // free drop's Rayleigh frequency: 0.84-1.20x sigma over R 3-5 mm at 0.5 mm, README).
   // On, they bound the sub-step by the capillary step (0.5 ms for blood at 0.5 mm) and
-  // cost about 4x the wall time; walls pull too little (README).
+  // cost about 4x the wall time. Also off because every reference record is without it.
   bool surface_tension_enabled = false;
   double cfl_number = 0.4;                  // dt <= cfl * spacing / max speed
   double dt_min_s = 1.0e-5;                 // s, lower bound of the adaptive step
@@ -68,7 +68,7 @@ struct FluidParams {
     a("particle_spacing_m", particle_spacing_m, 1.0e-5, 1.0, "Lattice spacing; particle volume = spacing^3");
     a("support_factor", support_factor, 1.5, 4.0, "Kernel support radius / spacing");
     a("surface_tension_n_per_m", surface_tension_n_per_m, 0.0, 1.0, "Surface tension (Akinci 2013 cohesion)");
-    a("adhesion", adhesion, 0.0, 10.0, "Wall pull / the liquid's own cohesion (1: contact angle ~86 deg; 1.5: a film)");
+    a("adhesion", adhesion, 0.0, 10.0, "Wall pull / the liquid's own cohesion (1: contact angle ~83 deg; 1.5: a film)");
     a("surface_tension_enabled", surface_tension_enabled, "Apply cohesion, curvature and adhesion (bounds the sub-step by the capillary step)");
     a("cfl_number", cfl_number, 0.01, 1.0, "CFL number of the adaptive time step");
     a("dt_min_s", dt_min_s, 1.0e-8, 1.0, "Smallest fluid sub-step");

@@ -32,9 +32,9 @@ constexpr double kRayleighSigmaTol = 0.25;
 // A drop on a floor settles to a spherical cap (Laplace: uniform curvature), so its
 // contact angle from height and volume and from height and base radius agree. Half a
 // spacing of error in the height moves either by ~4 deg at R 3 mm, 0.5 mm; they agreed
-// within 1.2-3.5 deg (drop_probe --mode sessile).
+// within 2.4-4.8 deg (drop_probe --mode sessile, 0.3-0.4 s).
 constexpr double kCapAgreementRad = 8.0 * std::numbers::pi / 180.0;
-// adhesion 0.5 -> 1 moved the angle from 127-130 to 84-87 deg; a response of under 20 deg
+// adhesion 0.5 -> 1 moved the angle from 130-131 to 85 deg; a response of under 20 deg
 // would mean the wall's pull is lost.
 constexpr double kAngleResponseRad = 20.0 * std::numbers::pi / 180.0;
 // At adhesion 1.5 the drop spread into a film one layer thick (2.5 deg).
