@@ -49,6 +49,11 @@ constexpr double kClearSlackM = 1e-9;  // m, float rounding of the baked grid
 // drop_probe, fluid/README.md) flew apart at 1.53 B (0.25 mm, R 3 mm) and 1.64 B (0.5 mm,
 // R 5 mm), and held at 1.15 B and 0.82 B. 0.85 B is 0.5 ms for blood at 0.5 mm.
 constexpr double kCapillaryStepFraction = 0.85;
+// Explicit viscosity is stable only below a viscous time step: the Morris term's fastest
+// rate is about 10 nu / s^2 (its kernel sum, 40 nu / h^2 with h = 2 s), so explicit Euler
+// needs dt < 0.2 s^2 / nu. Free drops at 0.5 mm flew apart at 0.24 s^2 / nu (1 Pa s,
+// 0.0625 ms) and 0.19 (0.2 Pa s, 0.25 ms): so half of it. Blood: 7.6 ms, never binding.
+constexpr double kViscousStepFraction = 0.1;
 // The Kirkwood-Buff coefficient makes a free drop ring as if its surface tension were this
 // many times the one set: the l = 2 mode, fitted over 0.5 s with swings of 0.1-0.4 of the
 // mean square radius, reads 5.0x Rayleigh's sigma within 25% for R 3-5 mm at 0.5 mm
@@ -538,6 +543,7 @@ class Solver {
                  : 0.0;
     wall_gamma_ = p_.adhesion * gamma_;
     friction_ = 2.0 * 10.0 * p_.kinematic_viscosity() * p_.wall_friction;  // 2: the mirrored velocity
+    if (p_.kinematic_viscosity() > 0.0) dt_viscous_ = kViscousStepFraction * sp * sp / p_.kinematic_viscosity();
     if (gamma_ > 0.0)
       dt_capillary_ = kCapillaryStepFraction *
                       std::sqrt(rho0_ * sp * sp * sp / (2.0 * std::numbers::pi * p_.surface_tension_n_per_m));
@@ -606,6 +612,7 @@ class Solver {
   double rho0_ = 0, mass_ = 0, h_ = 0, gamma_ = 0, wall_gamma_ = 0;
   double friction_ = 0;  // m^2/s, 20 nu wall_friction; times a friction table, a rate (1/s)
   double dt_capillary_ = std::numeric_limits<double>::infinity();  // s, with surface tension on
+  double dt_viscous_ = std::numeric_limits<double>::infinity();    // s
   double wall_c_ = 1.0;  // wall pressure factor (FluidParams::wall_pressure_factor)
 
   Eigen::Vector3d g_;
@@ -1772,14 +1779,14 @@ StepResult Solver::Run() {
   }
   while (res.status == FluidStatus::kOk && t < T * (1.0 - 1e-12)) {
     const double remain = T - t;
-    // CFL on the fastest particle or wall, and the capillary step; split the rest of the
-    // world step evenly.
+    // CFL on the fastest particle or wall, the viscous and the capillary step; split the
+    // rest of the world step evenly.
     double vwall = 0.0;
     SetPoses(t / T, &start_);
     for (int b = 0; b < nb; ++b) vwall = std::max(vwall, start_.v_W[b].norm());
     for (const auto& c : start_.capsules) vwall = std::max(vwall, c.v_W.norm());
     const double vref = std::max({vmax, vwall, 1e-9});
-    double dt = std::clamp(std::min(p_.cfl_number * p_.particle_spacing_m / vref, dt_capillary_),
+    double dt = std::clamp(std::min({p_.cfl_number * p_.particle_spacing_m / vref, dt_viscous_, dt_capillary_}),
                            p_.dt_min_s, p_.dt_max_s);
     const double pieces = std::ceil(remain / dt - 1e-9);
     dt = remain / std::max(pieces, 1.0);

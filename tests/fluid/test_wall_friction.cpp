@@ -25,13 +25,13 @@ constexpr double kViscosity = 0.05;  // Pa s
 constexpr double kBesselJ1Zeros[] = {3.83171, 7.01559, 10.17347, 13.32369, 16.47063,
                                      19.61586, 22.76008, 25.90367};
 // Once the diffusion length sqrt(nu t) exceeds the kernel's support (1.4 mm at 40 ms) the
-// spin follows the series: measured -0.05 at 40 ms, +0.02 at 80 and 120 ms (the floor
-// adds its spin). Earlier the layer is under-resolved and lags: 0.16 against 0.47 at
-// 8 ms, 0.45 against 0.66 at 20 ms (fluid/README.md).
+// spin follows the series: measured -0.02 at 40 ms, +0.05 at 80 ms, +0.03 at 120 ms (the
+// floor adds its spin). Earlier the layer is under-resolved and lags: 0.17 against 0.47
+// at 8 ms, 0.45 against 0.66 at 20 ms (fluid/README.md).
 constexpr double kSpinTol = 0.08;
 // Free slip: the baked distance grid is not exactly axisymmetric, and its ripples grip a
 // little (a spinning hemispherical bowl's liquid reached 9% of the bowl's rate after 0.3 s
-// at the default grid, 4% at a grid of 0.05 mm). This cup: 2.7% at 80 ms; gripping, 96%.
+// at the default grid, 4% at a grid of 0.05 mm). This cup: 3.5% at 80 ms; gripping, 99%.
 constexpr double kFreeSlipFraction = 0.06;
 
 double SeriesSpin(double nu, double t) {
