@@ -123,6 +123,31 @@ FluidModel::FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc>
   // local -1/3 sum V x.grad W, 1.08 there, 8%). The continuum value is the consistent one.
   pressure_scale_ = 1.0;
 
+  // Akinci cohesion coefficient from the surface tension (N/m) by the Kirkwood-Buff
+  // relation for a pair force F(r) = gamma m^2 C(r) at number density 1/s^3:
+  // sigma = (pi / 8) n^2 int r^4 F(r) dr (flat surface, uniform pair distribution),
+  // divided by the excess a free drop measures against Rayleigh (kKirkwoodBuffExcess).
+  if (params_.surface_tension_enabled) {
+    double moment = 0.0;
+    const int nq = 4000;
+    for (int q = 0; q < nq; ++q) {
+      const double r = (q + 0.5) * h_ / nq;
+      moment += r * r * r * r * CohesionKernel(r, h_) * h_ / nq;
+    }
+    const double n_density = 1.0 / (s * s * s);
+    if (moment > 0.0)
+      cohesion_gamma_ = 8.0 * params_.surface_tension_n_per_m /
+                        (kKirkwoodBuffExcess * std::numbers::pi * n_density * n_density * mass_kg_ * mass_kg_ * moment);
+  }
+  wall_gamma_ = params_.adhesion * cohesion_gamma_;
+  wall_friction_rate_ = 2.0 * 10.0 * params_.kinematic_viscosity() * params_.wall_friction;  // 2: the mirrored velocity
+  if (params_.kinematic_viscosity() > 0.0)
+    dt_viscous_s_ = kViscousStepFraction * s * s / params_.kinematic_viscosity();
+  if (cohesion_gamma_ > 0.0)
+    dt_capillary_s_ = kCapillaryStepFraction *
+                      std::sqrt(params_.rest_density_kg_per_m3 * s * s * s /
+                                (2.0 * std::numbers::pi * params_.surface_tension_n_per_m));
+
   // Wall tables over d in [-h, h]: psi(d) = integral of W over the half space
   // beyond the plane at distance d; dpsi = -A(|d|) with A(z) the kernel
   // integral over the plane at distance z; cohesion = normal component of the
@@ -288,22 +313,12 @@ double FluidModel::WallPsi(double d) const {
   return wall_scale_ * ((1 - fr) * wall_volume_table_[t] + fr * wall_volume_table_[t + 1]);
 }
 
-void FluidModel::WallHydro(double ds, double* t, double* n) const {
+double FluidModel::HydroTable(const std::vector<double>& table, double ds) const {
   double u = (ds + h_) / hydro_step_;
   u = std::clamp(u, 0.0, double(kHydroTableSize - 1) - 1e-9);
   const int i = static_cast<int>(u);
   const double f = u - i;
-  *t = (1 - f) * wall_hydro_t_[i] + f * wall_hydro_t_[i + 1];
-  *n = (1 - f) * wall_hydro_n_[i] + f * wall_hydro_n_[i + 1];
-}
-
-void FluidModel::WallFriction(double ds, double* t, double* n) const {
-  double u = (ds + h_) / hydro_step_;
-  u = std::clamp(u, 0.0, double(kHydroTableSize - 1) - 1e-9);
-  const int i = static_cast<int>(u);
-  const double f = u - i;
-  *t = (1 - f) * wall_friction_t_[i] + f * wall_friction_t_[i + 1];
-  *n = (1 - f) * wall_friction_n_[i] + f * wall_friction_n_[i + 1];
+  return (1 - f) * table[i] + f * table[i + 1];
 }
 
 const std::string& FluidModel::body_name(int i) const { return bodies_.at(i)->name; }
@@ -320,9 +335,9 @@ struct Contact {
   Eigen::Vector3d grad_psi;  // 1/m, gradient of the wall volume fraction (into the wall)
   Eigen::Vector3d v_b;       // m/s, wall velocity at the particle
   Eigen::Vector3d n;         // unit normal, out of the solid
-  double cohesion;           // cohesion kernel integrated over the solid, normal part (1)
-  double hydro_t, hydro_n;   // hydrostatic wall pressure matrix (FluidModel::WallHydro)
-  double friction_t, friction_n;  // 1/m^2, wall viscosity matrix (FluidModel::WallFriction)
+  double cohesion;           // cohesion kernel integrated over the solid, normal part (only with adhesion)
+  double hydro_t, hydro_n;   // hydrostatic wall pressure matrix (FluidModel::wall_hydro_*)
+  double friction_t, friction_n;  // 1/m^2, wall viscosity matrix (only with wall friction)
   double psi;                // wall volume fraction
   int id;                    // body index, or body_count() + capsule index
 };
@@ -525,28 +540,9 @@ class Solver {
     h_ = m.h_;
     g_ = in.gravity_scale *
          Eigen::Vector3d(p_.gravity_m_per_s2[0], p_.gravity_m_per_s2[1], p_.gravity_m_per_s2[2]);
-    // Akinci cohesion coefficient from the surface tension (N/m) by the Kirkwood-Buff
-    // relation for a pair force F(r) = gamma m^2 C(r) at number density 1/s^3:
-    // sigma = (pi / 8) n^2 int r^4 F(r) dr (flat surface, uniform pair distribution),
-    // divided by the excess a free drop measures against Rayleigh (kKirkwoodBuffExcess).
-    const double sp = p_.particle_spacing_m;
-    double moment = 0.0;
-    const int nq = 4000;
-    for (int q = 0; q < nq; ++q) {
-      const double r = (q + 0.5) * h_ / nq;
-      moment += r * r * r * r * CohesionKernel(r, h_) * h_ / nq;
-    }
-    const double n_density = 1.0 / (sp * sp * sp);
-    gamma_ = (moment > 0.0 && p_.surface_tension_enabled)
-                 ? 8.0 * p_.surface_tension_n_per_m /
-                       (kKirkwoodBuffExcess * std::numbers::pi * n_density * n_density * mass_ * mass_ * moment)
-                 : 0.0;
-    wall_gamma_ = p_.adhesion * gamma_;
-    friction_ = 2.0 * 10.0 * p_.kinematic_viscosity() * p_.wall_friction;  // 2: the mirrored velocity
-    if (p_.kinematic_viscosity() > 0.0) dt_viscous_ = kViscousStepFraction * sp * sp / p_.kinematic_viscosity();
-    if (gamma_ > 0.0)
-      dt_capillary_ = kCapillaryStepFraction *
-                      std::sqrt(rho0_ * sp * sp * sp / (2.0 * std::numbers::pi * p_.surface_tension_n_per_m));
+    gamma_ = m.cohesion_gamma_;
+    wall_gamma_ = m.wall_gamma_;
+    friction_ = m.wall_friction_rate_;
   }
 
   StepResult Run();
@@ -609,10 +605,7 @@ class Solver {
   const StepInputs& in_;
   CubicKernel k_;
   Workspace* w_ = nullptr;
-  double rho0_ = 0, mass_ = 0, h_ = 0, gamma_ = 0, wall_gamma_ = 0;
-  double friction_ = 0;  // m^2/s, 20 nu wall_friction; times a friction table, a rate (1/s)
-  double dt_capillary_ = std::numeric_limits<double>::infinity();  // s, with surface tension on
-  double dt_viscous_ = std::numeric_limits<double>::infinity();    // s
+  double rho0_ = 0, mass_ = 0, h_ = 0, gamma_ = 0, wall_gamma_ = 0, friction_ = 0;  // FluidModel's
   double wall_c_ = 1.0;  // wall pressure factor (FluidParams::wall_pressure_factor)
 
   Eigen::Vector3d g_;
@@ -881,7 +874,7 @@ void Solver::Contacts(const Poses& poses) {
         c.grad_psi = m_.wall_scale_ * Table(m_.wall_volume_slope_, ds) * gv_W;
         c.v_b = v_b;
         c.n = n_W;
-        c.cohesion = Table(m_.wall_cohesion_table_, d);
+        if (wall_gamma_ > 0.0) c.cohesion = Table(m_.wall_cohesion_table_, d);
         c.psi = m_.wall_scale_ * Table(m_.wall_volume_table_, ds);
         // No nearer than the first lattice layer: a particle the clearance holds closer
         // still misses only that layer's share of its neighbourhood. With the raw
@@ -890,8 +883,12 @@ void Solver::Contacts(const Poses& poses) {
         // At the shift-only fit's distance: B is the geometric half-space integral.
         const double dh = dv + m_.hydro_shift_;
         const double dl = std::max(dh, 0.5 * p_.particle_spacing_m + m_.hydro_shift_);
-        m_.WallHydro(dl, &c.hydro_t, &c.hydro_n);
-        m_.WallFriction(dl, &c.friction_t, &c.friction_n);
+        c.hydro_t = m_.HydroTable(m_.wall_hydro_t_, dl);
+        c.hydro_n = m_.HydroTable(m_.wall_hydro_n_, dl);
+        if (friction_ > 0.0) {  // the default slips: no lookups in this hot loop
+          c.friction_t = m_.HydroTable(m_.wall_friction_t_, dl);
+          c.friction_n = m_.HydroTable(m_.wall_friction_n_, dl);
+        }
         c.id = id;
       };
       for (int b = 0; b < nb && !far_i; ++b) {
@@ -1786,7 +1783,8 @@ StepResult Solver::Run() {
     for (int b = 0; b < nb; ++b) vwall = std::max(vwall, start_.v_W[b].norm());
     for (const auto& c : start_.capsules) vwall = std::max(vwall, c.v_W.norm());
     const double vref = std::max({vmax, vwall, 1e-9});
-    double dt = std::clamp(std::min({p_.cfl_number * p_.particle_spacing_m / vref, dt_viscous_, dt_capillary_}),
+    double dt = std::clamp(std::min({p_.cfl_number * p_.particle_spacing_m / vref, m_.dt_viscous_s_,
+                                     m_.dt_capillary_s_}),
                            p_.dt_min_s, p_.dt_max_s);
     const double pieces = std::ceil(remain / dt - 1e-9);
     dt = remain / std::max(pieces, 1.0);

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -75,11 +76,15 @@ class FluidModel {
   static constexpr int kHydroTableSize = 257;
   std::vector<double> wall_hydro_t_, wall_hydro_n_;  // hydrostatic wall pressure vs distance
   double hydro_step_ = 0.0;
-  /// Hydrostatic wall pressure coefficients (tangential, normal) at shifted distance ds.
-  void WallHydro(double ds, double* t, double* n) const;
   std::vector<double> wall_friction_t_, wall_friction_n_;  // wall viscosity vs distance (1/m^2)
-  /// Wall viscosity coefficients (tangential, normal) at shifted distance ds.
-  void WallFriction(double ds, double* t, double* n) const;
+  /// One of the wall_hydro_* or wall_friction_* tables at shifted distance ds.
+  double HydroTable(const std::vector<double>& table, double ds) const;
+  // Fixed by the parameters (fluid.cpp): Akinci coefficients (0 with surface tension off),
+  // the wall friction rate per friction-table unit (m^2/s), and the sub-step's viscous and
+  // capillary bounds (s).
+  double cohesion_gamma_ = 0.0, wall_gamma_ = 0.0, wall_friction_rate_ = 0.0;
+  double dt_viscous_s_ = std::numeric_limits<double>::infinity();
+  double dt_capillary_s_ = std::numeric_limits<double>::infinity();
   double WallPsi(double d) const;
 
   FluidParams params_;

@@ -1,5 +1,5 @@
-// Surface tension probe (not a test): a free drop of blood without gravity in a closed
-// box, with the Akinci 2013 cohesion and curvature forces on (fluid/bench/drop_scene.h).
+// Surface tension probe (not a test): a drop of blood without gravity, free or on a floor,
+// with the Akinci 2013 cohesion and curvature forces on (fluid/bench/drop_scene.h).
 // Measurements against closed forms (fluid/README.md):
 //   static:    mean pressure within R/2 of the centre after --seconds; Laplace: 2 sigma / R
 //              above the bulk's own cohesive pressure, so compare radii.
@@ -81,9 +81,7 @@ int Static(const FluidParams& p, const Options& o) {
   const FluidState& s = d.state;
   return RunAndReport(d, o, [&](double t_s, const StepResult& r) {
     const Eigen::Vector3d cm = CentreOfMass(s);
-    double r2 = 0.0;
-    for (int64_t i = 0; i < s.size(); ++i) r2 += (s.position(i) - cm).squaredNorm();
-    const double R = std::sqrt(5.0 / 3.0 * r2 / double(s.size()));  // a solid sphere's
+    const double R = RmsRadius(s);
     double p_in = 0.0;
     int n_in = 0;
     for (int64_t i = 0; i < s.size(); ++i)

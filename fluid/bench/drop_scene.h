@@ -75,6 +75,15 @@ inline Eigen::Vector3d CentreOfMass(const FluidState& s) {
   return c / double(s.size());
 }
 
+/// The radius of the solid sphere with the particles' mean square distance from their
+/// centre of mass (<r^2> = 3 R^2 / 5).
+inline double RmsRadius(const FluidState& s) {
+  const Eigen::Vector3d c = CentreOfMass(s);
+  double r2 = 0.0;
+  for (int64_t i = 0; i < s.size(); ++i) r2 += (s.position(i) - c).squaredNorm();
+  return std::sqrt(5.0 / 3.0 * r2 / double(s.size()));
+}
+
 /// A drop on the floor z = 0 read as a spherical cap, its contact angle two ways: from
 /// the height and the volume, and from the height and the wetted base radius. A cap
 /// (uniform curvature, Laplace) makes them agree.

@@ -9,8 +9,8 @@
 namespace ctcr::fluid {
 namespace {
 
-using bench::CentreOfMass;
 using bench::MakeDropScene;
+using bench::RmsRadius;
 
 // A free blood drop at rest shows the pair forces' spurious currents, 0.014-0.04 m/s at
 // 0.5 mm (drop_probe --mode static); one beyond the capillary step flies apart at
@@ -45,13 +45,6 @@ FluidParams Blood(double spacing_m) {
   p.particle_spacing_m = spacing_m;
   p.surface_tension_enabled = true;
   return p;
-}
-
-double RmsRadius(const FluidState& s) {
-  const Eigen::Vector3d c = CentreOfMass(s);
-  double r2 = 0.0;
-  for (int64_t i = 0; i < s.size(); ++i) r2 += (s.position(i) - c).squaredNorm();
-  return std::sqrt(5.0 / 3.0 * r2 / double(s.size()));  // a solid sphere's radius
 }
 
 TEST(SurfaceTension, ABloodDropHoldsTogetherAtTheDefaultStep) {
