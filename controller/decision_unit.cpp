@@ -128,9 +128,10 @@ DecisionOutput MoveToLiquid(const DecisionConfig& c, const Observation& o, Decis
   if (o.target_has_depth) {
     if (m.have_target) {
       const double moved = (o.p_B_target - m.p_B_target).norm();
+      // A re-plan keeps the step count: two remnants that take turns as the
+      // target (each hidden by the tube as it nears) would reset it forever.
       if (moved > c.replan_distance_mm * 1e-3) {
         ++m.replans;
-        m.move_steps = 0;
         prefix = "re-planned (liquid moved " + Mm(moved) + "); ";
       }
     }

@@ -36,7 +36,7 @@ struct DecisionConfig {
   int max_bad_frames = 10;              ///< consecutive invalid/implausible frames tolerated away from home
   int max_lost_marker_frames = 6;       ///< consecutive frames without rings tolerated in Suction
   int max_command_failures = 5;         ///< consecutive IK failures tolerated before homing
-  int max_move_steps = 80;              ///< Move to Liquid steps before the target counts as unreachable
+  int max_move_steps = 80;              ///< Move to Liquid steps, re-plans included, before the target counts as unreachable
   int max_wait_frames = 90;             ///< fresh frames to wait for a motion before acting anyway
   /// Holding in Suction Liquid while the liquid around the tip stops shrinking
   /// for this many frames: the sink cannot reach it from here (tip on the
@@ -80,7 +80,7 @@ struct DecisionConfig {
     a("max_command_failures", max_command_failures, 0, 100000,
       "Consecutive failed IK commands before homing");
     a("max_move_steps", max_move_steps, 1, 100000,
-      "Move to Liquid steps before the target is given up as unreachable");
+      "Move to Liquid steps (re-plans included) before the target is given up as unreachable");
     a("max_wait_frames", max_wait_frames, 0, 100000,
       "Fresh frames to wait for the previous motion to finish before acting anyway");
     a("max_stalled_hold_frames", max_stalled_hold_frames, 1, 100000,

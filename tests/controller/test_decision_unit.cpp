@@ -220,6 +220,28 @@ TEST(DecisionUnit, MoveToLiquidGivesUpUnreachableTarget) {
   EXPECT_EQ(Decide(c, o, m).state, ControlState::kHoming);
 }
 
+// Two remnants 10 mm apart that take turns as the target, each hidden by the tube
+// as it nears (terrain_flat-p0-s1 with no-slip walls chased them for 70 s): the
+// re-plans do not restart the step budget, so the visit fails and is noted.
+TEST(DecisionUnit, MoveToLiquidGivesUpATargetThatKeepsJumping) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  const Eigen::Vector3d a = m.p_B_target, b = a + Eigen::Vector3d(0, 0.01, 0);
+  int steps = 0;
+  DecisionOutput out;
+  do {
+    Observation o = WithLiquid(AtHome(), steps % 2 == 0 ? b : a);
+    o.at_home = false;
+    o.p_B_tip = a + Eigen::Vector3d(0, 0.005, 0);  // between them, never arriving
+    out = Decide(c, o, m);
+    ++steps;
+  } while (out.state == ControlState::kMoveToLiquid && steps < 10 * c.max_move_steps);
+  EXPECT_EQ(out.state, ControlState::kHoming) << out.reason;
+  EXPECT_EQ(steps, c.max_move_steps + 1);
+  EXPECT_EQ(m.replans, c.max_move_steps + 1);
+  EXPECT_EQ(m.failed_visits_B.size(), 1u);
+}
+
 TEST(DecisionUnit, SuctionGreenVisibleMovesDown) {
   DecisionConfig c;
   DecisionMemory m = InState(ControlState::kSuctionLiquid);
