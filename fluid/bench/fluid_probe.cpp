@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   double density_tol = -1, divergence_tol = -1;
   int sink_fade = -1;
   double sigma = -1, adhesion = -1;  // surface tension (N/m) on where >= 0
+  double wall_friction = -1;          // 0 = free-slip walls (the default until no slip)
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--scene") scene = v;
@@ -65,6 +66,7 @@ int main(int argc, char** argv) {
     else if (k == "--sink_fade_substeps") sink_fade = std::atoi(v.c_str());
     else if (k == "--surface_tension_n_per_m") sigma = std::atof(v.c_str());
     else if (k == "--adhesion") adhesion = std::atof(v.c_str());
+    else if (k == "--wall_friction") wall_friction = std::atof(v.c_str());
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -86,6 +88,7 @@ int main(int argc, char** argv) {
     p.surface_tension_n_per_m = sigma;
   }
   if (adhesion >= 0) p.adhesion = adhesion;
+  if (wall_friction >= 0) p.wall_friction = wall_friction;
   Scene sc = MakeScene(scene, p);
   RelaxSeededState(*sc.model, sc.state, 10);
   const bool slosh = scene == "slosh";
