@@ -42,9 +42,10 @@ struct FluidParams {
   // circulation in a narrow column (README). Not 1: solved by GMRES.
   double wall_pressure_factor = 1.5;
   // Walls' viscous grip: the Morris viscosity against the wall's mirrored velocity
-  // (Adami 2012) times this. 1 = no slip (blood on a phantom), 0 = free slip (the
-  // default until the 0.5 mm table was remade with no slip: README, reference tables).
-  double wall_friction = 1.0;
+  // (Adami 2012) times this. 0 = free slip (the reference tables' walls), 1 = no slip.
+  // Not 1 by default: at 0.5 mm no-slip terrains drain too slowly for the controller
+  // (Terrain Flat trials time out or give up with 11-14% left; README).
+  double wall_friction = 0.0;
   // Wall volume slope at the first lattice layer / its missing density gradient;
   // 0 = value-only fit (README).
   double wall_slope_ratio = 0.0;

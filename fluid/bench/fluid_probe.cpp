@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   double density_tol = -1, divergence_tol = -1;
   int sink_fade = -1;
   double sigma = -1, adhesion = -1;  // surface tension (N/m) on where >= 0
-  double wall_friction = -1;          // 0 = free-slip walls (the default until no slip)
+  double wall_friction = -1;          // 1 = no-slip walls (the default is free slip, 0)
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--scene") scene = v;

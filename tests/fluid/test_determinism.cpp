@@ -39,12 +39,11 @@ TEST(Determinism, BitIdenticalWithOneAndTwoThreads) {
 // The build pins the instruction set and turns multiply-add contraction off
 // (cmake/ProjectOptions.cmake), so this state is the same on every x86-64 machine;
 // under -march=native it was not (fluid README, "Reproducible on every machine").
-// Recorded at the commit that made walls grip the liquid by default
-// (FluidParams::wall_friction 1; 0xbdc7a4a7100eb6e5 with free-slip walls, and
-// 0xf319ab4f401533f2 before the sink faded its captures). A change that alters
+// Recorded at the commit that made the sink fade its captures over 4 sub-steps
+// (FluidParams::sink_fade_substeps; 0xf319ab4f401533f2 before). A change that alters
 // results on purpose records the new digest here, and reruns the reference tables
 // (experiments/reference/), which this digest stands for.
-constexpr uint64_t kBoxDigest = 0x2bbd2a820500d745ull;
+constexpr uint64_t kBoxDigest = 0xbdc7a4a7100eb6e5ull;
 
 TEST(Determinism, SameStateOnEveryMachine) {
   const uint64_t digest = StateDigest(RunWithThreads(2));
