@@ -1,15 +1,17 @@
 // Wall friction (FluidParams::wall_friction): a tall cylindrical cup that starts spinning
 // about its axis. With gripping walls its liquid spins up by diffusion from the side wall;
 // with free-slip walls the wall pushes only along its normal, which passes through the
-// axis, so it exerts no torque.
+// axis, so it exerts no torque. And a film running down a tilted floor, against Nusselt.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "fluid/fluid.h"
 #include "fluid/seeding.h"
+#include "tests/fluid/fluid_test_util.h"
 
 namespace ctcr::fluid {
 namespace {
@@ -92,6 +94,49 @@ TEST(WallFriction, AGrippingCupSpinsItsLiquidUpAsTheSideWallDiffuses) {
 TEST(WallFriction, AFreeSlipCupExertsNoTorque) {
   const double spin = SpinUp(0.0, {0.08}).front();
   EXPECT_LT(std::abs(spin), kFreeSlipFraction);
+}
+
+// A film of depth H on a floor tilted by theta, 40 x 20 mm (the box's ends and sides are
+// far enough that its middle is a film on an endless plane until 80 ms): a no-slip floor
+// holds the mean speed at Nusselt's g sin(theta) H^2 / (3 nu) once the shear has crossed
+// the film (H^2 / nu = 27 ms here).
+constexpr double kFilmDepth = 3e-3;          // m: 6 lattice layers at 0.5 mm
+constexpr double kFilmViscosity = 0.35;      // Pa s (100 x blood: developed in 27 ms)
+constexpr double kFilmTilt = 10.0 * std::numbers::pi / 180.0;
+// Mean speed / Nusselt's over the film's middle, 40-80 ms. Measured 1.21 / 1.20 / 1.21:
+// the SPH floor's no-slip plane lies b = 0.21 mm (0.4 spacings) inside the solid, and a
+// slip length adds 3 b / H (a 3-layer film read 1.43 at its peak: b again 0.21 mm). Half
+// the friction reads 1.41, free slip 4.1-6.0 (accelerating); so the bounds allow
+// 0 <= b <= 0.3 mm.
+constexpr double kFilmSpeedMin = 0.95, kFilmSpeedMax = 1.3;
+
+TEST(WallFriction, AFilmRunsDownATiltedFloorAtNusseltsSpeed) {
+  FluidParams p = BloodParams();
+  p.dynamic_viscosity_pa_s = kFilmViscosity;
+  p.wall_friction = 1.0;
+  p.gravity_m_per_s2 = {9.81 * std::sin(kFilmTilt), 0.0, -9.81 * std::cos(kFilmTilt)};
+  const Eigen::Vector3d size(0.04, 0.02, 0.01);
+  testing::BoxScene sc = testing::MakeBoxScene(p, size, Eigen::Vector3d(size.x(), size.y(), kFilmDepth));
+  const double u_nusselt = 9.81 * std::sin(kFilmTilt) * kFilmDepth * kFilmDepth / (3.0 * p.kinematic_viscosity());
+  StepInputs in;
+  in.dt_s = 0.004;
+  in.bodies = {BoundaryPose{}};
+  for (int k = 1; k <= 20; ++k) {  // to 80 ms
+    const StepResult res = Step(*sc.model, sc.state, in);
+    ASSERT_EQ(res.status, FluidStatus::kOk) << res.message;
+    if (k % 5 != 0 || k < 10) continue;
+    double vx = 0.0;
+    int n = 0;
+    for (int64_t i = 0; i < sc.state.size(); ++i)
+      if (std::abs(sc.state.x[i] - 0.5 * size.x()) < 0.005 && std::abs(sc.state.y[i] - 0.5 * size.y()) < 0.005) {
+        vx += sc.state.vx[i];
+        ++n;
+      }
+    ASSERT_GT(n, 0);
+    const double ratio = vx / n / u_nusselt;
+    EXPECT_GT(ratio, kFilmSpeedMin) << "t " << k * in.dt_s << " s";
+    EXPECT_LT(ratio, kFilmSpeedMax) << "t " << k * in.dt_s << " s";
+  }
 }
 
 }  // namespace
