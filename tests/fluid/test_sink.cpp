@@ -1,6 +1,8 @@
 // Suction sink: removal follows the flow cap while submerged, nothing in air; a fading
 // capture leaves over sink_fade_substeps sub-steps, weighs its mass fraction meanwhile
-// and is not shot out by the pressure solves.
+// and is not shot out by the pressure solves. Source (a bleeding point, sink.h too): it
+// emits at its rate into free space, waits while its mouth is full, and the count of
+// particles stays exact: initial + emitted = present + removed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -213,6 +215,62 @@ TEST(Sink, ALeavingParticleIsNotShotOutByTheSolve) {
   ASSERT_GT(full, 0.02);  // m/s: the converging field itself
   for (double fraction : {0.125, 0.05})
     EXPECT_LT(FastestAfterConvergingOn(fraction), kSpeedRatioBound * full) << "fraction " << fraction;
+}
+
+// A source 5 mm above a shallow pool, pointing down: what it emits falls away before its
+// turn at the same mouth point comes again (13 points, 0.8 particles per ms), so nothing
+// blocks it and it emits its rate's integral, short of it by under one particle.
+TEST(Source, EmitsItsRateIntoFreeSpaceAndTheCountStaysExact) {
+  FluidParams p = BloodParams();
+  auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(8e-3, 8e-3, 10e-3), Eigen::Vector3d(8e-3, 8e-3, 1.5e-3));
+  const int64_t n0 = sc.state.size();
+  Source src;
+  src.position_W = Eigen::Vector3d(4e-3, 4e-3, 6.5e-3);
+  src.direction_W = -Eigen::Vector3d::UnitZ();
+  src.radius_m = 1e-3;
+  src.speed_m_per_s = 0.05;
+  src.rate_m3_per_s = 1e-7;  // 0.1 mL/s: 800 particles/s at 0.5 mm
+  StepInputs in;
+  in.dt_s = 0.004;
+  in.sources = {src};
+  const double per_step = src.rate_m3_per_s * in.dt_s / sc.model->particle_volume_m3();
+  const int steps = 40;
+  for (int k = 0; k < steps; ++k) {
+    const StepResult r = Step(*sc.model, sc.state, in);
+    ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
+    EXPECT_LE(double(r.emitted_this_step), std::floor(per_step) + 1.0);
+    for (int64_t i = 0; i < sc.state.size(); ++i) ASSERT_GT(sc.box(sc.state.position(i)), 0.0);
+  }
+  const double expected = per_step * steps;  // 128 particles
+  EXPECT_LE(double(sc.state.emitted_count), expected + 1e-9);
+  EXPECT_GE(double(sc.state.emitted_count), expected - 1.0);
+  EXPECT_EQ(sc.state.initial_count, n0);
+  EXPECT_EQ(sc.state.initial_count + sc.state.emitted_count, sc.state.size() + sc.state.removed_count);
+}
+
+// A source inside a pool at rest, its mouth points on the pool's lattice: every point has
+// a particle closer than 0.9 spacings, so it emits nothing, and its budget stops at one
+// particle per mouth point instead of bursting out later.
+TEST(Source, WaitsWhileItsMouthIsFull) {
+  FluidParams p = BloodParams();
+  auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(8e-3, 8e-3, 8e-3), Eigen::Vector3d(8e-3, 8e-3, 5e-3));
+  Source src;
+  src.position_W = sc.state.position(Nearest(sc.state, Eigen::Vector3d(4e-3, 4e-3, 2.5e-3)));
+  src.direction_W = Eigen::Vector3d::UnitZ();
+  src.radius_m = 1e-3;  // 13 mouth points at 0.5 mm
+  src.rate_m3_per_s = 1e-6;
+  StepInputs in;
+  in.dt_s = 0.004;
+  in.sources = {src};
+  for (int k = 0; k < 10; ++k) {
+    const StepResult r = Step(*sc.model, sc.state, in);
+    ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
+    EXPECT_EQ(r.emitted_this_step, 0);
+  }
+  EXPECT_EQ(sc.state.emitted_count, 0);
+  ASSERT_EQ(sc.state.source_budget.size(), 1u);
+  EXPECT_LE(sc.state.source_budget[0], 13.0);
+  EXPECT_GE(sc.state.source_budget[0], 13.0);  // saturated: 1e-6 m^3/s is 32 particles a step
 }
 
 }  // namespace
