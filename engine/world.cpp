@@ -63,6 +63,14 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
                                 "] for scenario '" + scenario.name + "'");
   const double spacing = SpacingFor(config, scenario);
   config_.fluid.particle_spacing_m = spacing;
+  const BleedingConfig& bleed = config.bleeding;
+  if (bleed.enabled) {
+    if (Eigen::Vector3d(bleed.direction.data()).norm() < 1e-9)
+      throw std::invalid_argument("WorldConfig: bleeding.direction is zero; give the flow's direction");
+    if (bleed.stop_s < bleed.start_s)
+      throw std::invalid_argument("WorldConfig: bleeding.stop_s (" + std::to_string(bleed.stop_s) +
+                                  ") is before bleeding.start_s (" + std::to_string(bleed.start_s) + ")");
+  }
 
   parts_ = std::unique_ptr<Parts>(new Parts{
       robot::CtcrModel(config.tubes),
@@ -102,6 +110,15 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
   // Placements turn about the vertical only, so the level keeps its meaning.
   seed.fill_level_W_m = (X_W_P0 * Eigen::Vector3d(0, 0, level_P)).z() + 2.0 * spacing;
   seed.target_volume_m3 = scenario.LiquidVolume();
+  if (bleed.enabled) {
+    // Particles start at the mouth: it must lie in free space, a spacing off the walls.
+    const double clear = p.phantom.SignedDistance(Eigen::Vector3d(bleed.position_mm.data()) * kMm);
+    if (clear < spacing)
+      throw std::invalid_argument(
+          "WorldConfig: bleeding.position_mm lies " + std::to_string(clear / kMm) +
+          " mm from the phantom's solid (negative: inside it); it needs at least one particle "
+          "spacing (" + std::to_string(spacing / kMm) + " mm) of free space");
+  }
   const fluid::SeedResult seeded = fluid::SeedLattice(seed);
   p.fluid_state = fluid::MakeState(*p.fluid_model, seeded.positions_W);
 
@@ -186,6 +203,17 @@ const WorldStepInfo& World::Step() {
         std::max(config_.suction.capture_radius_mm * kMm, p.fluid_model->support_radius_m());
     sink.flow_cap_m3_per_s = flow_cap_m3_per_s_;
     in.sinks = {sink};
+  }
+  if (config_.bleeding.enabled) {  // the source's index stays fixed: it keeps its budget
+    const BleedingConfig& b = config_.bleeding;
+    fluid::Source src;
+    src.position_W = X_W_P * (Eigen::Vector3d(b.position_mm.data()) * kMm);
+    src.direction_W = X_W_P.linear() * Eigen::Vector3d(b.direction.data()).normalized();
+    src.radius_m = b.radius_mm * kMm;
+    src.speed_m_per_s = b.speed_mm_per_s * kMm;
+    src.rate_m3_per_s = b.rate_mL_per_s * 1e-6;
+    src.enabled = t_s_ >= b.start_s && t_s_ < b.stop_s;
+    in.sources = {src};
   }
   info_.fluid = fluid::Step(*p.fluid_model, p.fluid_state, in);
   // 5. Collision check and contact log. The clearance (FCL distance, milliseconds

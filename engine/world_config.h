@@ -93,6 +93,33 @@ struct PhantomMotionConfig {
   bool moving() const { return amplitude_mm[0] != 0 || amplitude_mm[1] != 0 || amplitude_mm[2] != 0; }
 };
 
+/// Optional bleeding point, for dynamic scenes: liquid leaves a disk fixed to the phantom
+/// at a rate while start_s <= t < stop_s (fluid::Source: its particles start at the mouth
+/// with the given speed, and it waits while a particle sits at its mouth, so place it
+/// where it can pour, not inside the pool).
+struct BleedingConfig {
+  bool enabled = false;
+  std::array<double, 3> position_mm{0.0, 0.0, -5.0};  ///< mouth centre, phantom frame, mm
+  std::array<double, 3> direction{0.0, 0.0, -1.0};    ///< out of the mouth, phantom frame
+  double radius_mm = 0.75;                             ///< mouth radius, mm
+  double speed_mm_per_s = 20.0;                        ///< speed at the mouth, mm/s
+  double rate_mL_per_s = 0.02;                         ///< volume flow, mL/s
+  double start_s = 0.0;                                ///< s, simulated time
+  double stop_s = 5.0;                                 ///< s, simulated time
+
+  template <class A>
+  void Serialize(A& a) {
+    a("enabled", enabled, "Bleeding point on");
+    a("position_mm", position_mm, -100.0, 100.0, "Mouth centre in the phantom frame, mm");
+    a("direction", direction, -1.0, 1.0, "Flow direction in the phantom frame (normalised)");
+    a("radius_mm", radius_mm, 0.05, 10.0, "Mouth radius, mm");
+    a("speed_mm_per_s", speed_mm_per_s, 0.0, 1000.0, "Speed of the liquid at the mouth, mm/s");
+    a("rate_mL_per_s", rate_mL_per_s, 0.0, 10.0, "Volume flow, mL/s");
+    a("start_s", start_s, 0.0, 1e5, "Bleeding starts, simulated s");
+    a("stop_s", stop_s, 0.0, 1e5, "Bleeding stops, simulated s");
+  }
+};
+
 /// The paper camera tilted 20 deg toward the robot (renderer convention: positive
 /// tilt places the camera away from the robot).
 inline render::PaperCameraConfig FacingTheRobot() {
@@ -111,6 +138,7 @@ struct WorldConfig {
   ActuatorConfig actuators;
   SuctionConfig suction;
   PhantomMotionConfig phantom_motion;
+  BleedingConfig bleeding;
   fluid::FluidParams fluid;
   /// The camera looks at the phantom from the side opposite the robot, so the
   /// tubes come into view from the right (a camera on the robot's side sits
@@ -131,6 +159,7 @@ struct WorldConfig {
     a("actuators", actuators, "Actuator speed limits");
     a("suction", suction, "Suction");
     a("phantom_motion", phantom_motion, "Scripted phantom motion");
+    a("bleeding", bleeding, "Bleeding point (dynamic scene)");
     a("fluid", fluid, "Fluid parameters (particle_spacing_m is set from resolution)");
     a("camera", camera, "Camera");
     a("render", render, "Renderer");

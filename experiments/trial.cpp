@@ -127,9 +127,6 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   TrialConfig config = cfg;
   config.world.render.sensor.seed = spec.seed;
   engine::World world(config.world, scenario, spec.placement);
-  const engine::LiquidAccount start = world.liquid();
-  rec.liquid_particles = int(start.initial_particles);
-  rec.liquid_mL = start.initial_mL();
 
   fs::create_directories(config.table_cache_dir);
   std::ostringstream key;
@@ -273,6 +270,8 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
     rec.collisions.push_back(c);
   }
   const engine::LiquidAccount end = world.liquid();
+  rec.liquid_particles = int(end.initial_particles);  // with what a bleeding point added
+  rec.liquid_mL = end.initial_mL();
   rec.removed_percent = 100.0 * end.removed_fraction();
   rec.execution_time_s = world.time_s();
   rec.actions = ctrl.memory().actions;

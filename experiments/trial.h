@@ -65,9 +65,9 @@ struct TrialRecord {
   TrialSpec spec;
   std::string status = "failed";  ///< "finished", "timeout" or "failed"
   std::string reason;             ///< why it ended (or failed)
-  int liquid_particles = 0;
-  double liquid_mL = 0.0;
-  double removed_percent = 0.0;
+  int liquid_particles = 0;       ///< the fill plus what a bleeding point added
+  double liquid_mL = 0.0;         ///< the same in mL
+  double removed_percent = 0.0;   ///< of liquid_particles
   double execution_time_s = 0.0;  ///< simulated time to Finish Suction (or the cap)
   int actions = 0;                ///< commands issued by the decision unit
   int homing_count = 0;

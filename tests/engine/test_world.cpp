@@ -1,11 +1,12 @@
 // The world as a whole: mass accounting, suction in air and in liquid, the
-// tube as a moving boundary, a moving phantom, determinism.
+// tube as a moving boundary, a moving phantom, a bleeding point, determinism.
 #include "engine/world.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "robot/hybrid_ik.h"
 #include "robot/joint_limits.h"
@@ -173,6 +174,60 @@ TEST(World, MovingPhantomKeepsItsLiquid) {
     ASSERT_GT(phantom.SignedDistance(p_P), -kPenetrationTolM) << "particle " << i << " in a wall";
     ASSERT_LT(p_P.z(), 2e-3) << "particle " << i << " left the cavity";
   }
+}
+
+// A bleeding point on the Bowl's wall, 0.9 mm above the pool, pouring down the wall at
+// 0.05 mL/s for 0.4 s: 20 particles of 1 mm^3 (its one mouth point is free again after
+// ~10 ms, a particle is due every 20 ms), none after it stops, all in the cavity, and
+// the account counts them: initial (with the emitted) = present + removed.
+TEST(World, BleedingAddsItsRateWhileOnAndTheAccountCountsIt) {
+  const auto scenario = scenes::LoadScenario("bowl");
+  WorldConfig c = CoarseConfig();
+  c.suction.enabled = false;
+  c.bleeding.enabled = true;
+  c.bleeding.position_mm = {8.5, 0.0, -1.0};
+  c.bleeding.direction = {-0.3, 0.0, -1.0};
+  c.bleeding.rate_mL_per_s = 0.05;
+  c.bleeding.start_s = 0.0;
+  c.bleeding.stop_s = 0.4;
+  World w(c, scenario, 0);
+  const LiquidAccount start = w.liquid();
+  while (w.time_s() < 0.6 - 1e-9) {
+    const WorldStepInfo& info = w.Step();
+    ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
+    const LiquidAccount a = w.liquid();
+    ASSERT_EQ(a.initial_particles, a.present_particles + a.removed_particles);
+    if (w.time_s() > c.bleeding.stop_s + w.dt_s()) EXPECT_EQ(info.fluid.emitted_this_step, 0);
+  }
+  const double expected = c.bleeding.rate_mL_per_s * 1e-6 * c.bleeding.stop_s / start.particle_volume_m3;
+  const std::int64_t emitted = w.liquid().initial_particles - start.initial_particles;
+  EXPECT_LE(double(emitted), expected + 1e-9);
+  EXPECT_GE(double(emitted), expected - 1.0);
+  scenes::Phantom phantom(scenario.phantom);
+  const Eigen::Isometry3d X_P_W = w.X_W_phantom().inverse();
+  const auto& s = w.fluid_state();
+  for (std::int64_t i = 0; i < s.size(); ++i) {
+    const Eigen::Vector3d p_P = X_P_W * s.position(i);
+    ASSERT_GT(phantom.SignedDistance(p_P), -kPenetrationTolM) << "particle " << i << " in a wall";
+    ASSERT_LT(p_P.z(), 0.0) << "particle " << i << " above the rim";
+  }
+}
+
+TEST(World, BleedingPointInTheSolidOrStoppingBeforeItStartsIsRejected) {
+  const auto scenario = scenes::LoadScenario("bowl");
+  WorldConfig c = CoarseConfig();
+  c.bleeding.enabled = true;
+  c.bleeding.position_mm = {12.0, 0.0, -5.0};  // in the block, outside the 10 mm hemisphere
+  try {
+    World w(c, scenario, 0);
+    FAIL() << "a mouth inside the solid was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("bleeding.position_mm"), std::string::npos) << e.what();
+  }
+  c.bleeding.position_mm = {0.0, 0.0, -5.0};
+  c.bleeding.start_s = 2.0;
+  c.bleeding.stop_s = 1.0;
+  EXPECT_THROW(World(c, scenario, 0), std::invalid_argument);
 }
 
 TEST(World, BitIdenticalAcrossRunsAndThreadCounts) {
