@@ -99,7 +99,7 @@ struct PhantomMotionConfig {
 /// where it can pour, not inside the pool).
 struct BleedingConfig {
   bool enabled = false;
-  std::array<double, 3> position_mm{0.0, 0.0, -5.0};  ///< mouth centre, phantom frame, mm
+  std::array<double, 3> position_mm{0.0, 0.0, -5.0};  ///< mouth centre, phantom frame (top face centre, z up), mm
   std::array<double, 3> direction{0.0, 0.0, -1.0};    ///< out of the mouth, phantom frame
   double radius_mm = 0.75;                             ///< mouth radius, mm
   double speed_mm_per_s = 20.0;                        ///< speed at the mouth, mm/s
