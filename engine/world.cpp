@@ -65,11 +65,17 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
   config_.fluid.particle_spacing_m = spacing;
   const BleedingConfig& bleed = config.bleeding;
   if (bleed.enabled) {
-    if (Eigen::Vector3d(bleed.direction.data()).norm() < 1e-9)
+    const Eigen::Vector3d d_P(bleed.direction.data());
+    if (d_P.norm() < 1e-9)
       throw std::invalid_argument("WorldConfig: bleeding.direction is zero; give the flow's direction");
     if (bleed.stop_s < bleed.start_s)
       throw std::invalid_argument("WorldConfig: bleeding.stop_s (" + std::to_string(bleed.stop_s) +
                                   ") is before bleeding.start_s (" + std::to_string(bleed.start_s) + ")");
+    p_P_bleeding_ = Eigen::Vector3d(bleed.position_mm.data()) * kMm;
+    d_P_bleeding_ = d_P.normalized();
+    bleeding_.radius_m = bleed.radius_mm * kMm;
+    bleeding_.speed_m_per_s = bleed.speed_mm_per_s * kMm;
+    bleeding_.rate_m3_per_s = bleed.rate_mL_per_s * 1e-6;
   }
 
   parts_ = std::unique_ptr<Parts>(new Parts{
@@ -112,7 +118,7 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
   seed.target_volume_m3 = scenario.LiquidVolume();
   if (bleed.enabled) {
     // Particles start at the mouth: it must lie in free space, a spacing off the walls.
-    const double clear = p.phantom.SignedDistance(Eigen::Vector3d(bleed.position_mm.data()) * kMm);
+    const double clear = p.phantom.SignedDistance(p_P_bleeding_);
     if (clear < spacing)
       throw std::invalid_argument(
           "WorldConfig: bleeding.position_mm lies " + std::to_string(clear / kMm) +
@@ -205,14 +211,10 @@ const WorldStepInfo& World::Step() {
     in.sinks = {sink};
   }
   if (config_.bleeding.enabled) {  // the source's index stays fixed: it keeps its budget
-    const BleedingConfig& b = config_.bleeding;
-    fluid::Source src;
-    src.position_W = X_W_P * (Eigen::Vector3d(b.position_mm.data()) * kMm);
-    src.direction_W = X_W_P.linear() * Eigen::Vector3d(b.direction.data()).normalized();
-    src.radius_m = b.radius_mm * kMm;
-    src.speed_m_per_s = b.speed_mm_per_s * kMm;
-    src.rate_m3_per_s = b.rate_mL_per_s * 1e-6;
-    src.enabled = t_s_ >= b.start_s && t_s_ < b.stop_s;
+    fluid::Source src = bleeding_;
+    src.position_W = X_W_P * p_P_bleeding_;
+    src.direction_W = X_W_P.linear() * d_P_bleeding_;
+    src.enabled = t_s_ >= config_.bleeding.start_s && t_s_ < config_.bleeding.stop_s;
     in.sources = {src};
   }
   info_.fluid = fluid::Step(*p.fluid_model, p.fluid_state, in);

@@ -110,6 +110,10 @@ class World {
   ContactEventLog contacts_;
   WorldStepInfo info_;
   double flow_cap_m3_per_s_ = 0.0;
+  /// The bleeding point in SI (config.bleeding converted once): its mouth and direction
+  /// in the phantom frame, which Step poses in the world.
+  fluid::Source bleeding_;
+  Eigen::Vector3d p_P_bleeding_ = Eigen::Vector3d::Zero(), d_P_bleeding_ = Eigen::Vector3d::UnitZ();
   double t_s_ = 0.0;
   std::int64_t fk_failures_ = 0;
 };
