@@ -41,6 +41,17 @@ robot::Joints JointsForTip(const World& w, const Eigen::Vector3d& p_W) {
   return r.q;
 }
 
+// No particle inside the phantom's solid, none higher than z_max_m in its frame (m).
+void ExpectLiquidInThePhantom(const World& w, const scenes::Phantom& phantom, double z_max_m) {
+  const Eigen::Isometry3d X_P_W = w.X_W_phantom().inverse();
+  const auto& s = w.fluid_state();
+  for (std::int64_t i = 0; i < s.size(); ++i) {
+    const Eigen::Vector3d p_P = X_P_W * s.position(i);
+    ASSERT_GT(phantom.SignedDistance(p_P), -kPenetrationTolM) << "particle " << i << " in a wall";
+    ASSERT_LT(p_P.z(), z_max_m) << "particle " << i << " above z " << z_max_m * 1e3 << " mm";
+  }
+}
+
 void RunUntilAtTarget(World& w, double max_s) {
   while (!w.AtTarget() && w.time_s() < max_s) w.Step();
 }
@@ -167,13 +178,7 @@ TEST(World, MovingPhantomKeepsItsLiquid) {
     ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
   }
   EXPECT_NEAR((w.X_W_phantom().translation() - X_W_P0.translation()).norm(), 3e-3, 1e-5);  // it moved
-  const Eigen::Isometry3d X_P_W = w.X_W_phantom().inverse();
-  const auto& s = w.fluid_state();
-  for (std::int64_t i = 0; i < s.size(); ++i) {
-    const Eigen::Vector3d p_P = X_P_W * s.position(i);
-    ASSERT_GT(phantom.SignedDistance(p_P), -kPenetrationTolM) << "particle " << i << " in a wall";
-    ASSERT_LT(p_P.z(), 2e-3) << "particle " << i << " left the cavity";
-  }
+  ExpectLiquidInThePhantom(w, phantom, 2e-3);
 }
 
 // A bleeding point on the Bowl's wall, 0.9 mm above the pool, pouring down the wall at
@@ -203,14 +208,7 @@ TEST(World, BleedingAddsItsRateWhileOnAndTheAccountCountsIt) {
   const std::int64_t emitted = w.liquid().initial_particles - start.initial_particles;
   EXPECT_LE(double(emitted), expected + 1e-9);
   EXPECT_GE(double(emitted), expected - 1.0);
-  scenes::Phantom phantom(scenario.phantom);
-  const Eigen::Isometry3d X_P_W = w.X_W_phantom().inverse();
-  const auto& s = w.fluid_state();
-  for (std::int64_t i = 0; i < s.size(); ++i) {
-    const Eigen::Vector3d p_P = X_P_W * s.position(i);
-    ASSERT_GT(phantom.SignedDistance(p_P), -kPenetrationTolM) << "particle " << i << " in a wall";
-    ASSERT_LT(p_P.z(), 0.0) << "particle " << i << " above the rim";
-  }
+  ExpectLiquidInThePhantom(w, scenes::Phantom(scenario.phantom), 0.0);
 }
 
 TEST(World, BleedingPointInTheSolidOrStoppingBeforeItStartsIsRejected) {
