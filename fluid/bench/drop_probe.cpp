@@ -61,9 +61,7 @@ Options Parse(int argc, char** argv) {
 // result) every o.every steps. 1 if a step failed.
 template <class Report>
 int RunAndReport(DropScene& d, const Options& o, Report report) {
-  StepInputs in;
-  in.dt_s = 1e-3;
-  in.gravity_scale = 0.0;
+  const StepInputs in = DropStepInputs();
   const int steps = int(std::lround(o.seconds / in.dt_s));
   for (int t = 0; t < steps; ++t) {
     const StepResult r = Step(*d.model, d.state, in);

@@ -36,6 +36,14 @@ inline std::vector<Eigen::Vector3d> LatticeBall(double radius_m, double spacing_
   return p;
 }
 
+/// The drop scenes' world step: dt_s without gravity, so a drop keeps its own shape.
+inline StepInputs DropStepInputs(double dt_s = 1e-3) {
+  StepInputs in;
+  in.dt_s = dt_s;
+  in.gravity_scale = 0.0;
+  return in;
+}
+
 /// A sphere of radius_m cut from the lattice about the origin; no walls at all.
 inline DropScene MakeDropScene(const FluidParams& p, double radius_m) {
   DropScene d;
@@ -168,9 +176,7 @@ inline Oscillation MeasureQuadrupoleOscillation(const FluidParams& p, double rad
                                                 double relative_amplitude, double seconds,
                                                 double dt_s = 1e-3, int settle_steps = 100) {
   DropScene d = MakeDropScene(p, radius_m);
-  StepInputs in;
-  in.dt_s = dt_s;
-  in.gravity_scale = 0.0;
+  const StepInputs in = DropStepInputs(dt_s);
   SettleDrop(*d.model, d.state, in, settle_steps);
   Oscillation o;
   const double rho = p.rest_density_kg_per_m3, R = radius_m;

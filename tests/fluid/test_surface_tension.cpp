@@ -52,9 +52,7 @@ TEST(SurfaceTension, ABloodDropHoldsTogetherAtTheDefaultStep) {
   ASSERT_DOUBLE_EQ(p.dt_max_s, 1e-3);  // 1.64x the capillary step at 0.5 mm: the test's point
   bench::DropScene d = MakeDropScene(p, 5e-3);
   const double r0 = RmsRadius(d.state);
-  StepInputs in;
-  in.dt_s = 1e-3;
-  in.gravity_scale = 0.0;
+  const StepInputs in = bench::DropStepInputs();
   double vmax = 0.0;
   for (int t = 0; t < 200; ++t) {
     const StepResult r = Step(*d.model, d.state, in);
@@ -80,9 +78,7 @@ bench::Cap SettledCap(double adhesion) {
   FluidParams p = Blood(5e-4);
   p.adhesion = adhesion;
   bench::DropScene d = bench::MakeSessileScene(p, 3e-3);
-  StepInputs in;
-  in.dt_s = 1e-3;
-  in.gravity_scale = 0.0;
+  const StepInputs in = bench::DropStepInputs();
   for (int t = 0; t < 300; ++t) {
     const StepResult r = Step(*d.model, d.state, in);
     EXPECT_EQ(r.status, FluidStatus::kOk) << r.message;
@@ -105,9 +101,7 @@ TEST(SurfaceTension, PairForcesKeepTheDropsMomentumZero) {
   // conserves momentum only where the two densities agree (here it left 2e-6 of N vmax).
   p.dynamic_viscosity_pa_s = 0.0;
   bench::DropScene d = MakeDropScene(p, 2.5e-3);
-  StepInputs in;
-  in.dt_s = 1e-3;
-  in.gravity_scale = 0.0;
+  const StepInputs in = bench::DropStepInputs();
   bench::StartQuadrupoleMode(d.state, 10.0);  // symmetric about the centre: zero momentum
   double speed_scale = 0.0;
   for (int t = 0; t < 50; ++t) {

@@ -17,9 +17,7 @@ TEST(TimeStep, AHoneyThickDropStaysAtRestAtTheDefaultStep) {
     p.dynamic_viscosity_pa_s = viscosity_pa_s;
     ASSERT_DOUBLE_EQ(p.dt_max_s, 1e-3);
     bench::DropScene d = bench::MakeDropScene(p, 3e-3);
-    StepInputs in;
-    in.dt_s = 1e-3;
-    in.gravity_scale = 0.0;
+    const StepInputs in = bench::DropStepInputs();
     double vmax = 0.0;
     for (int t = 0; t < 100; ++t) {
       const StepResult r = Step(*d.model, d.state, in);
