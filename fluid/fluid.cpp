@@ -540,9 +540,6 @@ class Solver {
     h_ = m.h_;
     g_ = in.gravity_scale *
          Eigen::Vector3d(p_.gravity_m_per_s2[0], p_.gravity_m_per_s2[1], p_.gravity_m_per_s2[2]);
-    gamma_ = m.cohesion_gamma_;
-    wall_gamma_ = m.wall_gamma_;
-    friction_ = m.wall_friction_rate_;
   }
 
   StepResult Run();
@@ -605,7 +602,7 @@ class Solver {
   const StepInputs& in_;
   CubicKernel k_;
   Workspace* w_ = nullptr;
-  double rho0_ = 0, mass_ = 0, h_ = 0, gamma_ = 0, wall_gamma_ = 0, friction_ = 0;  // FluidModel's
+  double rho0_ = 0, mass_ = 0, h_ = 0;
   double wall_c_ = 1.0;  // wall pressure factor (FluidParams::wall_pressure_factor)
 
   Eigen::Vector3d g_;
@@ -853,6 +850,7 @@ void Solver::Contacts(const Poses& poses) {
   const CapsuleCull cull(poses.capsules, h_ - m_.wall_shift_);
   // Out of every body's reach by its carried bound: no body query.
   auto far = [&](int64_t i) { return have_lb && w.body_lb[i] + m_.wall_shift_ >= h_; };
+  const bool cohesion = m_.wall_gamma_ > 0.0, friction = m_.wall_friction_rate_ > 0.0;
   For([&](int64_t i0, int64_t i1, int64_t) {
     for (int64_t i = i0; i < i1; ++i) {
       // The grid nodes of a particle kPrefetchAhead on, loading while this one runs.
@@ -874,7 +872,7 @@ void Solver::Contacts(const Poses& poses) {
         c.grad_psi = m_.wall_scale_ * Table(m_.wall_volume_slope_, ds) * gv_W;
         c.v_b = v_b;
         c.n = n_W;
-        if (wall_gamma_ > 0.0) c.cohesion = Table(m_.wall_cohesion_table_, d);
+        if (cohesion) c.cohesion = Table(m_.wall_cohesion_table_, d);
         c.psi = m_.wall_scale_ * Table(m_.wall_volume_table_, ds);
         // No nearer than the first lattice layer: a particle the clearance holds closer
         // still misses only that layer's share of its neighbourhood. With the raw
@@ -885,7 +883,7 @@ void Solver::Contacts(const Poses& poses) {
         const double dl = std::max(dh, 0.5 * p_.particle_spacing_m + m_.hydro_shift_);
         c.hydro_t = m_.HydroTable(m_.wall_hydro_t_, dl);
         c.hydro_n = m_.HydroTable(m_.wall_hydro_n_, dl);
-        if (friction_ > 0.0) {  // the default slips: no lookups in this hot loop
+        if (friction) {  // the default slips: no lookups in this hot loop
           c.friction_t = m_.HydroTable(m_.wall_friction_t_, dl);
           c.friction_n = m_.HydroTable(m_.wall_friction_n_, dl);
         }
@@ -1442,7 +1440,9 @@ void Solver::NonPressure(double dt, const Poses& poses) {
   Workspace& w = *w_;
   const int64_t n = N();
   const double nu = p_.kinematic_viscosity();
-  const bool tension = gamma_ > 0.0;
+  // The model's Akinci coefficients and wall friction rate (0: off).
+  const double gamma = m_.cohesion_gamma_, wall_gamma = m_.wall_gamma_, friction = m_.wall_friction_rate_;
+  const bool tension = gamma > 0.0;
   const double h2 = h_ * h_;
   const NeighbourSlices& nb = w.nb;
   if (tension) {  // Akinci normals n_i = h sum m / rho_j grad W_ij
@@ -1511,9 +1511,9 @@ void Solver::NonPressure(double dt, const Poses& poses) {
           const double rr = std::sqrt(r2);
           const double kij = 2.0 * rho0_ / (w.rho[i] + w.rho[j]);
           const double coh = mass_ * CohesionKernel(rr, h_) / rr;
-          tx -= gamma_ * kij * (coh * dx + (w.nx[i] - w.nx[j]));
-          ty -= gamma_ * kij * (coh * dy + (w.ny[i] - w.ny[j]));
-          tz -= gamma_ * kij * (coh * dz + (w.nz[i] - w.nz[j]));
+          tx -= gamma * kij * (coh * dx + (w.nx[i] - w.nx[j]));
+          ty -= gamma * kij * (coh * dy + (w.ny[i] - w.ny[j]));
+          tz -= gamma * kij * (coh * dz + (w.nz[i] - w.nz[j]));
         }
       const double visc = 10.0 * nu * mass_;
       double vx = vxi + dt * (g_.x() + visc * ax + tx);
@@ -1531,12 +1531,12 @@ void Solver::NonPressure(double dt, const Poses& poses) {
       // Wall friction: the Morris term against the wall's mirrored velocity 2 v_b - v_i
       // (Adami et al. 2012), times wall_friction; backward Euler per contact, so a thin
       // layer's large rate cannot overshoot the wall's velocity.
-      if (friction_ > 0.0)
+      if (friction > 0.0)
         for (int k = 0; k < w.n_contacts[i]; ++k) {
           const Contact& ct = w.contacts[i * kMaxContacts + k];
           const Eigen::Vector3d u = Eigen::Vector3d(vxi, vyi, vzi) - ct.v_b;
           const double un = u.dot(ct.n);
-          const double kt = friction_ * ct.friction_t * dt, kn = friction_ * ct.friction_n * dt;
+          const double kt = friction * ct.friction_t * dt, kn = friction * ct.friction_n * dt;
           const Eigen::Vector3d dv = -(kt / (1.0 + kt)) * (u - un * ct.n) - (kn / (1.0 + kn)) * un * ct.n;
           vx += dv.x(); vy += dv.y(); vz += dv.z();
           hits[c].push_back({ct.id, -mass_ * dv, Eigen::Vector3d(xi, yi, zi)});
@@ -1550,11 +1550,11 @@ void Solver::NonPressure(double dt, const Poses& poses) {
   // solid, times FluidParams::adhesion, and takes the reaction. Akinci's adhesion kernel
   // (h/2 < r < h) balanced too little of the cohesion a wall particle misses: the Bowl
   // read 6% density error and 0.2 m/s currents along its floor; this, 1.5% and 0.033 m/s.
-  if (wall_gamma_ > 0.0) {
+  if (wall_gamma > 0.0) {
     for (int64_t i = 0; i < n; ++i)
       for (int k = 0; k < w.n_contacts[i]; ++k) {
         const Contact& ct = w.contacts[i * kMaxContacts + k];
-        const Eigen::Vector3d a = -wall_gamma_ * rho0_ * ct.cohesion * ct.n;  // per unit mass
+        const Eigen::Vector3d a = -wall_gamma * rho0_ * ct.cohesion * ct.n;  // per unit mass
         w.ax[i] += dt * a.x(); w.ay[i] += dt * a.y(); w.az[i] += dt * a.z();
         AddImpulse(ct.id, -mass_ * dt * a, Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]));
       }
