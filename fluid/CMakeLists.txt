@@ -3,6 +3,7 @@ add_library(ctcr_fluid STATIC
   fluid.cpp
   baked_sdf.cpp
   seeding.cpp
+  wall_film.cpp
   thread_pool.cpp)
 add_library(ctcr::fluid ALIAS ctcr_fluid)
 target_include_directories(ctcr_fluid PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1845,6 +1845,36 @@ StepResult Solver::Run() {
 
 }  // namespace
 
+void ExchangeParticles(FluidState& s, const std::vector<char>& remove,
+                       const std::vector<Eigen::Vector3d>& add_W) {
+  const int64_t n = s.size();
+  if (!remove.empty() && int64_t(remove.size()) != n)
+    throw std::invalid_argument("ExchangeParticles: remove has " + std::to_string(remove.size()) +
+                                " flags for " + std::to_string(n) + " particles");
+  const bool fractions = !s.mass_fraction.empty();
+  std::vector<std::vector<double>*> cols = {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.pressure_pa};
+  if (fractions) cols.push_back(&s.mass_fraction);
+  if (!remove.empty()) {
+    int64_t o = 0;
+    for (int64_t i = 0; i < n; ++i) {
+      if (remove[i]) continue;
+      for (auto* a : cols) (*a)[o] = (*a)[i];
+      ++o;
+    }
+    for (auto* a : cols) a->resize(o);
+  }
+  for (const Eigen::Vector3d& p : add_W) {
+    s.x.push_back(p.x()); s.y.push_back(p.y()); s.z.push_back(p.z());
+    s.vx.push_back(0.0); s.vy.push_back(0.0); s.vz.push_back(0.0);
+    s.pressure_pa.push_back(0.0);
+    if (fractions) s.mass_fraction.push_back(1.0);
+  }
+  if (s.size() != n || !add_W.empty()) {
+    s.density_kg_per_m3.clear();  // a diagnostic of the last sub-step; the next refills it
+    if (s.work.ptr) s.work.ptr->body_lb.clear();  // moved particles: no distance bound yet
+  }
+}
+
 void RelaxSeededState(const FluidModel& model, FluidState& state, int steps, double dt_s,
                       const std::vector<BoundaryPose>& bodies) {
   StepInputs in;

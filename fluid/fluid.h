@@ -166,6 +166,12 @@ struct StepResult {
   BodyLoad capsule_load;               // summed over all capsules
 };
 
+/// Removes the particles flagged in `remove` (size() entries, or empty: none) and appends
+/// particles at rest at add_W, keeping every per-particle column consistent. The
+/// counters are the caller's (the wall film counts its own exchange).
+void ExchangeParticles(FluidState& state, const std::vector<char>& remove,
+                       const std::vector<Eigen::Vector3d>& add_W);
+
 /// Relaxes a freshly seeded state without gravity: `steps` sub-steps of dt_s,
 /// velocities zeroed after each, so corner over-density from the lattice is
 /// removed before the trial starts. Time and counters are reset afterwards.

@@ -1,0 +1,378 @@
+#include "fluid/wall_film.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+namespace ctcr::fluid {
+namespace {
+
+// A film parcel moves at most this fraction of the kernel radius per sub-step, so the
+// thickness it reads changes little along the way (explicit Euler on a smooth field).
+constexpr double kMaxMoveOfKernel = 0.1;
+// Projection passes back onto the surface after a move (the baked distance is trilinear:
+// one pass leaves the curvature's second-order error, two leave none that shows).
+constexpr int kProjectionPasses = 2;
+// A parcel rejoins the pool when a pool particle is nearer than this many spacings.
+constexpr double kMergeSpacings = 1.0;
+// A returned particle needs this much room: the source's own rule (sink.h).
+constexpr double kReturnRoomSpacings = 0.9;
+// Tries up the wall, half a spacing apart, for a free place to return a particle.
+constexpr int kReturnTries = 24;
+// Fixed-point passes for each parcel's support from its thickness when seeding; a step
+// makes one from the last estimate, taken under a tenth of a support away.
+constexpr int kSeedSupportPasses = 3;
+// A stranded particle joins the film only where it leaves the film under this fraction
+// of max_thickness_m, where a puddle turns into particles: without the gap a particle made
+// of a puddle spreads back into it at once (a bowl's drained film cycled 8,000 times in 2 s).
+constexpr double kAbsorbHysteresis = 0.5;
+constexpr double kGoldenAngle = 2.399963229728653;  // rad, pi (3 - sqrt 5): Vogel's spiral
+
+void RequireRange(const char* key, double v, double lo, double hi) {
+  if (!(v >= lo && v <= hi))
+    throw std::invalid_argument(std::string("WallFilmParams.") + key + " = " + std::to_string(v) +
+                                " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+struct RangeChecker {
+  template <class T>
+  void operator()(const char* key, T& v, double lo, double hi, const char*) {
+    RequireRange(key, static_cast<double>(v), lo, hi);
+  }
+};
+
+/// Wendland C2 in 2D: the film's areal density from its parcels (1/m^2).
+double Wendland2D(double r, double R) {
+  const double q = r / R;
+  if (q >= 1.0) return 0.0;
+  const double a = 1.0 - q;
+  return 7.0 / (M_PI * R * R) * a * a * a * a * (1.0 + 4.0 * q);
+}
+
+/// Points hashed into cubic cells; queries visit the 27 cells around a point in a fixed
+/// order, so sums over neighbours are deterministic.
+class PointGrid {
+ public:
+  PointGrid(const std::vector<Eigen::Vector3d>& pts, double cell) : pts_(pts), cell_(cell) {
+    keyed_.reserve(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) keyed_.push_back({Key(Cell(pts[i])), int64_t(i)});
+    std::sort(keyed_.begin(), keyed_.end());
+  }
+  /// f(j, r2) for every point j with |p_j - p|^2 < r^2, cell by cell in a fixed order.
+  template <class F>
+  void ForNear(const Eigen::Vector3d& p, double r, F&& f) const {
+    const Eigen::Vector3i c = Cell(p);
+    const int k = int(std::ceil(r / cell_));
+    const double r2 = r * r;
+    for (int dz = -k; dz <= k; ++dz)
+      for (int dy = -k; dy <= k; ++dy) {  // a row of cells is one run of keys
+        const uint64_t lo = Key(c + Eigen::Vector3i(-k, dy, dz)), hi = Key(c + Eigen::Vector3i(k, dy, dz));
+        auto it = std::lower_bound(keyed_.begin(), keyed_.end(), std::make_pair(lo, int64_t(-1)));
+        for (; it != keyed_.end() && it->first <= hi; ++it) {
+          const double d2 = (pts_[it->second] - p).squaredNorm();
+          if (d2 < r2) f(it->second, d2);
+        }
+      }
+  }
+
+ private:
+  Eigen::Vector3i Cell(const Eigen::Vector3d& p) const {
+    return {int(std::floor(p.x() / cell_)), int(std::floor(p.y() / cell_)), int(std::floor(p.z() / cell_))};
+  }
+  static uint64_t Key(const Eigen::Vector3i& c) {
+    auto u = [](int v) { return uint64_t(uint32_t(v + (1 << 20))) & 0x1FFFFF; };  // 21 bits each
+    return (u(c.z()) << 42) | (u(c.y()) << 21) | u(c.x());
+  }
+  const std::vector<Eigen::Vector3d>& pts_;
+  double cell_;
+  std::vector<std::pair<uint64_t, int64_t>> keyed_;
+};
+
+/// Moves p_B onto the body's surface along the baked normal; returns that normal.
+Eigen::Vector3d Project(const FluidModel& fluid, int body, Eigen::Vector3d& p_B) {
+  Eigen::Vector3d n_B = Eigen::Vector3d::UnitZ();
+  for (int k = 0; k < kProjectionPasses; ++k) {
+    const double d = fluid.BodyDistance(body, p_B, &n_B);
+    p_B -= d * n_B;
+  }
+  fluid.BodyDistance(body, p_B, &n_B);
+  return n_B;
+}
+
+/// The film's thickness at each parcel: the parcels' areal density, each read with the
+/// support its spacing asks for: `passes` fixed-point passes from `guess` (the last
+/// thickness; missing or <= 0: none).
+std::vector<double> Thickness(const WallFilmModel& film, const std::vector<Eigen::Vector3d>& p_B,
+                              const std::vector<double>& guess, int passes = 1) {
+  const WallFilmParams& P = film.params();
+  const double v = film.parcel_volume_m3();
+  const auto support = [&](double h) {
+    return h > 0.0 ? std::clamp(P.kernel_spacings * std::sqrt(v / h), P.kernel_radius_m, P.max_kernel_radius_m)
+                   : P.max_kernel_radius_m;
+  };
+  std::vector<double> h(p_B.size(), 0.0);
+  for (size_t i = 0; i < p_B.size(); ++i) h[i] = i < guess.size() ? guess[i] : 0.0;
+  const PointGrid grid(p_B, P.kernel_radius_m);
+  for (int pass = 0; pass < passes; ++pass) {
+    std::vector<double> next(p_B.size(), 0.0);
+    for (size_t i = 0; i < p_B.size(); ++i) {
+      const double R = support(h[i]);
+      double sum = 0.0;
+      grid.ForNear(p_B[i], R, [&](int64_t, double d2) { sum += Wendland2D(std::sqrt(d2), R); });
+      next[i] = v * sum;
+    }
+    h.swap(next);
+  }
+  return h;
+}
+
+std::vector<Eigen::Vector3d> Positions(const FluidState& s) {
+  std::vector<Eigen::Vector3d> p(s.size());
+  for (int64_t i = 0; i < s.size(); ++i) p[i] = s.position(i);
+  return p;
+}
+
+}  // namespace
+
+WallFilmModel::WallFilmModel(const FluidModel& fluid, int body, const WallFilmParams& params)
+    : params_(params), body_(body) {
+  if (body < 0 || body >= fluid.body_count())
+    throw std::invalid_argument("WallFilmModel: body " + std::to_string(body) + " is not in [0, " +
+                                std::to_string(fluid.body_count() - 1) + "]");
+  RangeChecker check;
+  params_.Serialize(check);
+  parcel_volume_m3_ = fluid.particle_volume_m3() / params_.parcels_per_particle;
+  nu_ = fluid.params().kinematic_viscosity();
+  if (!(nu_ > 0.0))
+    throw std::invalid_argument("WallFilmModel: the film drains by viscosity, which is 0 (FluidParams.dynamic_viscosity_pa_s)");
+}
+
+double FilmVolumeM3(const WallFilmModel& film, const WallFilmState& s) {
+  return double(s.parcels() + s.pending_parcels) * film.parcel_volume_m3();
+}
+
+void SeedFilm(const WallFilmModel& film, const FluidModel& fluid, WallFilmState& s, double thickness_m,
+              const Eigen::Vector3d& lo_B, const Eigen::Vector3d& hi_B,
+              const std::function<bool(const Eigen::Vector3d&)>& region) {
+  if (!(thickness_m > 0.0))
+    throw std::invalid_argument("SeedFilm: thickness_m must be > 0, got " + std::to_string(thickness_m));
+  // Nodes of a cubic lattice of step b within b/2 of a surface are 1 / b^2 per unit area
+  // on average: the band's volume b A over b^3 per node.
+  const double b = std::sqrt(film.parcel_volume_m3() / thickness_m);
+  const Eigen::Vector3i n = ((hi_B - lo_B) / b).array().floor().cast<int>();
+  if (double(n.x() + 1) * (n.y() + 1) * (n.z() + 1) > 1e8)
+    throw std::invalid_argument("SeedFilm: the box over the parcel spacing gives over 1e8 lattice points");
+  for (int k = 0; k <= n.z(); ++k)
+    for (int j = 0; j <= n.y(); ++j)
+      for (int i = 0; i <= n.x(); ++i) {
+        Eigen::Vector3d p = lo_B + b * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
+        if (std::abs(fluid.BodyDistance(film.body(), p)) >= 0.5 * b) continue;
+        Project(fluid, film.body(), p);
+        if (region && !region(p)) continue;
+        s.p_B.push_back(p);
+        ++s.seeded_parcels;
+      }
+  s.thickness_m.resize(s.p_B.size(), thickness_m);
+  s.thickness_m = Thickness(film, s.p_B, s.thickness_m, kSeedSupportPasses);
+}
+
+FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, WallFilmState& s,
+                        FluidState& liquid, const FilmStepInputs& in) {
+  if (!(in.dt_s > 0.0)) throw std::invalid_argument("FilmStepInputs.dt_s must be > 0");
+  const WallFilmParams& P = film.params();
+  const int body = film.body();
+  const int M = P.parcels_per_particle;
+  const double v = film.parcel_volume_m3();
+  const double R = P.kernel_radius_m;  // m, least support
+  const double sp = fluid.params().particle_spacing_m;
+  const double h = fluid.support_radius_m();
+  const Eigen::Isometry3d& X_W_B = in.pose.X_W_body;
+  const Eigen::Isometry3d X_B_W = X_W_B.inverse();
+  const auto& g = fluid.params().gravity_m_per_s2;
+  const Eigen::Vector3d g_W = in.gravity_scale * Eigen::Vector3d(g[0], g[1], g[2]);
+  const Eigen::Vector3d g_B = X_B_W.linear() * g_W;
+  FilmStepResult res;
+
+  // 1. Pool particles (more than strand_max_neighbours neighbours) are what a parcel
+  // merges into; stranded ones (fewer, within a spacing of the wall, on a thin film) join
+  // the film; a droplet on a puddle does neither.
+  const int64_t n = liquid.size();
+  const std::vector<Eigen::Vector3d> p_W = Positions(liquid);
+  const PointGrid particles(p_W, h);
+  std::vector<char> stranded(n, 0), pool(n, 0);
+  std::vector<Eigen::Vector3d> foot_B;
+  // A droplet joins the film only where the film stays well under max_thickness_m with it:
+  // a particle the film has just made of a puddle would otherwise spread back into it.
+  const PointGrid film_grid(s.p_B, R);
+  const auto film_at = [&](const Eigen::Vector3d& p_B) {
+    double sum = 0.0;
+    film_grid.ForNear(p_B, R, [&](int64_t, double d2) { sum += Wendland2D(std::sqrt(d2), R); });
+    return v * sum;
+  };
+  for (int64_t i = 0; i < n; ++i) {
+    if (!liquid.mass_fraction.empty() && liquid.mass_fraction[i] < 1.0) continue;  // a sink's
+    int count = 0;
+    particles.ForNear(p_W[i], h, [&](int64_t j, double) { count += (j != i); });
+    Eigen::Vector3d p_B = X_B_W * p_W[i];
+    if (count > P.strand_max_neighbours) {
+      pool[i] = 1;
+    } else if (fluid.BodyDistance(body, p_B) < sp &&
+               film_at(p_B) + P.deposit_thickness_m <= kAbsorbHysteresis * P.max_thickness_m) {
+      stranded[i] = 1;
+      foot_B.push_back(p_B);
+    }
+  }
+  // 2. Each spreads over a disc of the deposit thickness, parcels on Vogel's spiral.
+  const double r_disc = std::sqrt(fluid.particle_volume_m3() / (M_PI * P.deposit_thickness_m));
+  for (Eigen::Vector3d f : foot_B) {
+    const Eigen::Vector3d n_B = Project(fluid, body, f);
+    const Eigen::Vector3d t1 = n_B.unitOrthogonal(), t2 = n_B.cross(t1);
+    for (int k = 0; k < M; ++k) {
+      const double r = r_disc * std::sqrt((k + 0.5) / M), a = k * kGoldenAngle;
+      Eigen::Vector3d p = f + r * (std::cos(a) * t1 + std::sin(a) * t2);
+      Project(fluid, body, p);
+      s.p_B.push_back(p);
+      s.thickness_m.push_back(P.deposit_thickness_m);
+    }
+  }
+  res.absorbed_particles = int64_t(foot_B.size());
+  s.absorbed_particles += res.absorbed_particles;
+
+  // 3. Drainage: u = g_t h^2 / (3 nu), sub-stepped so no parcel moves over a tenth of R.
+  double t = 0.0;
+  std::vector<Eigen::Vector3d> u_B(s.p_B.size());
+  while (t < in.dt_s * (1.0 - 1e-12) && !s.p_B.empty()) {
+    s.thickness_m = Thickness(film, s.p_B, s.thickness_m);
+    const std::vector<double>& th = s.thickness_m;
+    double umax = 0.0;
+    for (size_t i = 0; i < s.p_B.size(); ++i) {
+      Eigen::Vector3d n_B;
+      fluid.BodyDistance(body, s.p_B[i], &n_B);
+      const Eigen::Vector3d g_t = g_B - g_B.dot(n_B) * n_B;
+      const double hi = std::min(th[i], P.max_thickness_m);
+      u_B[i] = g_t * (hi * hi / (3.0 * film.kinematic_viscosity()));
+      umax = std::max(umax, u_B[i].norm());
+    }
+    const double remain = in.dt_s - t;
+    const double pieces = std::max(1.0, std::ceil(remain * umax / (kMaxMoveOfKernel * R) - 1e-9));
+    const double dt = remain / pieces;
+    for (size_t i = 0; i < s.p_B.size(); ++i) {
+      s.p_B[i] += dt * u_B[i];
+      Project(fluid, body, s.p_B[i]);
+    }
+    res.max_speed_m_per_s = std::max(res.max_speed_m_per_s, umax);
+    t += dt;
+    ++res.substeps;
+  }
+
+  // 4. Sinks draw parcels in their capture zone, nearest first, within the flow cap less
+  // what they took as particles (in order, the particles' share from the first).
+  std::vector<char> gone(s.p_B.size(), 0);
+  int64_t owed = int64_t(M) * in.sink_particles_this_step;
+  for (const Sink& sk : in.sinks) {
+    if (!sk.enabled) continue;
+    int64_t budget = int64_t(std::floor(sk.flow_cap_m3_per_s * in.dt_s / v)) - owed;
+    owed = std::max<int64_t>(-budget, 0);
+    if (budget <= 0) continue;
+    const Eigen::Vector3d c_B = X_B_W * sk.position_W;
+    std::vector<std::pair<double, int64_t>> cand;
+    for (size_t i = 0; i < s.p_B.size(); ++i) {
+      const double d2 = (s.p_B[i] - c_B).squaredNorm();
+      if (!gone[i] && d2 < sk.capture_radius_m * sk.capture_radius_m) cand.push_back({d2, int64_t(i)});
+    }
+    std::sort(cand.begin(), cand.end());
+    const int64_t take = std::min<int64_t>(budget, int64_t(cand.size()));
+    for (int64_t c = 0; c < take; ++c) gone[cand[c].second] = 1;
+    res.removed_parcels += take;
+  }
+  s.removed_parcels += res.removed_parcels;
+
+  // 5. Parcels that reach the pool leave the film; each M of them return one particle at
+  // the pool's edge: the first free place up the wall from the last to join.
+  for (size_t i = 0; i < s.p_B.size(); ++i) {
+    if (gone[i]) continue;
+    bool near = false;
+    particles.ForNear(X_W_B * s.p_B[i], kMergeSpacings * sp, [&](int64_t j, double) { near = near || pool[j]; });
+    if (!near) continue;
+    gone[i] = 1;
+    ++s.pending_parcels;
+    s.p_B_pending = s.p_B[i];
+  }
+  std::vector<Eigen::Vector3d> add_W;
+  const double room = kReturnRoomSpacings * sp;
+  // Room for a particle at c_W: off the wall, no particle staying (stranded ones leave)
+  // or returned this step within `room`.
+  const auto free_at = [&](const Eigen::Vector3d& c_W) {
+    if (fluid.BodyDistance(body, X_B_W * c_W) < 0.5 * sp) return false;
+    bool free = true;
+    particles.ForNear(c_W, room, [&](int64_t j, double) { free = free && stranded[j]; });
+    for (const auto& a : add_W) free = free && (a - c_W).squaredNorm() >= room * room;
+    return free;
+  };
+  // A puddle: the thickest parcels first, each with its M - 1 nearest in the film.
+  {
+    s.thickness_m = Thickness(film, s.p_B, s.thickness_m);
+    const std::vector<double>& th = s.thickness_m;
+    std::vector<std::pair<double, int64_t>> thick;
+    for (size_t i = 0; i < s.p_B.size(); ++i)
+      if (!gone[i] && th[i] > P.max_thickness_m) thick.push_back({-th[i], int64_t(i)});
+    std::sort(thick.begin(), thick.end());
+    const PointGrid parcels(s.p_B, R);
+    for (const auto& [neg_h, i] : thick) {
+      if (gone[i]) continue;
+      std::vector<std::pair<double, int64_t>> group;
+      parcels.ForNear(s.p_B[i], R, [&](int64_t j, double d2) { if (!gone[j]) group.push_back({d2, j}); });
+      if (int64_t(group.size()) < M) continue;
+      std::sort(group.begin(), group.end());
+      Eigen::Vector3d f_B = s.p_B[i];
+      const Eigen::Vector3d c_W = X_W_B * f_B + 0.5 * sp * (X_W_B.linear() * Project(fluid, body, f_B));
+      if (!free_at(c_W)) continue;
+      for (int k = 0; k < M; ++k) gone[group[k].second] = 1;
+      add_W.push_back(c_W);
+    }
+  }
+  if (s.pending_parcels >= M) {
+    Eigen::Vector3d f_B = s.p_B_pending;
+    const Eigen::Vector3d n_W = X_W_B.linear() * Project(fluid, body, f_B);
+    const Eigen::Vector3d up_W = g_W.norm() > 0.0 ? Eigen::Vector3d(-g_W.normalized()) : n_W;
+    for (int k = 0; k < kReturnTries && s.pending_parcels >= M; ++k) {
+      const Eigen::Vector3d c_W = X_W_B * f_B + 0.5 * sp * n_W + (0.5 * sp * k) * up_W;
+      if (!free_at(c_W)) continue;
+      // In the pool, not stranded beside it (it would spread back into the film).
+      int count = 0;
+      particles.ForNear(c_W, h, [&](int64_t j, double) { count += pool[j]; });
+      if (count <= P.strand_max_neighbours) continue;
+      add_W.push_back(c_W);
+      s.pending_parcels -= M;
+    }
+  }
+  res.returned_particles = int64_t(add_W.size());
+  s.returned_particles += res.returned_particles;
+  int64_t o = 0;
+  for (size_t i = 0; i < s.p_B.size(); ++i)
+    if (!gone[i]) {
+      s.p_B[o] = s.p_B[i];
+      s.thickness_m[o++] = s.thickness_m[i];
+    }
+  s.p_B.resize(o);
+  s.thickness_m.resize(o);
+  if (!foot_B.empty() || !add_W.empty()) ExchangeParticles(liquid, foot_B.empty() ? std::vector<char>{} : stranded, add_W);
+
+  for (double th : s.thickness_m) res.max_thickness_m = std::max(res.max_thickness_m, th);
+  res.parcels = s.parcels();
+  return res;
+}
+
+FilmAccount Account(const WallFilmModel& film, const WallFilmState& s, const FluidState& liquid) {
+  const int64_t M = film.params().parcels_per_particle;
+  FilmAccount a;
+  a.entered = M * (liquid.initial_count + liquid.emitted_count) + s.seeded_parcels;
+  a.held = M * (liquid.size() + liquid.removed_count) + s.parcels() + s.pending_parcels + s.removed_parcels;
+  a.removed = M * liquid.removed_count + s.removed_parcels;
+  return a;
+}
+
+}  // namespace ctcr::fluid
