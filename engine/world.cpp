@@ -1,6 +1,7 @@
 #include "engine/world.h"
 
 #include <algorithm>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -23,6 +24,8 @@ constexpr double kMeshCellM = 0.5e-3;
 // The fluid's baked SDF box reaches this far beyond the cube so liquid at
 // the rim still sees the wall.
 constexpr double kSdfMarginM = 3e-3;
+// An initial film starts this far below the phantom's top face: the face is no cavity wall.
+constexpr double kFilmBelowTopFaceM = 0.5e-3;
 
 double SpacingFor(const WorldConfig& c, const scenes::ScenarioSpec& s) {
   if (c.resolution == "spacing") return c.particle_spacing_mm * kMm;
@@ -52,6 +55,8 @@ struct World::Parts {
   std::unique_ptr<PhantomCollider> collider;
   std::unique_ptr<fluid::FluidModel> fluid_model;
   fluid::FluidState fluid_state;
+  std::unique_ptr<fluid::WallFilmModel> film_model;  // null with the film off
+  fluid::WallFilmState film_state;
 };
 
 World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, int placement)
@@ -81,7 +86,7 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
   parts_ = std::unique_ptr<Parts>(new Parts{
       robot::CtcrModel(config.tubes),
       robot::CtcrModel(PlantTubeSet(config.tubes, config.plant)),
-      scenes::Phantom(scenario.phantom), {}, {}, {}, {}, {}, {}});
+      scenes::Phantom(scenario.phantom), {}, {}, {}, {}, {}, {}, {}, {}});
   Parts& p = *parts_;
 
   // Phantom: nominal pose at the world origin, shifted and turned by the placement.
@@ -127,6 +132,20 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
   }
   const fluid::SeedResult seeded = fluid::SeedLattice(seed);
   p.fluid_state = fluid::MakeState(*p.fluid_model, seeded.positions_W);
+  if (config.film.enabled) {
+    p.film_model = std::make_unique<fluid::WallFilmModel>(*p.fluid_model, 0, config.film.params);
+    if (config.film.initial_thickness_um > 0.0) {
+      // On the cavity's walls above the pool and below the top face.
+      double z_pool_W = -std::numeric_limits<double>::infinity();
+      for (const auto& q : seeded.positions_W) z_pool_W = std::max(z_pool_W, q.z() + spacing);
+      const auto above_pool = [&](const Eigen::Vector3d& q_P) {
+        return q_P.z() < -kFilmBelowTopFaceM && (X_W_P0 * q_P).z() > z_pool_W;
+      };
+      fluid::SeedFilm(*p.film_model, *p.fluid_model, p.film_state, config.film.initial_thickness_um * 1e-6,
+                      cav.lo - Eigen::Vector3d::Constant(kSdfMarginM), cav.hi + Eigen::Vector3d::Constant(kSdfMarginM),
+                      above_pool);
+    }
+  }
 
   // Robot: nominal base from the mount; the plant's base carries the registration error.
   X_W_Bn_ = NominalBasePose(config.mount);
@@ -159,6 +178,7 @@ const robot::CtcrModel& World::nominal_model() const { return parts_->nominal; }
 Eigen::Isometry3d World::X_W_phantom() const { return parts_->bullet->X_W_P(); }
 const fluid::FluidState& World::fluid_state() const { return parts_->fluid_state; }
 const fluid::FluidModel& World::fluid_model() const { return *parts_->fluid_model; }
+const fluid::WallFilmState& World::film_state() const { return parts_->film_state; }
 
 void World::SetJointTargets(const robot::Joints& q_target) {
   q_target_ = robot::ProjectToLimits(parts_->plant, q_target);
@@ -218,6 +238,15 @@ const WorldStepInfo& World::Step() {
     in.sources = {src};
   }
   info_.fluid = fluid::Step(*p.fluid_model, p.fluid_state, in);
+  if (p.film_model && info_.fluid.status == fluid::FluidStatus::kOk) {
+    fluid::FilmStepInputs film_in;
+    film_in.dt_s = dt;
+    film_in.pose = pose;
+    film_in.capsules = in.capsules;
+    film_in.sinks = in.sinks;
+    film_in.sink_particles_this_step = info_.fluid.removed_this_step;
+    info_.film = fluid::StepFilm(*p.film_model, *p.fluid_model, p.film_state, p.fluid_state, film_in);
+  }
   // 5. Collision check and contact log. The clearance (FCL distance, milliseconds
   // against the phantom mesh) is left to ClearanceM: only samples need it.
   CollisionRequest contacts_only;
@@ -243,6 +272,13 @@ LiquidAccount World::liquid() const {
   a.present_particles = s.size();
   a.removed_particles = s.removed_count;
   a.particle_volume_m3 = parts_->fluid_model->particle_volume_m3();
+  if (parts_->film_model) {
+    const fluid::WallFilmState& f = parts_->film_state;
+    a.film_seeded_parcels = f.seeded_parcels;
+    a.film_parcels = f.parcels() + f.pending_parcels;
+    a.film_removed_parcels = f.removed_parcels;
+    a.parcels_per_particle = parts_->film_model->params().parcels_per_particle;
+  }
   return a;
 }
 
@@ -261,6 +297,15 @@ render::RenderScene World::MakeRenderScene() const {
     liquid.p_W.emplace_back(float(s.x[i]), float(s.y[i]), float(s.z[i]));
   liquid.radius_m = float(0.5 * config_.fluid.particle_spacing_m);
   scene.liquids.push_back(std::move(liquid));
+  if (p.film_model) {  // drawn where thick enough to show; ground truth: liquid too
+    render::LiquidParticles film;
+    const Eigen::Isometry3d X_W_P = p.bullet->X_W_P();
+    const double visible_m = config_.film.visible_thickness_um * 1e-6;
+    for (std::size_t i = 0; i < p.film_state.p_B.size(); ++i)
+      if (p.film_state.thickness_m[i] >= visible_m) film.p_W.push_back((X_W_P * p.film_state.p_B[i]).cast<float>());
+    film.radius_m = float(config_.film.drawn_radius_mm * kMm);
+    scene.liquids.push_back(std::move(film));
+  }
   scene.tubes.push_back(RenderTubeBody(body_));
   return scene;
 }

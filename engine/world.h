@@ -16,6 +16,7 @@
 #include "engine/tube_body.h"
 #include "engine/world_config.h"
 #include "fluid/fluid.h"
+#include "fluid/wall_film.h"
 #include "robot/kinematics.h"
 #include "scenes/scenario.h"
 
@@ -24,20 +25,31 @@ namespace ctcr::engine {
 /// What one step did.
 struct WorldStepInfo {
   fluid::StepResult fluid;
+  fluid::FilmStepResult film;  ///< empty with the film off
   /// Contacts of this step; its clearance is not computed (World::ClearanceM).
   CollisionResult collision;
   bool fk_converged = true;
 };
 
-/// Liquid accounting in particles: initial == present + removed, always.
+/// Liquid accounting in particles, and with the wall film on in parcels (M =
+/// parcels_per_particle to a particle): M initial + film seeded == M present + film +
+/// M removed + film removed, always. With the film off every film count is 0 and M is 1.
 struct LiquidAccount {
-  std::int64_t initial_particles = 0;
+  std::int64_t initial_particles = 0;     ///< the fill and what a bleeding point added
   std::int64_t present_particles = 0;
   std::int64_t removed_particles = 0;
+  std::int64_t film_seeded_parcels = 0;   ///< the film the walls started with
+  std::int64_t film_parcels = 0;          ///< on the walls and waiting to rejoin the pool
+  std::int64_t film_removed_parcels = 0;  ///< drawn by the sink
+  std::int64_t parcels_per_particle = 1;
   double particle_volume_m3 = 0.0;
-  double initial_mL() const { return initial_particles * particle_volume_m3 * 1e6; }
+  std::int64_t initial_parcels() const { return parcels_per_particle * initial_particles + film_seeded_parcels; }
+  /// All the liquid there was, the initial film included.
+  double initial_mL() const { return double(initial_parcels()) * particle_volume_m3 / parcels_per_particle * 1e6; }
+  double film_mL() const { return double(film_parcels) * particle_volume_m3 / parcels_per_particle * 1e6; }
   double removed_fraction() const {
-    return initial_particles ? double(removed_particles) / double(initial_particles) : 0.0;
+    const std::int64_t entered = initial_parcels();
+    return entered ? double(parcels_per_particle * removed_particles + film_removed_parcels) / double(entered) : 0.0;
   }
 };
 
@@ -86,6 +98,8 @@ class World {
   double flow_cap_m3_per_s() const { return flow_cap_m3_per_s_; }
   const fluid::FluidState& fluid_state() const;
   const fluid::FluidModel& fluid_model() const;
+  /// The wall film; parcels() is 0 with it off.
+  const fluid::WallFilmState& film_state() const;
   const ContactEventLog& contact_log() const { return contacts_; }
   /// Closes open contact events (end of trial).
   void FinishContacts() { contacts_.Finish(); }

@@ -8,6 +8,7 @@
 #include "engine/render/paper_camera.h"
 #include "engine/render/render_config.h"
 #include "fluid/fluid_params.h"
+#include "fluid/wall_film_params.h"
 #include "robot/tube_set.h"
 
 namespace ctcr::engine {
@@ -120,6 +121,29 @@ struct BleedingConfig {
   }
 };
 
+/// Optional wall film on the phantom (fluid/wall_film.h): liquid thinner than a particle
+/// spacing that clings to the walls and drains by lubrication. Stranded particles spread
+/// into it, it drains back into the pool, the sink draws it where the tip touches it, and
+/// what it holds counts as liquid left. Off: every reference record is without it.
+struct FilmConfig {
+  bool enabled = false;
+  fluid::WallFilmParams params;          ///< keys at this level: parcels_per_particle, ...
+  /// A film this thick at the start on the cavity's walls above the pool (the phantom wetted
+  /// as it was filled), um; 0 = none (the film then holds only what strands).
+  double initial_thickness_um = 0.0;
+  double visible_thickness_um = 20.0;    ///< thinner film is not drawn, um
+  double drawn_radius_mm = 0.2;          ///< each parcel drawn as a sphere of this radius, mm
+
+  template <class A>
+  void Serialize(A& a) {
+    a("enabled", enabled, "Wall film on");
+    params.Serialize(a);
+    a("initial_thickness_um", initial_thickness_um, 0.0, 1.0e3, "Film on the cavity walls above the pool at the start, um (0 = none)");
+    a("visible_thickness_um", visible_thickness_um, 0.0, 1.0e4, "Film thinner than this is not drawn, um");
+    a("drawn_radius_mm", drawn_radius_mm, 0.01, 2.0, "Radius of the sphere drawn per film parcel, mm");
+  }
+};
+
 /// The paper camera tilted 20 deg toward the robot (renderer convention: positive
 /// tilt places the camera away from the robot).
 inline render::PaperCameraConfig FacingTheRobot() {
@@ -140,6 +164,7 @@ struct WorldConfig {
   PhantomMotionConfig phantom_motion;
   BleedingConfig bleeding;
   fluid::FluidParams fluid;
+  FilmConfig film;
   /// The camera looks at the phantom from the side opposite the robot, so the
   /// tubes come into view from the right (a camera on the robot's side sits
   /// under the tubes, which then cross its image plane and enter from the left).
@@ -161,6 +186,7 @@ struct WorldConfig {
     a("phantom_motion", phantom_motion, "Scripted phantom motion");
     a("bleeding", bleeding, "Bleeding point (dynamic scene)");
     a("fluid", fluid, "Fluid parameters (particle_spacing_m is set from resolution)");
+    a("film", film, "Wall film on the phantom (below the particles' resolution)");
     a("camera", camera, "Camera");
     a("render", render, "Renderer");
     a("camera_rate_hz", camera_rate_hz, 1.0, 240.0, "Camera frame rate (sim time), Hz");

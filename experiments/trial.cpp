@@ -273,6 +273,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   rec.liquid_particles = int(end.initial_particles);  // with what a bleeding point added
   rec.liquid_mL = end.initial_mL();
   rec.removed_percent = 100.0 * end.removed_fraction();
+  if (world.config().film.enabled) rec.film_mL = end.film_mL();
   rec.execution_time_s = world.time_s();
   rec.actions = ctrl.memory().actions;
   rec.homing_count = ctrl.memory().homing_count;

@@ -66,8 +66,10 @@ struct TrialRecord {
   std::string status = "failed";  ///< "finished", "timeout" or "failed"
   std::string reason;             ///< why it ended (or failed)
   int liquid_particles = 0;       ///< the fill plus what a bleeding point added
-  double liquid_mL = 0.0;         ///< the same in mL
-  double removed_percent = 0.0;   ///< of liquid_particles
+  double liquid_mL = 0.0;         ///< the same in mL, and the wall film's initial volume
+  double removed_percent = 0.0;   ///< of liquid_mL (the film the sink drew counts)
+  /// Liquid left as wall film at the end, mL (its share of liquid_mL); only with the film on.
+  std::optional<double> film_mL;
   double execution_time_s = 0.0;  ///< simulated time to Finish Suction (or the cap)
   int actions = 0;                ///< commands issued by the decision unit
   int homing_count = 0;

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <type_traits>
 #include <utility>
 
 namespace ctcr::fluid {
@@ -13,8 +12,8 @@ namespace {
 // A film parcel moves at most this fraction of the kernel radius per sub-step, so the
 // thickness it reads changes little along the way (explicit Euler on a smooth field).
 constexpr double kMaxMoveOfKernel = 0.1;
-// Projection passes back onto the surface after a move (the baked distance is trilinear:
-// one pass leaves the curvature's second-order error, two leave none that shows).
+// Projection passes back onto the surface after a move: on a curved wall the first pass
+// along the normal at the start point leaves a second-order error; the second removes it.
 constexpr int kProjectionPasses = 2;
 // A parcel rejoins the pool when a pool particle is nearer than this many spacings.
 constexpr double kMergeSpacings = 1.0;
@@ -52,8 +51,8 @@ double Wendland2D(double r, double R) {
   return 7.0 / (M_PI * R * R) * a * a * a * a * (1.0 + 4.0 * q);
 }
 
-/// Points hashed into cubic cells; queries visit the 27 cells around a point in a fixed
-/// order, so sums over neighbours are deterministic.
+/// Points hashed into cubic cells; queries visit the cells within reach of a point in a
+/// fixed order, so sums over neighbours are deterministic.
 class PointGrid {
  public:
   PointGrid(const std::vector<Eigen::Vector3d>& pts, double cell) : pts_(pts), cell_(cell) {
@@ -197,12 +196,24 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
   FilmStepResult res;
 
   // 1. Pool particles (more than strand_max_neighbours neighbours) are what a parcel
-  // merges into; stranded ones (fewer, within a spacing of the wall, on a thin film) join
-  // the film; a droplet on a puddle does neither.
+  // merges into; stranded ones (fewer, within a spacing of the wall, not beside a capsule,
+  // on a thin film) join the film; a droplet on a puddle does neither.
   const int64_t n = liquid.size();
   const std::vector<Eigen::Vector3d> p_W = Positions(liquid);
   const PointGrid particles(p_W, h);
-  std::vector<char> stranded(n, 0), pool(n, 0);
+  std::vector<char> stranded(n, 0);
+  // Pool or not, counted only where asked (the wall's layer, the film's reach): counting
+  // all 12,000 particles' neighbours was most of the film's step.
+  std::vector<int8_t> pool_memo(n, -1);
+  const auto is_pool = [&](int64_t i) {
+    if (pool_memo[i] < 0) {
+      int count = 0;
+      if (liquid.mass_fraction.empty() || liquid.mass_fraction[i] >= 1.0)  // not a sink's
+        particles.ForNear(p_W[i], h, [&](int64_t j, double) { count += (j != i); });
+      pool_memo[i] = count > P.strand_max_neighbours;
+    }
+    return pool_memo[i] == 1;
+  };
   std::vector<Eigen::Vector3d> foot_B;
   // A droplet joins the film only where the film stays well under max_thickness_m with it:
   // a particle the film has just made of a puddle would otherwise spread back into it.
@@ -212,15 +223,18 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
     film_grid.ForNear(p_B, R, [&](int64_t, double d2) { sum += Wendland2D(std::sqrt(d2), R); });
     return v * sum;
   };
+  // Liquid beside a capsule (the tube) is no stranded droplet: the tube takes its
+  // neighbours' place, and the sink at its tip is there to draw it.
+  const auto near_capsule = [&](const Eigen::Vector3d& q_W) {
+    for (const Capsule& c : in.capsules)
+      if (CapsuleDistance(c, q_W) < h) return true;
+    return false;
+  };
   for (int64_t i = 0; i < n; ++i) {
     if (!liquid.mass_fraction.empty() && liquid.mass_fraction[i] < 1.0) continue;  // a sink's
-    int count = 0;
-    particles.ForNear(p_W[i], h, [&](int64_t j, double) { count += (j != i); });
-    Eigen::Vector3d p_B = X_B_W * p_W[i];
-    if (count > P.strand_max_neighbours) {
-      pool[i] = 1;
-    } else if (fluid.BodyDistance(body, p_B) < sp &&
-               film_at(p_B) + P.deposit_thickness_m <= kAbsorbHysteresis * P.max_thickness_m) {
+    const Eigen::Vector3d p_B = X_B_W * p_W[i];
+    if (fluid.BodyDistance(body, p_B) >= sp || is_pool(i)) continue;
+    if (!near_capsule(p_W[i]) && film_at(p_B) + P.deposit_thickness_m <= kAbsorbHysteresis * P.max_thickness_m) {
       stranded[i] = 1;
       foot_B.push_back(p_B);
     }
@@ -295,7 +309,7 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
   for (size_t i = 0; i < s.p_B.size(); ++i) {
     if (gone[i]) continue;
     bool near = false;
-    particles.ForNear(X_W_B * s.p_B[i], kMergeSpacings * sp, [&](int64_t j, double) { near = near || pool[j]; });
+    particles.ForNear(X_W_B * s.p_B[i], kMergeSpacings * sp, [&](int64_t j, double) { near = near || (!stranded[j] && is_pool(j)); });
     if (!near) continue;
     gone[i] = 1;
     ++s.pending_parcels;
@@ -303,10 +317,12 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
   }
   std::vector<Eigen::Vector3d> add_W;
   const double room = kReturnRoomSpacings * sp;
-  // Room for a particle at c_W: off the wall, no particle staying (stranded ones leave)
-  // or returned this step within `room`.
+  // Room for a particle at c_W: off the wall and the capsules, no particle staying
+  // (stranded ones leave) or returned this step within `room`.
   const auto free_at = [&](const Eigen::Vector3d& c_W) {
     if (fluid.BodyDistance(body, X_B_W * c_W) < 0.5 * sp) return false;
+    for (const Capsule& c : in.capsules)
+      if (CapsuleDistance(c, c_W) < 0.5 * sp) return false;
     bool free = true;
     particles.ForNear(c_W, room, [&](int64_t j, double) { free = free && stranded[j]; });
     for (const auto& a : add_W) free = free && (a - c_W).squaredNorm() >= room * room;
@@ -314,7 +330,7 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
   };
   // A puddle: the thickest parcels first, each with its M - 1 nearest in the film.
   {
-    s.thickness_m = Thickness(film, s.p_B, s.thickness_m);
+    // The drainage's last estimate, taken under a tenth of a support before the move.
     const std::vector<double>& th = s.thickness_m;
     std::vector<std::pair<double, int64_t>> thick;
     for (size_t i = 0; i < s.p_B.size(); ++i)
@@ -343,7 +359,7 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
       if (!free_at(c_W)) continue;
       // In the pool, not stranded beside it (it would spread back into the film).
       int count = 0;
-      particles.ForNear(c_W, h, [&](int64_t j, double) { count += pool[j]; });
+      particles.ForNear(c_W, h, [&](int64_t j, double) { count += !stranded[j] && is_pool(j); });
       if (count <= P.strand_max_neighbours) continue;
       add_W.push_back(c_W);
       s.pending_parcels -= M;

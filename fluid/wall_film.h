@@ -10,8 +10,9 @@
 // h_t + div(h u) = 0: it drains as Jeffreys' film on a wall, h = sqrt(nu x / (g t)).
 //
 // Exchange with the particles, once per world step (StepFilm):
-// - a particle on the wall with few neighbours (a stranded droplet) spreads into
-//   parcels_per_particle parcels around its foot point;
+// - a particle on the wall with few neighbours (a stranded droplet; not one beside a
+//   capsule, whose body takes its neighbours' place) spreads into parcels_per_particle
+//   parcels around its foot point;
 // - a parcel that reaches the pool (a particle within one spacing) leaves the film, and
 //   each parcels_per_particle of them give back one particle at the pool's edge;
 // - where the film grows thicker than max_thickness_m (a puddle), parcels_per_particle
@@ -28,42 +29,9 @@
 #include <vector>
 
 #include "fluid/fluid.h"
+#include "fluid/wall_film_params.h"
 
 namespace ctcr::fluid {
-
-struct WallFilmParams {
-  // Parcels one particle spreads into; a parcel holds spacing^3 / this.
-  int parcels_per_particle = 16;
-  // The thickness kernel's support follows the parcels' spacing b = sqrt(volume / h):
-  // R = kernel_spacings b, within [kernel_radius_m, max_kernel_radius_m]. A fixed R reads
-  // at least one parcel's own share, volume W(0), however thin the film (17 um at 1 mm
-  // for blood at 0.5 mm): the bowl's film read 18-40% thick with it.
-  double kernel_spacings = 3.0;
-  double kernel_radius_m = 1.0e-3;      // m, least support (and the grid's cell)
-  double max_kernel_radius_m = 2.5e-3;  // m; a lone parcel then reads 2.8 um (blood, 0.5 mm)
-  // Thickness a stranded particle spreads to, m (its parcels cover a disc of that area).
-  double deposit_thickness_m = 5.0e-5;
-  // A particle within one spacing of the wall and with at most this many neighbours within
-  // the support radius joins the film. A monolayer on a floor has 8-12; a pool's edge 10+.
-  int strand_max_neighbours = 4;
-  // A film thicker than this, m, is liquid the lattice resolves: parcels_per_particle of
-  // its parcels turn back into a particle. It also bounds the drainage speed (the
-  // lubrication speed grows as h^2; 250 um of blood drains at 6 cm/s down a wall).
-  double max_thickness_m = 2.5e-4;
-
-  template <class A>
-  void Serialize(A& a) {
-    a("parcels_per_particle", parcels_per_particle, 1, 1024, "Film parcels per fluid particle");
-    a("kernel_spacings", kernel_spacings, 1.5, 10.0, "Thickness kernel support / parcel spacing");
-    a("kernel_radius_m", kernel_radius_m, 1.0e-5, 0.1, "Least support of the film's thickness kernel");
-    a("max_kernel_radius_m", max_kernel_radius_m, 1.0e-5, 0.1, "Largest support of the film's thickness kernel");
-    a("deposit_thickness_m", deposit_thickness_m, 1.0e-7, 1.0e-2,
-      "Thickness a stranded particle spreads to");
-    a("strand_max_neighbours", strand_max_neighbours, 0, 100,
-      "A wall particle with at most this many neighbours joins the film");
-    a("max_thickness_m", max_thickness_m, 1.0e-6, 1.0e-2, "A film thicker than this turns into particles");
-  }
-};
 
 /// Fixed data: the body the film lies on and its parameters.
 class WallFilmModel {
@@ -107,6 +75,7 @@ void SeedFilm(const WallFilmModel& film, const FluidModel& fluid, WallFilmState&
 struct FilmStepInputs {
   double dt_s = 0.004;                // s, the world step just taken by the fluid
   BoundaryPose pose;                  // the body at the end of the step
+  std::vector<Capsule> capsules;      // the fluid step's moving capsules (no particle returns inside)
   std::vector<Sink> sinks;            // the fluid step's sinks
   int64_t sink_particles_this_step = 0;  // particles they removed in it (StepResult)
   double gravity_scale = 1.0;

@@ -3,7 +3,8 @@
 // the bowl again with a tube of 50 capsules dipped 2.6 mm into the liquid, as in a
 // trial's suction, once with the sink left out (the particle count stays fixed) and
 // once with the trial's sink drawing at its tip (0.41 mL/s: the suction phase's
-// solver work; 25 steps remove ~0.04 mL of the 1.5).
+// solver work; 25 steps remove ~0.04 mL of the 1.5), and once more with a 50 um wall
+// film above the pool (film_ms_per_step: its step's wall time; film_share: of the whole).
 // Each benchmark iteration is one engine step of 4 ms (sub-stepped inside).
 // Counters: us_per_particle_step (wall time / particles / fluid sub-steps),
 // cpu_main_us_per_particle_step (the calling thread's CPU time, CLOCK_THREAD_CPUTIME_ID),
@@ -15,7 +16,11 @@
 #include <benchmark/benchmark.h>
 
 
+#include <algorithm>
+#include <chrono>
+
 #include "fluid/bench/bench_scenes.h"
+#include "fluid/wall_film.h"
 
 namespace {
 using namespace ctcr::fluid;
@@ -36,8 +41,14 @@ Scene MakeBowl(double spacing, int threads, int sink_fade_substeps = FluidParams
   return bench::MakeBowl(p);
 }
 
+// A wall film over the bowl's wall above the pool (Run steps it after each fluid step).
+struct Film {
+  std::unique_ptr<WallFilmModel> model;
+  WallFilmState state;
+};
+
 void Run(benchmark::State& bs, Scene sc, std::vector<Capsule> capsules = {},
-         std::vector<Sink> sinks = {}) {
+         std::vector<Sink> sinks = {}, double film_thickness_m = 0.0) {
   StepInputs in;
   in.dt_s = 0.004;
   in.capsules = std::move(capsules);
@@ -45,6 +56,20 @@ void Run(benchmark::State& bs, Scene sc, std::vector<Capsule> capsules = {},
   RelaxSeededState(*sc.model, sc.state, 10);
   for (int i = 0; i < 5; ++i) Step(*sc.model, sc.state, in);
   in.sinks = std::move(sinks);  // the sink opens on the settled pool
+  Film film;
+  FilmStepInputs film_in;
+  film_in.capsules = in.capsules;
+  film_in.sinks = in.sinks;
+  if (film_thickness_m > 0.0) {
+    double z_pool = -1.0;
+    for (int64_t i = 0; i < sc.state.size(); ++i) z_pool = std::max(z_pool, sc.state.z[i]);
+    film.model = std::make_unique<WallFilmModel>(*sc.model, 0, WallFilmParams{});
+    const Eigen::Vector3d lo = Eigen::Vector3d::Constant(-0.02), hi(0.02, 0.02, -1e-3);
+    SeedFilm(*film.model, *sc.model, film.state, film_thickness_m, lo, hi,
+             [&](const Eigen::Vector3d& q) { return q.z() > z_pool + sc.model->params().particle_spacing_m; });
+    bs.counters["film_parcels"] = double(film.state.parcels());
+  }
+  double film_wall_s = 0.0;
   StepClock clock;
   double sim = 0, particle_steps = 0, dt_sum = 0;
   int64_t subs = 0, iters = 0;
@@ -56,6 +81,16 @@ void Run(benchmark::State& bs, Scene sc, std::vector<Capsule> capsules = {},
     dt_sum += r.mean_dt_s * r.substeps;
     particle_steps += double(r.particle_substeps);
     if (r.status != FluidStatus::kOk) bs.SkipWithError(r.message.c_str());
+    if (film.model) {
+      film_in.sink_particles_this_step = r.removed_this_step;
+      const auto f0 = std::chrono::steady_clock::now();
+      StepFilm(*film.model, *sc.model, film.state, sc.state, film_in);
+      film_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
+    }
+  }
+  if (film.model) {
+    bs.counters["film_ms_per_step"] = 1e3 * film_wall_s / double(bs.iterations());
+    bs.counters["film_share"] = film_wall_s / (film_wall_s + clock.wall_s);
   }
   bs.counters["particles"] = double(sc.state.size());
   bs.counters["us_per_particle_step"] = 1e6 * clock.wall_s / particle_steps;
@@ -87,11 +122,16 @@ void BM_Bowl_0p5mm_Suction(benchmark::State& s) {
 void BM_Bowl_0p5mm_SuctionWhole(benchmark::State& s) {
   Run(s, MakeBowl(5e-4, 2, 1), DippedTube(), {DippedTubeSink()});
 }
+// The bowl with the dipped tube and its sink, and a 50 um wall film above the pool.
+void BM_Bowl_0p5mm_SuctionFilm(benchmark::State& s) {
+  Run(s, MakeBowl(5e-4, 2), DippedTube(), {DippedTubeSink()}, 5e-5);
+}
 BENCHMARK(BM_Box_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm_Tube)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm_Suction)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm_SuctionWhole)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
+BENCHMARK(BM_Bowl_0p5mm_SuctionFilm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bake_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(BM_Box_0p25mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 }  // namespace

@@ -1,5 +1,5 @@
 // The world as a whole: mass accounting, suction in air and in liquid, the
-// tube as a moving boundary, a moving phantom, a bleeding point, determinism.
+// tube as a moving boundary, a moving phantom, a bleeding point, the wall film, determinism.
 #include "engine/world.h"
 
 #include <gtest/gtest.h>
@@ -209,6 +209,44 @@ TEST(World, BleedingAddsItsRateWhileOnAndTheAccountCountsIt) {
   EXPECT_LE(double(emitted), expected + 1e-9);
   EXPECT_GE(double(emitted), expected - 1.0);
   ExpectLiquidInThePhantom(w, scenes::Phantom(scenario.phantom), 0.0);
+}
+
+TEST(World, WetWallsDrainIntoThePoolAndTheAccountHoldsTheFilm) {
+  auto scenario = scenes::LoadScenario("bowl");
+  scenario.liquid_volume_mL = 0.5;  // a third of the fill: more wet wall above the pool
+  WorldConfig c = CoarseConfig();
+  c.suction.enabled = false;
+  c.film.enabled = true;
+  c.film.initial_thickness_um = 100.0;  // drains at ~1 cm/s (30 um: 1 mm/s)
+  World w(c, scenario, 0);
+  const LiquidAccount start = w.liquid();
+  const double film0_mL = start.film_mL();
+  EXPECT_GT(film0_mL, 0.01);  // measured 0.026 mL: 100 um over ~260 mm^2 of wall
+  const scenes::Phantom phantom(scenario.phantom);
+  for (const auto& q : w.film_state().p_B) ASSERT_NEAR(phantom.SignedDistance(q), 0.0, 0.05e-3);
+  const auto entered = [](const LiquidAccount& a) { return a.initial_parcels(); };
+  const auto held = [](const LiquidAccount& a) {
+    return a.parcels_per_particle * (a.present_particles + a.removed_particles) + a.film_parcels + a.film_removed_parcels;
+  };
+  while (w.time_s() < 1.0 - 1e-9) {
+    const WorldStepInfo& info = w.Step();
+    ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
+    const LiquidAccount a = w.liquid();
+    ASSERT_EQ(entered(a), held(a)) << "t " << w.time_s();
+    ASSERT_EQ(a.initial_particles, start.initial_particles);  // the fill; the film counts apart
+  }
+  const LiquidAccount end = w.liquid();
+  EXPECT_LT(end.film_mL(), 0.8 * film0_mL);  // drained into the pool...
+  EXPECT_GT(w.film_state().returned_particles, 0);  // ...which took it back as particles
+  // Stranded particles joined the film (the fill's loose ones at the wall), not in a loop.
+  EXPECT_LE(w.film_state().absorbed_particles, w.film_state().returned_particles);
+  EXPECT_DOUBLE_EQ(end.initial_mL(), start.initial_mL());
+  EXPECT_EQ(end.removed_fraction(), 0.0);
+  // The camera sees the film that is still thick enough: a second liquid set.
+  const render::RenderScene scene = w.MakeRenderScene();
+  ASSERT_EQ(scene.liquids.size(), 2u);
+  EXPECT_GT(scene.liquids[1].p_W.size(), 0u);
+  ExpectLiquidInThePhantom(w, phantom, 0.0);
 }
 
 TEST(World, BleedingPointInTheSolidOrStoppingBeforeItStartsIsRejected) {

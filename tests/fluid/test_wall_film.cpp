@@ -58,7 +58,7 @@ double MeanRatio(const WallFilmState& s, const std::function<bool(const Eigen::V
 constexpr double kSeedTolerance = 0.03;
 // Jeffreys' profile, read over 2 mm bins of the similarity zone (x 3-12 mm at 0.5 s, the
 // fan reaching 14.9 mm): the kernel smooths the sqrt's curvature over R = 1 mm.
-// Measured: 1.040 at x 4-6 mm, 1.008 at 10-12 mm.
+// Measured: 1.029 at x 4-6 mm, 1.010 at 10-12 mm.
 constexpr double kJeffreysTolerance = 0.06;
 
 TEST(WallFilm, SeededFilmReadsItsThickness) {
@@ -115,7 +115,7 @@ double SphereFilmH(double psi) {
 
 // Inside the bowl the film reads the similarity solution within this over 10 deg bins at
 // psi 40-70 deg, 2 s on (where it is under 0.6 h0: the rim's fan has passed). Measured:
-// 0.98-1.02. Nearer the rim the kernel's one-sided support at the film's top edge (2.5 mm,
+// 1.001, 1.024, 1.039. Nearer the rim the kernel's one-sided support at the film's top edge (2.5 mm,
 // 11 deg, at 8 parcels per particle) reads it thick.
 constexpr double kSphereTolerance = 0.05;
 
@@ -178,7 +178,7 @@ PoolScene MakePoolScene() {
 }
 
 // Above the pool the film is Jeffreys' (the pool's line downstream changes nothing
-// upstream): read over 2-6 mm from its top, mid-wall. Measured 1.048: near its top edge
+// upstream): read over 2-6 mm from its top, mid-wall. Measured 1.051: near its top edge
 // the kernel reads the film thick, as on the bare wall (1.057 at 3-5 mm there).
 constexpr double kFilmAbovePoolTolerance = 0.08;
 
@@ -242,6 +242,21 @@ TEST(WallFilm, AStrandedParticleSpreadsIntoTheFilmAndAPoolStays) {
   const FilmAccount acc = Account(film, s, sc.state);
   EXPECT_EQ(acc.entered, acc.held);
   EXPECT_EQ(FilmVolumeM3(film, s), sc.model->particle_volume_m3());
+  // Beside a capsule (the tube over it) a lone particle stays: the tube takes its
+  // neighbours' place, and its sink is there to draw it.
+  const Eigen::Vector3d drop2(6e-3, 2e-3, 0.5 * p.particle_spacing_m);
+  sc.state.x.push_back(drop2.x()); sc.state.y.push_back(drop2.y()); sc.state.z.push_back(drop2.z());
+  sc.state.vx.push_back(0.0); sc.state.vy.push_back(0.0); sc.state.vz.push_back(0.0);
+  sc.state.pressure_pa.push_back(0.0);
+  ++sc.state.initial_count;
+  FilmStepInputs in;
+  Capsule tube;
+  tube.a_W = drop2 + Eigen::Vector3d(0, 0, 1.2e-3);
+  tube.b_W = drop2 + Eigen::Vector3d(0, 0, 5e-3);
+  tube.radius_m = 0.5e-3;  // its surface 0.7 mm over the particle
+  in.capsules = {tube};
+  EXPECT_EQ(StepFilm(film, *sc.model, s, sc.state, in).absorbed_particles, 0);
+  EXPECT_EQ(sc.state.size(), pool + 1);
 }
 
 TEST(WallFilm, ASinkDrawsTheFilmWithinItsFlowCap) {

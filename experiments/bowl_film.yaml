@@ -1,0 +1,15 @@
+# The Bowl (bowl.yaml) with the wall film on (fluid/wall_film.h): its walls above the pool
+# start wet, 30 um of blood (the phantom wetted as it was filled), and drain into the pool
+# as Jeffreys' film; droplets stranded on the walls spread into the film. Film 20 um and
+# thicker is drawn, so the camera sees a wet wall. liquid_mL and removed % count the film
+# (the initial film comes on top of the 1.5 mL fill); the record's film_mL is what the
+# walls still hold at the end.
+#   ctcr-suction run experiments/bowl_film.yaml --out out/bowl_film --jobs 2
+name: bowl_film
+include:
+  - bowl.yaml
+trial:
+  world:
+    film:
+      enabled: true
+      initial_thickness_um: 30
