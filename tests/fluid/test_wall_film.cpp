@@ -2,13 +2,15 @@
 // solution h = sqrt(nu x / (g t)); inside a hemispherical bowl as the sphere's similarity
 // solution; a stranded particle spreads into the film and parcels that reach the pool
 // come back as particles, with the account exact in parcels every step; a sink draws
-// the film within its flow cap; a posed body carries its film.
+// the film within its flow cap; a posed body carries its film; bit-identical for any
+// thread count.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <functional>
 
+#include "fluid/state_digest.h"
 #include "fluid/wall_film.h"
 #include "tests/fluid/fluid_test_util.h"
 
@@ -166,9 +168,11 @@ struct PoolScene {
   WallFilmState state;
 };
 constexpr double kPoolDepth = 3e-3, kFilmTop = 11e-3;  // m
-PoolScene MakePoolScene() {
+PoolScene MakePoolScene(int threads = FluidParams{}.thread_count) {
   PoolScene w;
-  w.box = testing::MakeBoxScene(BloodParams(), Eigen::Vector3d(10e-3, 6e-3, 12e-3),
+  FluidParams p = BloodParams();
+  p.thread_count = threads;
+  w.box = testing::MakeBoxScene(p, Eigen::Vector3d(10e-3, 6e-3, 12e-3),
                                 Eigen::Vector3d(10e-3, 6e-3, kPoolDepth));
   RelaxSeededState(*w.box.model, w.box.state);
   w.film = std::make_unique<WallFilmModel>(*w.box.model, 0, WallFilmParams{});
@@ -213,6 +217,24 @@ TEST(WallFilm, DrainsIntoThePoolWhichTakesItBackAsParticles) {
   EXPECT_LT(w.state.pending_parcels, 2 * w.film->params().parcels_per_particle);
   EXPECT_LE(w.state.absorbed_particles, w.state.returned_particles / 4);  // no churn
   for (int64_t i = 0; i < liquid.size(); ++i) ASSERT_GT(w.box.box(liquid.position(i)), 0.0);
+}
+
+// The film steps in one thread in a fixed order, so with the fluid it stays bit-identical
+// whatever the fluid's thread count.
+TEST(WallFilm, BitIdenticalForAnyThreadCount) {
+  PoolScene a = MakePoolScene(1), b = MakePoolScene(2);
+  StepInputs in;
+  FilmStepInputs fin;
+  for (int k = 0; k < 50; ++k) {  // 0.2 s: the film reaches the pool at ~0.1 s
+    for (PoolScene* w : {&a, &b}) {
+      ASSERT_EQ(Step(*w->box.model, w->box.state, in).status, FluidStatus::kOk);
+      StepFilm(*w->film, *w->box.model, w->state, w->box.state, fin);
+    }
+  }
+  EXPECT_EQ(StateDigest(a.box.state), StateDigest(b.box.state));
+  ASSERT_EQ(a.state.parcels(), b.state.parcels());
+  EXPECT_GT(a.state.returned_particles, 0);
+  for (int64_t i = 0; i < a.state.parcels(); ++i) ASSERT_EQ(a.state.p_B[i], b.state.p_B[i]) << i;
 }
 
 TEST(WallFilm, AStrandedParticleSpreadsIntoTheFilmAndAPoolStays) {
