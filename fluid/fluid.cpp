@@ -516,6 +516,17 @@ int64_t AdvanceToKey(const std::vector<uint64_t>& keys, int64_t from, uint64_t k
   return std::lower_bound(keys.begin() + from, keys.end(), key) - keys.begin();
 }
 
+// Keeps, in order, the rows of every column that `remove` does not flag.
+void KeepUnflagged(const std::vector<std::vector<double>*>& cols, const std::vector<char>& remove) {
+  int64_t o = 0;
+  for (int64_t i = 0; i < int64_t(remove.size()); ++i) {
+    if (remove[i]) continue;
+    for (auto* a : cols) (*a)[o] = (*a)[i];
+    ++o;
+  }
+  for (auto* a : cols) a->resize(o);
+}
+
 Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double t) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = (1 - t) * a.translation() + t * b.translation();
@@ -1705,13 +1716,7 @@ int64_t Solver::SinkRemove(double dt) {
                                             &s_.pressure_pa};
   if (!frac.empty()) cols.push_back(&frac);
   if (int64_t(w_->body_lb.size()) == n) cols.push_back(&w_->body_lb);
-  int64_t o = 0;
-  for (int64_t i = 0; i < n; ++i) {
-    if (remove[i]) continue;
-    for (auto* a : cols) (*a)[o] = (*a)[i];
-    ++o;
-  }
-  for (auto* a : cols) a->resize(o);
+  KeepUnflagged(cols, remove);
   // None leaving: back to whole particles everywhere (multiplying by 1 changes nothing).
   if (leaving == 0) frac.clear();
   s_.removed_count += total;
@@ -1854,15 +1859,7 @@ void ExchangeParticles(FluidState& s, const std::vector<char>& remove,
   const bool fractions = !s.mass_fraction.empty();
   std::vector<std::vector<double>*> cols = {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.pressure_pa};
   if (fractions) cols.push_back(&s.mass_fraction);
-  if (!remove.empty()) {
-    int64_t o = 0;
-    for (int64_t i = 0; i < n; ++i) {
-      if (remove[i]) continue;
-      for (auto* a : cols) (*a)[o] = (*a)[i];
-      ++o;
-    }
-    for (auto* a : cols) a->resize(o);
-  }
+  if (!remove.empty()) KeepUnflagged(cols, remove);
   for (const Eigen::Vector3d& p : add_W) {
     s.x.push_back(p.x()); s.y.push_back(p.y()); s.z.push_back(p.z());
     s.vx.push_back(0.0); s.vy.push_back(0.0); s.vz.push_back(0.0);
