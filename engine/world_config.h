@@ -142,6 +142,7 @@ struct FilmConfig {
     a("visible_thickness_um", visible_thickness_um, 0.0, 1.0e4, "Film thinner than this is not drawn, um");
     a("drawn_radius_mm", drawn_radius_mm, 0.01, 2.0, "Radius of the sphere drawn per film parcel, mm");
   }
+  std::string Check() const { return params.Check(); }
 };
 
 /// The paper camera tilted 20 deg toward the robot (renderer convention: positive

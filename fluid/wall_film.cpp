@@ -143,6 +143,7 @@ WallFilmModel::WallFilmModel(const FluidModel& fluid, int body, const WallFilmPa
                                 std::to_string(fluid.body_count() - 1) + "]");
   RangeChecker check;
   params_.Serialize(check);
+  if (const std::string msg = params_.Check(); !msg.empty()) throw std::invalid_argument("WallFilmParams: " + msg);
   parcel_volume_m3_ = fluid.particle_volume_m3() / params_.parcels_per_particle;
   nu_ = fluid.params().kinematic_viscosity();
   if (!(nu_ > 0.0))

@@ -2,6 +2,8 @@
 // Parameters of the wall film (fluid/wall_film.h). SI units; Serialize lists every
 // field once for the YAML layer; this header includes no Eigen and no YAML code.
 
+#include <string>
+
 namespace ctcr::fluid {
 
 struct WallFilmParams {
@@ -35,6 +37,15 @@ struct WallFilmParams {
     a("strand_max_neighbours", strand_max_neighbours, 0, 100,
       "A wall particle with at most this many neighbours joins the film");
     a("max_thickness_m", max_thickness_m, 1.0e-6, 1.0e-2, "A film thicker than this turns into particles");
+  }
+
+  /// Empty when consistent, else a message naming the keys.
+  std::string Check() const {
+    if (kernel_radius_m > max_kernel_radius_m) return "kernel_radius_m must not exceed max_kernel_radius_m";
+    // A stranded particle joins only where it leaves the film under half of max_thickness_m.
+    if (deposit_thickness_m >= 0.5 * max_thickness_m)
+      return "deposit_thickness_m must be under half of max_thickness_m (a deposit would turn back into a particle)";
+    return "";
   }
 };
 

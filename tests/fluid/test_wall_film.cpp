@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <stdexcept>
+#include <string>
 
 #include "fluid/state_digest.h"
 #include "fluid/wall_film.h"
@@ -338,6 +340,28 @@ TEST(WallFilm, APosedBodyCarriesItsFilm) {
   worst = 0.0;
   for (int64_t i = 0; i < c.state.parcels(); ++i) worst = std::max(worst, (c.state.p_B[i] - before[i]).norm());
   EXPECT_LT(worst, 1e-9);
+}
+
+TEST(WallFilm, BadParametersAreRejectedByName) {
+  const FluidModel fluid(BloodParams(), {});
+  WallFilmParams p;
+  EXPECT_THROW(WallFilmModel(fluid, 0, p), std::invalid_argument);  // no body 0
+  const auto sc = testing::MakeBoxScene(BloodParams(), Eigen::Vector3d(4e-3, 4e-3, 4e-3), Eigen::Vector3d(4e-3, 4e-3, 1e-3));
+  p.deposit_thickness_m = 2e-4;  // over half of max_thickness_m
+  try {
+    WallFilmModel(*sc.model, 0, p);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("deposit_thickness_m"), std::string::npos) << e.what();
+  }
+  p = WallFilmParams{};
+  p.kernel_spacings = 0.5;
+  try {
+    WallFilmModel(*sc.model, 0, p);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("kernel_spacings"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
