@@ -29,6 +29,7 @@
 #include "fluid/nearly_sorted.h"
 #include "fluid/neighbour_runs.h"
 #include "fluid/neighbour_slices.h"
+#include "fluid/range_checker.h"
 #include "fluid/thread_pool.h"
 
 namespace ctcr::fluid {
@@ -63,27 +64,6 @@ constexpr double kViscousStepFraction = 0.1;
 // read stiffer (R 6 mm: 1.5x; R 3 mm at 0.25 mm: 1.4x).
 constexpr double kKirkwoodBuffExcess = 5.0;
 
-void RequireRange(const char* key, double v, double lo, double hi) {
-  if (!(v >= lo && v <= hi))
-    throw std::invalid_argument(std::string("FluidParams.") + key + " = " + std::to_string(v) +
-                                " is outside [" + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "]");
-}
-
-// Checks ranges by visiting Serialize, so the limits live in one place.
-struct RangeChecker {
-  template <class T>
-  void operator()(const char* key, T& v, double lo, double hi, const char*) {
-    if constexpr (std::is_arithmetic_v<T>) {
-      RequireRange(key, static_cast<double>(v), lo, hi);
-    } else {
-      for (auto e : v) RequireRange(key, static_cast<double>(e), lo, hi);
-    }
-  }
-  void operator()(const char*, bool&, const char*) {}
-  void Choice(const char*, std::string&, std::initializer_list<const char*>, const char*) {}
-  void operator()(const char*, std::string&, const char*) {}
-};
 }  // namespace
 
 const char* ToString(FluidStatus s) {
@@ -99,7 +79,7 @@ const char* ToString(FluidStatus s) {
 
 FluidModel::FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc> bodies)
     : params_(params) {
-  RangeChecker rc;
+  detail::RangeChecker rc{"FluidParams"};
   FluidParams copy = params;
   copy.Serialize(rc);
   if (const std::string msg = params.Check(); !msg.empty())

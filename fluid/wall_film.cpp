@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include "fluid/range_checker.h"
+
 namespace ctcr::fluid {
 namespace {
 
@@ -29,19 +31,6 @@ constexpr int kSeedSupportPasses = 3;
 // of a puddle spreads back into it at once (a bowl's drained film cycled 8,000 times in 2 s).
 constexpr double kAbsorbHysteresis = 0.5;
 constexpr double kGoldenAngle = 2.399963229728653;  // rad, pi (3 - sqrt 5): Vogel's spiral
-
-void RequireRange(const char* key, double v, double lo, double hi) {
-  if (!(v >= lo && v <= hi))
-    throw std::invalid_argument(std::string("WallFilmParams.") + key + " = " + std::to_string(v) +
-                                " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-}
-
-struct RangeChecker {
-  template <class T>
-  void operator()(const char* key, T& v, double lo, double hi, const char*) {
-    RequireRange(key, static_cast<double>(v), lo, hi);
-  }
-};
 
 /// Wendland C2 in 2D: the film's areal density from its parcels (1/m^2).
 double Wendland2D(double r, double R) {
@@ -141,7 +130,7 @@ WallFilmModel::WallFilmModel(const FluidModel& fluid, int body, const WallFilmPa
   if (body < 0 || body >= fluid.body_count())
     throw std::invalid_argument("WallFilmModel: body " + std::to_string(body) + " is not in [0, " +
                                 std::to_string(fluid.body_count() - 1) + "]");
-  RangeChecker check;
+  detail::RangeChecker check{"WallFilmParams"};
   params_.Serialize(check);
   if (const std::string msg = params_.Check(); !msg.empty()) throw std::invalid_argument("WallFilmParams: " + msg);
   parcel_volume_m3_ = fluid.particle_volume_m3() / params_.parcels_per_particle;
