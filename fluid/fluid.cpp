@@ -496,6 +496,14 @@ int64_t AdvanceToKey(const std::vector<uint64_t>& keys, int64_t from, uint64_t k
   return std::lower_bound(keys.begin() + from, keys.end(), key) - keys.begin();
 }
 
+// Appends a whole particle (no pressure yet) to every per-particle column.
+void AppendParticle(FluidState& s, const Eigen::Vector3d& p_W, const Eigen::Vector3d& v_W) {
+  s.x.push_back(p_W.x()); s.y.push_back(p_W.y()); s.z.push_back(p_W.z());
+  s.vx.push_back(v_W.x()); s.vy.push_back(v_W.y()); s.vz.push_back(v_W.z());
+  s.pressure_pa.push_back(0.0);
+  if (!s.mass_fraction.empty()) s.mass_fraction.push_back(1.0);
+}
+
 // Keeps, in order, the rows of every column that `remove` does not flag.
 void KeepUnflagged(const std::vector<std::vector<double>*>& cols, const std::vector<char>& remove) {
   int64_t o = 0;
@@ -1728,11 +1736,7 @@ int64_t Solver::Emit(double dt) {
       for (int64_t i = 0; i < N() && free; ++i)
         free = (Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]) - p).squaredNorm() >= lim2;
       if (!free) continue;
-      s_.x.push_back(p.x()); s_.y.push_back(p.y()); s_.z.push_back(p.z());
-      const Eigen::Vector3d vel = src.speed_m_per_s * d;
-      s_.vx.push_back(vel.x()); s_.vy.push_back(vel.y()); s_.vz.push_back(vel.z());
-      s_.pressure_pa.push_back(0.0);
-      if (!s_.mass_fraction.empty()) s_.mass_fraction.push_back(1.0);
+      AppendParticle(s_, p, src.speed_m_per_s * d);
       budget -= 1.0;
       ++s_.source_emitted[k];
       ++total;
@@ -1836,16 +1840,10 @@ void ExchangeParticles(FluidState& s, const std::vector<char>& remove,
   if (!remove.empty() && int64_t(remove.size()) != n)
     throw std::invalid_argument("ExchangeParticles: remove has " + std::to_string(remove.size()) +
                                 " flags for " + std::to_string(n) + " particles");
-  const bool fractions = !s.mass_fraction.empty();
   std::vector<std::vector<double>*> cols = {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.pressure_pa};
-  if (fractions) cols.push_back(&s.mass_fraction);
+  if (!s.mass_fraction.empty()) cols.push_back(&s.mass_fraction);
   if (!remove.empty()) KeepUnflagged(cols, remove);
-  for (const Eigen::Vector3d& p : add_W) {
-    s.x.push_back(p.x()); s.y.push_back(p.y()); s.z.push_back(p.z());
-    s.vx.push_back(0.0); s.vy.push_back(0.0); s.vz.push_back(0.0);
-    s.pressure_pa.push_back(0.0);
-    if (fractions) s.mass_fraction.push_back(1.0);
-  }
+  for (const Eigen::Vector3d& p : add_W) AppendParticle(s, p, Eigen::Vector3d::Zero());
   if (s.size() != n || !add_W.empty()) {
     s.density_kg_per_m3.clear();  // a diagnostic of the last sub-step; the next refills it
     if (s.work.ptr) s.work.ptr->body_lb.clear();  // moved particles: no distance bound yet

@@ -244,9 +244,7 @@ TEST(WallFilm, AStrandedParticleSpreadsIntoTheFilmAndAPoolStays) {
   auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(8e-3, 8e-3, 8e-3), Eigen::Vector3d(3e-3, 3e-3, 1.5e-3));
   const int64_t pool = sc.state.size();
   const Eigen::Vector3d drop(6e-3, 6e-3, 0.5 * p.particle_spacing_m);  // alone on the floor
-  sc.state.x.push_back(drop.x()); sc.state.y.push_back(drop.y()); sc.state.z.push_back(drop.z());
-  sc.state.vx.push_back(0.0); sc.state.vy.push_back(0.0); sc.state.vz.push_back(0.0);
-  sc.state.pressure_pa.push_back(0.0);
+  ExchangeParticles(sc.state, {}, {drop});
   ++sc.state.initial_count;
   const WallFilmModel film(*sc.model, 0, WallFilmParams{});
   WallFilmState s;
@@ -269,9 +267,7 @@ TEST(WallFilm, AStrandedParticleSpreadsIntoTheFilmAndAPoolStays) {
   // Beside a capsule (the tube over it) a lone particle stays: the tube takes its
   // neighbours' place, and its sink is there to draw it.
   const Eigen::Vector3d drop2(6e-3, 2e-3, 0.5 * p.particle_spacing_m);
-  sc.state.x.push_back(drop2.x()); sc.state.y.push_back(drop2.y()); sc.state.z.push_back(drop2.z());
-  sc.state.vx.push_back(0.0); sc.state.vy.push_back(0.0); sc.state.vz.push_back(0.0);
-  sc.state.pressure_pa.push_back(0.0);
+  ExchangeParticles(sc.state, {}, {drop2});
   ++sc.state.initial_count;
   FilmStepInputs in;
   Capsule tube;
