@@ -247,15 +247,15 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
 
   // 3. Drainage: u = g_t h^2 / (3 nu), sub-stepped so no parcel moves over a tenth of R.
   double t = 0.0;
-  std::vector<Eigen::Vector3d> u_B(s.p_B.size());
+  std::vector<Eigen::Vector3d> u_B(s.p_B.size()), n_B(s.p_B.size());
+  // The wall's normal at each parcel; after a move, the one its projection ends on.
+  for (size_t i = 0; i < s.p_B.size(); ++i) fluid.BodyDistance(body, s.p_B[i], &n_B[i]);
   while (t < in.dt_s * (1.0 - 1e-12) && !s.p_B.empty()) {
     s.thickness_m = Thickness(film, s.p_B, s.thickness_m);
     const std::vector<double>& th = s.thickness_m;
     double umax = 0.0;
     for (size_t i = 0; i < s.p_B.size(); ++i) {
-      Eigen::Vector3d n_B;
-      fluid.BodyDistance(body, s.p_B[i], &n_B);
-      const Eigen::Vector3d g_t = g_B - g_B.dot(n_B) * n_B;
+      const Eigen::Vector3d g_t = g_B - g_B.dot(n_B[i]) * n_B[i];
       const double hi = std::min(th[i], P.max_thickness_m);
       u_B[i] = g_t * (hi * hi / (3.0 * film.kinematic_viscosity()));
       umax = std::max(umax, u_B[i].norm());
@@ -265,7 +265,7 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
     const double dt = remain / pieces;
     for (size_t i = 0; i < s.p_B.size(); ++i) {
       s.p_B[i] += dt * u_B[i];
-      Project(fluid, body, s.p_B[i]);
+      n_B[i] = Project(fluid, body, s.p_B[i]);
     }
     res.max_speed_m_per_s = std::max(res.max_speed_m_per_s, umax);
     t += dt;
