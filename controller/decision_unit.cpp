@@ -1,10 +1,16 @@
 #include "controller/decision_unit.h"
 
 #include <cstdio>
+#include <limits>
 
 namespace ctcr::controller {
 
 namespace {
+
+// Progress toward the approach point, in move steps: sub-millimetre jitter of a
+// tip that IK cannot bring closer is no progress.
+constexpr double kMoveProgressSteps = 0.125;
+constexpr double kNewTarget = std::numeric_limits<double>::infinity();  // DecisionMemory::move_best_m
 
 std::string Mm(double m) {
   char buf[32];
@@ -30,11 +36,19 @@ DecisionOutput GoHome(DecisionMemory& m, std::string reason) {
   return {m.state, Command{CommandKind::kGoHome, Eigen::Vector3d::Zero(), 0.0}, std::move(reason)};
 }
 
+/// A new Move to Liquid episode: its step budgets start again.
+void StartMove(DecisionMemory& m) {
+  m.move_steps = 0;
+  m.move_best_m = kNewTarget;
+  m.move_stuck_steps = 0;
+  m.move_replans = 0;
+}
+
 void ResetForHoming(DecisionMemory& m) {
   m.state = ControlState::kHoming;
   ++m.homing_count;
   m.confirm_count = 0;
-  m.move_steps = 0;
+  StartMove(m);
   m.lost_marker_streak = 0;
   m.have_target = false;
   m.stalled_hold_streak = 0;
@@ -74,6 +88,7 @@ DecisionOutput MoveTowardTarget(const DecisionConfig& c, const Observation& o, D
     m.state = ControlState::kSuctionLiquid;
     m.move_steps = 0;
     m.lost_marker_streak = 0;
+    m.visit_reached_liquid = false;
     return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
                 prefix + "above the liquid target (" + Mm(dist) + " off): descending");
   }
@@ -82,6 +97,17 @@ DecisionOutput MoveTowardTarget(const DecisionConfig& c, const Observation& o, D
                        "target not reached in " + std::to_string(c.max_move_steps) +
                            " steps (" + Mm(dist) + " left): unreachable" +
                            NoteFailedVisit(c, m));
+  if (m.move_best_m == kNewTarget) {
+    m.move_best_m = dist;
+  } else if (dist < m.move_best_m - kMoveProgressSteps * c.move_step_mm * 1e-3) {
+    m.move_best_m = dist;
+    m.move_stuck_steps = 0;
+  } else if (++m.move_stuck_steps > c.max_stuck_move_steps) {
+    return EnterHoming(c, o, m, false,
+                       "no closer than " + Mm(m.move_best_m) + " to the approach point in " +
+                           std::to_string(c.max_stuck_move_steps) + " steps: unreachable" +
+                           NoteFailedVisit(c, m));
+  }
   return Step(m, delta, std::min(c.move_step_mm * 1e-3, dist),
               prefix + "moving to the liquid, " + Mm(dist) + " to the approach point");
 }
@@ -96,7 +122,7 @@ DecisionOutput Homing(const DecisionConfig& c, const Observation& o, DecisionMem
   if (o.liquid_found && o.target_has_depth) {
     m.state = ControlState::kMoveToLiquid;
     m.confirm_count = 0;
-    m.move_steps = 0;
+    StartMove(m);
     m.have_target = true;
     m.p_B_target = o.p_B_target;
     return MoveTowardTarget(c, o, m, "liquid seen from home; ");
@@ -132,6 +158,11 @@ DecisionOutput MoveToLiquid(const DecisionConfig& c, const Observation& o, Decis
       // target (each hidden by the tube as it nears) would reset it forever.
       if (moved > c.replan_distance_mm * 1e-3) {
         ++m.replans;
+        if (++m.move_replans > c.max_move_replans)
+          return EnterHoming(c, o, m, false,
+                             "the target moved " + std::to_string(c.max_move_replans + 1) +
+                                 " times on the way: unreachable" + NoteFailedVisit(c, m));
+        m.move_best_m = kNewTarget;  // a new distance to measure; the step counts go on
         prefix = "re-planned (liquid moved " + Mm(moved) + "); ";
       }
     }
@@ -163,18 +194,22 @@ DecisionOutput SuctionHold(const DecisionConfig& c, const Observation& o, Decisi
 
 DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
   if (o.liquid_px_around_tip < c.min_liquid_px_around_tip) {
-    const std::string why = "only " + std::to_string(o.liquid_px_around_tip) +
-                            " liquid px around the tip: local region done";
+    std::string why = "only " + std::to_string(o.liquid_px_around_tip) +
+                      " liquid px around the tip: local region done";
+    // Seen from home but never around the tip: chased home and back to the time
+    // cap otherwise (coarse terrains with the wall film, README).
+    if (!m.visit_reached_liquid) why += " (the tip never reached liquid)" + NoteFailedVisit(c, m);
     if (!c.rehome_between_regions && o.liquid_found && o.target_has_depth) {
       m.state = ControlState::kMoveToLiquid;
       m.have_target = true;
       m.p_B_target = o.p_B_target;
-      m.move_steps = 0;
+      StartMove(m);
       return Step(m, -o.down_B, c.homing_lift_mm * 1e-3,
                   why + "; lifting, then to the next region");
     }
     return EnterHoming(c, o, m, true, why);
   }
+  m.visit_reached_liquid = true;
   if (o.green_visible) {
     m.lost_marker_streak = 0;
     const Eigen::Vector3d& p_B_surface = o.local_surface_found ? o.p_B_local_surface : m.p_B_target;

@@ -10,6 +10,7 @@
 //            too few liquid pixels around the tip: region done -> Homing.
 //   Homing --(at home, no liquid in N fresh frames)--> Finish Suction (final).
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,16 @@ struct DecisionConfig {
   int max_lost_marker_frames = 6;       ///< consecutive frames without rings tolerated in Suction
   int max_command_failures = 5;         ///< consecutive IK failures tolerated before homing
   int max_move_steps = 80;              ///< Move to Liquid steps, re-plans included, before the target counts as unreachable
+  /// Move to Liquid steps in a row that bring the tip no closer to the approach
+  /// point (by an eighth of move_step_mm) before the target counts as unreachable:
+  /// IK that cannot get there leaves the tip circling 1.5-9 mm off, and waiting out
+  /// max_move_steps cost 15 s a visit (coarse terrains with the wall film, README).
+  int max_stuck_move_steps = 20;
+  /// Re-plans in one Move to Liquid episode before the target counts as unreachable:
+  /// two remnants that each vanish behind the tube as it nears take turns as the
+  /// target (the reference runs re-plan at most 7 times an episode; coarse terrains
+  /// with the wall film up to 73, README).
+  int max_move_replans = 12;
   int max_wait_frames = 90;             ///< fresh frames to wait for a motion before acting anyway
   /// Holding in Suction Liquid while the liquid around the tip stops shrinking
   /// for this many frames: the sink cannot reach it from here (tip on the
@@ -81,6 +92,10 @@ struct DecisionConfig {
       "Consecutive failed IK commands before homing");
     a("max_move_steps", max_move_steps, 1, 100000,
       "Move to Liquid steps (re-plans included) before the target is given up as unreachable");
+    a("max_stuck_move_steps", max_stuck_move_steps, 1, 100000,
+      "Move to Liquid steps in a row without getting closer before the target is given up as unreachable");
+    a("max_move_replans", max_move_replans, 1, 100000,
+      "Re-plans in one Move to Liquid episode before the target is given up as unreachable");
     a("max_wait_frames", max_wait_frames, 0, 100000,
       "Fresh frames to wait for the previous motion to finish before acting anyway");
     a("max_stalled_hold_frames", max_stalled_hold_frames, 1, 100000,
@@ -129,6 +144,15 @@ struct DecisionMemory {
   int stalled_hold_streak = 0; ///< Suction holds since the liquid around the tip last shrank
   int hold_best_px = 0;        ///< fewest liquid px around the tip during those holds
   int move_steps = 0;
+  /// m, the closest the tip came to the approach point since the last progress
+  /// (infinity: a new target, not measured yet), and the steps since.
+  double move_best_m = std::numeric_limits<double>::infinity();
+  int move_stuck_steps = 0;
+  int move_replans = 0;        ///< re-plans in this Move to Liquid episode
+  /// This Suction visit has seen at least min_liquid_px_around_tip around the tip.
+  /// A visit that never has, and ends "done", failed: the liquid seen from home is
+  /// not where the tip can get (hidden by the tube, or on a wall it cannot reach).
+  bool visit_reached_liquid = false;
   bool home_commanded = false; ///< the last motion command was go-home
   std::vector<Eigen::Vector3d> failed_visits_B;  ///< targets of visits that failed, m
   std::vector<Eigen::Vector3d> given_up_B;       ///< places given up (TargetExclusion), m

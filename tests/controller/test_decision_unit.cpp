@@ -223,12 +223,11 @@ TEST(DecisionUnit, MoveToLiquidGivesUpUnreachableTarget) {
 // Two remnants 10 mm apart that take turns as the target, each hidden by the tube
 // as it nears (terrain_flat-p0-s1 with no-slip walls chased them for 70 s): the
 // re-plans do not restart the step budget, so the visit fails and is noted.
-TEST(DecisionUnit, MoveToLiquidGivesUpATargetThatKeepsJumping) {
-  DecisionConfig c;
-  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+/// Steps of Move to Liquid toward a target that jumps between two places 10 mm apart
+/// every step (each hidden by the tube as the tip nears), until it leaves the state.
+int JumpingTargetSteps(const DecisionConfig& c, DecisionMemory& m, DecisionOutput& out) {
   const Eigen::Vector3d a = m.p_B_target, b = a + Eigen::Vector3d(0, 0.01, 0);
   int steps = 0;
-  DecisionOutput out;
   do {
     Observation o = WithLiquid(AtHome(), steps % 2 == 0 ? b : a);
     o.at_home = false;
@@ -236,10 +235,78 @@ TEST(DecisionUnit, MoveToLiquidGivesUpATargetThatKeepsJumping) {
     out = Decide(c, o, m);
     ++steps;
   } while (out.state == ControlState::kMoveToLiquid && steps < 10 * c.max_move_steps);
+  return steps;
+}
+
+TEST(DecisionUnit, MoveToLiquidGivesUpATargetThatKeepsJumping) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  DecisionOutput out;
+  const int steps = JumpingTargetSteps(c, m, out);
+  EXPECT_EQ(out.state, ControlState::kHoming) << out.reason;
+  EXPECT_EQ(steps, c.max_move_replans + 1);
+  EXPECT_EQ(m.replans, c.max_move_replans + 1);
+  EXPECT_NE(out.reason.find("moved"), std::string::npos) << out.reason;
+  EXPECT_EQ(m.failed_visits_B.size(), 1u);
+}
+
+TEST(DecisionUnit, MoveToLiquidStepCountSurvivesReplans) {
+  // Without the re-plan cap, the step budget still ends the chase: re-plans do not
+  // reset it (they did, and a 0.5 mm no-slip trial ran to its cap).
+  DecisionConfig c;
+  c.max_move_replans = 100 * c.max_move_steps;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  DecisionOutput out;
+  const int steps = JumpingTargetSteps(c, m, out);
   EXPECT_EQ(out.state, ControlState::kHoming) << out.reason;
   EXPECT_EQ(steps, c.max_move_steps + 1);
   EXPECT_EQ(m.replans, c.max_move_steps + 1);
   EXPECT_EQ(m.failed_visits_B.size(), 1u);
+}
+
+TEST(DecisionUnit, MoveToLiquidGivesUpATipThatComesNoCloser) {
+  DecisionConfig c;
+  DecisionMemory m;
+  const Eigen::Vector3d p_B_target(0.016, 0.0, 0.085);
+  Observation o = WithLiquid(AtHome(), p_B_target);
+  DecisionOutput out = Decide(c, o, m);  // from home: the first distance
+  ASSERT_EQ(out.state, ControlState::kMoveToLiquid);
+  o.at_home = false;
+  // The tip jitters by less than an eighth of a step (IK cannot get closer).
+  const Eigen::Vector3d p_B_stuck = o.p_B_tip;
+  int steps = 0;
+  do {
+    o.p_B_tip = p_B_stuck + Eigen::Vector3d(0.0, (steps % 2 ? 0.2 : -0.2) * 1e-3, 0.0);
+    out = Decide(c, o, m);
+    ++steps;
+  } while (out.state == ControlState::kMoveToLiquid && steps < c.max_move_steps);
+  EXPECT_EQ(out.state, ControlState::kHoming) << out.reason;
+  EXPECT_EQ(steps, c.max_stuck_move_steps + 1);
+  EXPECT_NE(out.reason.find("unreachable"), std::string::npos) << out.reason;
+  EXPECT_EQ(m.failed_visits_B.size(), 1u);
+}
+
+TEST(DecisionUnit, MoveToLiquidKeepsASlowButSteadyApproach) {
+  DecisionConfig c;
+  DecisionMemory m;
+  const Eigen::Vector3d p_B_target(0.016, 0.0, 0.085);
+  Observation o = WithLiquid(AtHome(), p_B_target);
+  Decide(c, o, m);
+  o.at_home = false;
+  // 0.15 of a step closer each step, from nearer than home (the first distance):
+  // progress for 30 steps, more than max_stuck_move_steps.
+  const Eigen::Vector3d p_B_approach = p_B_target - o.down_B * (c.hover_height_mm * 1e-3);
+  const Eigen::Vector3d p_B_start = p_B_approach + Eigen::Vector3d(0.0, 0.0, 0.011);
+  ASSERT_LT((p_B_start - p_B_approach).norm(), (AtHome().p_B_tip - p_B_approach).norm());
+  constexpr int kSteps = 30;
+  ASSERT_GT(kSteps, c.max_stuck_move_steps);
+  for (int steps = 0; steps < kSteps; ++steps) {
+    o.p_B_tip = p_B_start - Eigen::Vector3d(0.0, 0.0, 0.15 * c.move_step_mm * 1e-3 * steps);
+    ASSERT_GT((o.p_B_tip - p_B_approach).norm(), c.arrive_tolerance_mm * 1e-3);
+    const DecisionOutput out = Decide(c, o, m);
+    ASSERT_EQ(out.state, ControlState::kMoveToLiquid) << steps << ": " << out.reason;
+  }
+  EXPECT_TRUE(m.failed_visits_B.empty());
 }
 
 TEST(DecisionUnit, SuctionGreenVisibleMovesDown) {
@@ -345,6 +412,40 @@ TEST(DecisionUnit, LiquidLostOnTheWayTwiceGivesThePlaceUp) {
   ASSERT_EQ(m.given_up_B.size(), 1u);
   EXPECT_NE(out.reason.find("liquid no longer visible; place given up"), std::string::npos)
       << out.reason;
+}
+
+TEST(DecisionUnit, SuctionVisitThatNeverReachesLiquidFails) {
+  // Coarse Terrain Flat with the wall film: a remnant seen from home that the
+  // tube hides at the tip ("0 px around the tip: done") was visited every 7.7 s
+  // from 80 s to the 150 s cap, removing nothing.
+  const DecisionConfig c = GiveUpConfig();
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  const Eigen::Vector3d p_B_place = m.p_B_target;
+  for (int visit = 1; visit <= 2; ++visit) {
+    Observation above = InLiquid(false, false, 0);
+    above.p_B_target = p_B_place;
+    above.p_B_tip = p_B_place - above.down_B * (c.hover_height_mm * 1e-3);
+    DecisionOutput out = Decide(c, above, m);  // arrives: Suction
+    ASSERT_EQ(out.state, ControlState::kSuctionLiquid) << out.reason;
+    out = Decide(c, InLiquid(false, true, 0), m);  // nothing around the tip
+    ASSERT_EQ(out.state, ControlState::kHoming);
+    EXPECT_NE(out.reason.find("never reached liquid"), std::string::npos) << out.reason;
+    EXPECT_EQ(m.failed_visits_B.size(), size_t(visit));
+    m.state = ControlState::kMoveToLiquid;  // seen again from home
+    m.have_target = true;
+    m.p_B_target = p_B_place;
+  }
+  EXPECT_EQ(m.given_up_B.size(), 1u);
+  // A visit that had liquid around the tip and cleared it is no failure.
+  DecisionMemory ok = InState(ControlState::kMoveToLiquid);
+  Observation above = InLiquid(false, false, 0);
+  above.p_B_tip = ok.p_B_target - above.down_B * (c.hover_height_mm * 1e-3);
+  ASSERT_EQ(Decide(c, above, ok).state, ControlState::kSuctionLiquid);
+  ASSERT_EQ(Decide(c, InLiquid(false, true, 200), ok).state, ControlState::kSuctionLiquid);
+  const DecisionOutput done = Decide(c, InLiquid(false, true, 0), ok);
+  EXPECT_EQ(done.state, ControlState::kHoming);
+  EXPECT_EQ(done.reason.find("never reached"), std::string::npos) << done.reason;
+  EXPECT_TRUE(ok.failed_visits_B.empty());
 }
 
 TEST(DecisionUnit, FailedVisitsAtDifferentPlacesAreNotGivenUp) {
