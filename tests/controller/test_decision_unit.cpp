@@ -264,14 +264,20 @@ TEST(DecisionUnit, MoveToLiquidStepCountSurvivesReplans) {
   EXPECT_EQ(m.failed_visits_B.size(), 1u);
 }
 
+/// Liquid at p_B_target seen from home (the episode's first distance); returns the
+/// observation, with the tip still at home, for the steps that follow.
+Observation MoveFromHome(const DecisionConfig& c, DecisionMemory& m, const Eigen::Vector3d& p_B_target) {
+  Observation o = WithLiquid(AtHome(), p_B_target);
+  EXPECT_EQ(Decide(c, o, m).state, ControlState::kMoveToLiquid);
+  o.at_home = false;
+  return o;
+}
+
 TEST(DecisionUnit, MoveToLiquidGivesUpATipThatComesNoCloser) {
   DecisionConfig c;
   DecisionMemory m;
-  const Eigen::Vector3d p_B_target(0.016, 0.0, 0.085);
-  Observation o = WithLiquid(AtHome(), p_B_target);
-  DecisionOutput out = Decide(c, o, m);  // from home: the first distance
-  ASSERT_EQ(out.state, ControlState::kMoveToLiquid);
-  o.at_home = false;
+  Observation o = MoveFromHome(c, m, Eigen::Vector3d(0.016, 0.0, 0.085));
+  DecisionOutput out;
   // The tip jitters by less than an eighth of a step (IK cannot get closer).
   const Eigen::Vector3d p_B_stuck = o.p_B_tip;
   int steps = 0;
@@ -290,9 +296,7 @@ TEST(DecisionUnit, MoveToLiquidKeepsASlowButSteadyApproach) {
   DecisionConfig c;
   DecisionMemory m;
   const Eigen::Vector3d p_B_target(0.016, 0.0, 0.085);
-  Observation o = WithLiquid(AtHome(), p_B_target);
-  Decide(c, o, m);
-  o.at_home = false;
+  Observation o = MoveFromHome(c, m, p_B_target);
   // 0.15 of a step closer each step, from nearer than home (the first distance):
   // progress for 30 steps, more than max_stuck_move_steps.
   const Eigen::Vector3d p_B_approach = p_B_target - o.down_B * (c.hover_height_mm * 1e-3);
