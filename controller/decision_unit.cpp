@@ -41,7 +41,6 @@ void StartMove(DecisionMemory& m) {
   m.move_steps = 0;
   m.move_best_m = kNewTarget;
   m.move_stuck_steps = 0;
-  m.move_replans = 0;
 }
 
 void ResetForHoming(DecisionMemory& m) {
@@ -158,10 +157,6 @@ DecisionOutput MoveToLiquid(const DecisionConfig& c, const Observation& o, Decis
       // target (each hidden by the tube as it nears) would reset it forever.
       if (moved > c.replan_distance_mm * 1e-3) {
         ++m.replans;
-        if (++m.move_replans > c.max_move_replans)
-          return EnterHoming(c, o, m, false,
-                             "the target moved " + std::to_string(c.max_move_replans + 1) +
-                                 " times on the way: unreachable" + NoteFailedVisit(c, m));
         m.move_best_m = kNewTarget;  // a new distance to measure; the step counts go on
         prefix = "re-planned (liquid moved " + Mm(moved) + "); ";
       }

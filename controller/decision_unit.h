@@ -43,11 +43,6 @@ struct DecisionConfig {
   /// IK that cannot get there leaves the tip circling 1.5-9 mm off, and waiting out
   /// max_move_steps cost 15 s a visit (coarse terrains with the wall film, README).
   int max_stuck_move_steps = 20;
-  /// Re-plans in one Move to Liquid episode before the target counts as unreachable:
-  /// two remnants that each vanish behind the tube as it nears take turns as the
-  /// target (the reference runs re-plan at most 7 times an episode; coarse terrains
-  /// with the wall film up to 73, README).
-  int max_move_replans = 12;
   int max_wait_frames = 90;             ///< fresh frames to wait for a motion before acting anyway
   /// Holding in Suction Liquid while the liquid around the tip stops shrinking
   /// for this many frames: the sink cannot reach it from here (tip on the
@@ -94,8 +89,6 @@ struct DecisionConfig {
       "Move to Liquid steps (re-plans included) before the target is given up as unreachable");
     a("max_stuck_move_steps", max_stuck_move_steps, 1, 100000,
       "Move to Liquid steps in a row without getting closer before the target is given up as unreachable");
-    a("max_move_replans", max_move_replans, 1, 100000,
-      "Re-plans in one Move to Liquid episode before the target is given up as unreachable");
     a("max_wait_frames", max_wait_frames, 0, 100000,
       "Fresh frames to wait for the previous motion to finish before acting anyway");
     a("max_stalled_hold_frames", max_stalled_hold_frames, 1, 100000,
@@ -148,7 +141,6 @@ struct DecisionMemory {
   /// (infinity: a new target, not measured yet), and the steps since.
   double move_best_m = std::numeric_limits<double>::infinity();
   int move_stuck_steps = 0;
-  int move_replans = 0;        ///< re-plans in this Move to Liquid episode
   /// This Suction visit has seen at least min_liquid_px_around_tip around the tip.
   /// A visit that never has, and ends "done", failed: the liquid seen from home is
   /// not where the tip can get (hidden by the tube, or on a wall it cannot reach).

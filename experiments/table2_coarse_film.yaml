@@ -2,9 +2,8 @@
 # the cavities' walls above the pools start 30 um wet, stranded droplets spread into the
 # film, and film of 20 um and more is drawn, so the controller sees it.
 #   ctcr-suction run experiments/table2_coarse_film.yaml --out out/table2_coarse_film --jobs 2
-# Measured 2026-12-18 (1,035 s wall, fa4d728): the terrains' trials chase film the tip cannot
-# empty; 4 of 8 Terrain Flat and 1 of 8 Terrain Curved trials run into the cap
-# (experiments/README.md).
+# Measured 2026-12-18 (1,029 s wall; 971 s with the controller's newer failed-visit rules): the terrains' trials chase film
+# the tip cannot empty, and half of them run into the cap (experiments/README.md).
 name: table2_coarse_film
 include:
   - table2_coarse.yaml

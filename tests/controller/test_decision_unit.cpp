@@ -239,22 +239,9 @@ int JumpingTargetSteps(const DecisionConfig& c, DecisionMemory& m, DecisionOutpu
 }
 
 TEST(DecisionUnit, MoveToLiquidGivesUpATargetThatKeepsJumping) {
+  // The step budget ends the chase: re-plans do not reset it (they did, and a
+  // 0.5 mm no-slip trial ran to its cap).
   DecisionConfig c;
-  DecisionMemory m = InState(ControlState::kMoveToLiquid);
-  DecisionOutput out;
-  const int steps = JumpingTargetSteps(c, m, out);
-  EXPECT_EQ(out.state, ControlState::kHoming) << out.reason;
-  EXPECT_EQ(steps, c.max_move_replans + 1);
-  EXPECT_EQ(m.replans, c.max_move_replans + 1);
-  EXPECT_NE(out.reason.find("moved"), std::string::npos) << out.reason;
-  EXPECT_EQ(m.failed_visits_B.size(), 1u);
-}
-
-TEST(DecisionUnit, MoveToLiquidStepCountSurvivesReplans) {
-  // Without the re-plan cap, the step budget still ends the chase: re-plans do not
-  // reset it (they did, and a 0.5 mm no-slip trial ran to its cap).
-  DecisionConfig c;
-  c.max_move_replans = 100 * c.max_move_steps;
   DecisionMemory m = InState(ControlState::kMoveToLiquid);
   DecisionOutput out;
   const int steps = JumpingTargetSteps(c, m, out);
