@@ -223,11 +223,12 @@ TEST(DecisionUnit, MoveToLiquidGivesUpUnreachableTarget) {
 // Two remnants 10 mm apart that take turns as the target, each hidden by the tube
 // as it nears (terrain_flat-p0-s1 with no-slip walls chased them for 70 s): the
 // re-plans do not restart the step budget, so the visit fails and is noted.
-/// Steps of Move to Liquid toward a target that jumps between two places 10 mm apart
-/// every step (each hidden by the tube as the tip nears), until it leaves the state.
-int JumpingTargetSteps(const DecisionConfig& c, DecisionMemory& m, DecisionOutput& out) {
+TEST(DecisionUnit, MoveToLiquidGivesUpATargetThatKeepsJumping) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
   const Eigen::Vector3d a = m.p_B_target, b = a + Eigen::Vector3d(0, 0.01, 0);
   int steps = 0;
+  DecisionOutput out;
   do {
     Observation o = WithLiquid(AtHome(), steps % 2 == 0 ? b : a);
     o.at_home = false;
@@ -235,16 +236,6 @@ int JumpingTargetSteps(const DecisionConfig& c, DecisionMemory& m, DecisionOutpu
     out = Decide(c, o, m);
     ++steps;
   } while (out.state == ControlState::kMoveToLiquid && steps < 10 * c.max_move_steps);
-  return steps;
-}
-
-TEST(DecisionUnit, MoveToLiquidGivesUpATargetThatKeepsJumping) {
-  // The step budget ends the chase: re-plans do not reset it (they did, and a
-  // 0.5 mm no-slip trial ran to its cap).
-  DecisionConfig c;
-  DecisionMemory m = InState(ControlState::kMoveToLiquid);
-  DecisionOutput out;
-  const int steps = JumpingTargetSteps(c, m, out);
   EXPECT_EQ(out.state, ControlState::kHoming) << out.reason;
   EXPECT_EQ(steps, c.max_move_steps + 1);
   EXPECT_EQ(m.replans, c.max_move_steps + 1);
