@@ -120,6 +120,13 @@ TEST(Config, LoadsASectionOfAFile) {
   const std::string path = ::testing::TempDir() + "/cfg_section.yaml";
   std::ofstream(path) << "other: 1\nouter:\n  name: abc\n";
   EXPECT_EQ(LoadYamlFile<Outer>(path, "outer").name, "abc");
+  try {
+    LoadYamlFile<Outer>(path, "missing");
+    FAIL() << "a missing section must not load as defaults";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("missing"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
 }
 
 TEST(Config, DescribeListsDefaultsRangesAndDescriptions) {

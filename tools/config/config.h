@@ -206,7 +206,8 @@ class Reader {
 };
 
 /// Loads a T from a YAML file; `key` selects a top-level section ("" = whole file).
-/// @throws std::invalid_argument naming file, line, key path, value and range.
+/// @throws std::invalid_argument naming file, line, key path, value and range; also
+/// when the file has no section `key` (its settings would silently be defaults).
 template <class T>
 T LoadYamlFile(const std::string& path, const std::string& key = "") {
   Node root = Node::ParseFile(path);
@@ -215,7 +216,8 @@ T LoadYamlFile(const std::string& path, const std::string& key = "") {
     Reader::ReadStruct(root, "", t);
   } else {
     Node n = root.IsMap() ? root.Child(key) : Node{};
-    if (n.valid()) Reader::ReadStruct(n, key, t);
+    if (!n.valid()) detail::Fail(root, key, "no top-level key '" + key + "' in this file");
+    Reader::ReadStruct(n, key, t);
   }
   return t;
 }
