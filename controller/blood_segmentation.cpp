@@ -68,9 +68,12 @@ BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
   const cv::Rect whole(0, 0, frame.width, frame.height);
   const int w = config.depth_window_px;
   for (const detail::Component& region : regions) {  // largest first
-    const cv::Point t = config.target_point == "innermost"
-                            ? detail::InnermostPixelOf(labels, region)
-                            : detail::NearestPixelOf(labels, region, region.centroid_px);
+    const cv::Point t =
+        config.target_point == "innermost" ? detail::InnermostPixelOf(labels, region)
+        : config.target_point == "lowest"
+            ? detail::LowestPoolPixelOf(labels, region, frame, calib,
+                                        config.lowest_pool_tolerance_mm * 1e-3)
+            : detail::NearestPixelOf(labels, region, region.centroid_px);
     // Local median first (the surface is tilted in view, so the region median
     // is off by the tilt); the whole region's median when the window is a hole.
     // Only the region's own pixels count, so a tube in front of the pool does not.

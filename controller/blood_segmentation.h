@@ -23,7 +23,15 @@ struct BloodSegmentationConfig {
   int open_radius_px = 1;      ///< removes isolated speckles
   int close_radius_px = 2;     ///< fills specular holes inside the pool
   int min_region_px = 15;      ///< smaller regions are noise (~1 mm^2 at the paper camera)
+  /// centroid: the paper's region centre; innermost: farthest from the region's
+  /// border; lowest: the centre of the region's lowest pool (by gravity,
+  /// CameraCalibration::gravity_B), so a wet floor joining two pools into one
+  /// region does not put the target on the floor between them.
   std::string target_point = "centroid";
+  /// lowest: liquid surface up to this above the region's lowest still counts as
+  /// its lowest pool (mm). Above the depth noise of a level surface, well below a
+  /// pool's depth below a wet floor (controller/README.md).
+  double lowest_pool_tolerance_mm = 0.5;
   int depth_window_px = 4;     ///< half-size of the window whose median depth lifts the target
   double max_liquid_fraction = 0.6;  ///< more of the image "liquid" than this is implausible
   /// A region within this of the pixel the robot is moving to stays the
@@ -40,8 +48,11 @@ struct BloodSegmentationConfig {
     a("open_radius_px", open_radius_px, 0, 10, "Morphological opening radius (speckle removal)");
     a("close_radius_px", close_radius_px, 0, 10, "Morphological closing radius (hole filling)");
     a("min_region_px", min_region_px, 1, 100000, "Smallest connected liquid region kept");
-    a.Choice("target_point", target_point, {"centroid", "innermost"},
-             "Target pixel: region centroid (snapped into the region) or its innermost pixel");
+    a.Choice("target_point", target_point, {"centroid", "innermost", "lowest"},
+             "Target pixel: region centroid (snapped into the region), its innermost pixel, or "
+             "the centre of its lowest pool");
+    a("lowest_pool_tolerance_mm", lowest_pool_tolerance_mm, 0.0, 100.0,
+      "Target point lowest: surface up to this above the region's lowest is its lowest pool (mm)");
     a("depth_window_px", depth_window_px, 0, 50,
       "Half-size of the depth window around the target pixel");
     a("max_liquid_fraction", max_liquid_fraction, 0.01, 1.0,

@@ -18,6 +18,10 @@ std::string Mm(double m) {
   return buf;
 }
 
+/// The tip's depth below the liquid surface, for the reason: the timeline shows
+/// it beside the tube-phantom clearance, which tells a pool from a buried tip.
+std::string DepthNote(double below_m) { return " (tip " + Mm(below_m) + " below the surface)"; }
+
 DecisionOutput Hold(const DecisionMemory& m, std::string reason) {
   return {m.state, Command{}, std::move(reason)};
 }
@@ -215,11 +219,13 @@ DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMe
                                       " below the surface (limit): holding and sucking");
     m.stalled_hold_streak = 0;
     return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
-                "green ring visible with liquid around the tip: moving down");
+                "green ring visible with liquid around the tip: moving down" + DepthNote(below_m));
   }
   if (o.yellow_visible) {
     m.lost_marker_streak = 0;
-    return SuctionHold(c, o, m, "only the yellow ring visible: at depth, holding and sucking");
+    const std::string depth =
+        o.local_surface_found ? DepthNote(o.down_B.dot(o.p_B_tip - o.p_B_local_surface)) : "";
+    return SuctionHold(c, o, m, "only the yellow ring visible: at depth, holding and sucking" + depth);
   }
   if (++m.lost_marker_streak > c.max_lost_marker_frames)
     return EnterHoming(c, o, m, true,

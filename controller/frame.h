@@ -28,6 +28,9 @@ struct CameraCalibration {
   double cx = 269.5;  ///< px
   double cy = 269.5;  ///< px
   Eigen::Isometry3d X_B_camera = Eigen::Isometry3d::Identity();  ///< camera pose in the robot base frame
+  /// Unit direction of gravity in the base frame: the rig's level, known as the
+  /// camera pose is. Only the "lowest" blood target point uses it.
+  Eigen::Vector3d gravity_B = Eigen::Vector3d::UnitZ();
 };
 
 }  // namespace ctcr::controller

@@ -41,6 +41,9 @@ controller::CameraCalibration Calibration(const engine::World& w) {
   c.cx = k.cx;
   c.cy = k.cy;
   c.X_B_camera = w.X_B_camera();
+  const auto& g = w.config().fluid.gravity_m_per_s2;
+  const Eigen::Vector3d g_W(g[0], g[1], g[2]);
+  if (g_W.norm() > 0.0) c.gravity_B = w.X_W_B_nominal().linear().transpose() * g_W.normalized();
   return c;
 }
 

@@ -82,6 +82,41 @@ cv::Point InnermostPixelOf(const cv::Mat& labels, const Component& c) {
   return {best.x + padded.x, best.y + padded.y};
 }
 
+cv::Point LowestPoolPixelOf(const cv::Mat& labels, const Component& c, const Frame& frame,
+                            const CameraCalibration& calib, double tolerance_m) {
+  // Heights over the padded box (NaN off the region or without depth), so the
+  // image border counts as the low part's border.
+  const cv::Rect padded(c.box.x - 1, c.box.y - 1, c.box.width + 2, c.box.height + 2);
+  cv::Mat height(padded.size(), CV_64FC1, cv::Scalar(std::nan("")));
+  std::vector<double> samples;
+  const Eigen::Vector3d up_B = -calib.gravity_B.normalized();
+  for (int y = c.box.y; y < c.box.y + c.box.height; ++y) {
+    const int* row = labels.ptr<int>(y);
+    const float* z = frame.depth_m.data() + static_cast<std::size_t>(y) * frame.width;
+    for (int x = c.box.x; x < c.box.x + c.box.width; ++x) {
+      if (row[x] != c.label || !IsValidDepth(z[x])) continue;
+      const double h = up_B.dot(UnprojectToBase(calib, x, y, z[x]));
+      height.at<double>(y - padded.y, x - padded.x) = h;
+      samples.push_back(h);
+    }
+  }
+  if (samples.empty()) return NearestPixelOf(labels, c, c.centroid_px);
+  auto low = samples.begin() + static_cast<std::ptrdiff_t>(samples.size() / 50);
+  std::nth_element(samples.begin(), low, samples.end());
+  const double limit = *low + tolerance_m;
+  cv::Mat pool = cv::Mat::zeros(padded.size(), CV_8UC1);
+  for (int y = 0; y < pool.rows; ++y)
+    for (int x = 0; x < pool.cols; ++x)
+      if (height.at<double>(y, x) <= limit) pool.at<std::uint8_t>(y, x) = 1;  // NaN: false
+  // The centre of the largest low part, as the paper's centre of a region: on a
+  // level pool that part is nearly the whole region, and the innermost pixel of
+  // a wide level region jumps with every ripple of its outline.
+  cv::Mat parts;
+  const std::vector<Component> low_parts = Components(pool, 1, &parts);
+  const cv::Point p = NearestPixelOf(parts, low_parts.front(), low_parts.front().centroid_px);
+  return {p.x + padded.x, p.y + padded.y};
+}
+
 double MedianDepthOf(const cv::Mat& labels, const Component& c, const Frame& frame,
                      int max_samples, cv::Rect clip) {
   const cv::Rect box = c.box & clip;

@@ -43,6 +43,14 @@ cv::Point NearestPixelOf(const cv::Mat& labels, const Component& c, cv::Point2d 
 /// The pixel of component `c` farthest from its border.
 cv::Point InnermostPixelOf(const cv::Mat& labels, const Component& c);
 
+/// The pixel nearest the centre of the largest connected part of component `c`
+/// whose liquid surface lies within tolerance_m above the region's lowest
+/// (heights along -calib.gravity_B of the pixels lifted with their own depths;
+/// the lowest is the 2nd percentile, so stray edge samples do not set it). The
+/// centroid's nearest pixel when no pixel has depth.
+cv::Point LowestPoolPixelOf(const cv::Mat& labels, const Component& c, const Frame& frame,
+                            const CameraCalibration& calib, double tolerance_m);
+
 /// Median of valid depths over the pixels of component `c` inside `clip`
 /// (sampled with a stride so large regions stay cheap); < 0 when none is valid.
 double MedianDepthOf(const cv::Mat& labels, const Component& c, const Frame& frame,

@@ -54,6 +54,11 @@ CameraCalibration CalibrationFrom(const json& f) {
   c.cx = k.at("cx").get<double>();
   c.cy = k.at("cy").get<double>();
   c.X_B_camera = PoseFromRowMajor(f.at("X_B_camera"), "X_B_camera");
+  // The simulator's datasets give the world pose too; its gravity is -z.
+  if (f.contains("X_W_camera")) {
+    const Eigen::Isometry3d X_W_camera = PoseFromRowMajor(f.at("X_W_camera"), "X_W_camera");
+    c.gravity_B = c.X_B_camera.linear() * X_W_camera.linear().transpose() * -Eigen::Vector3d::UnitZ();
+  }
   return c;
 }
 
@@ -167,11 +172,15 @@ int main(int argc, char** argv) {
                   {"step_mm", d.command.step_m * 1e3},
                   {"liquid_px", det.liquid_px},
                   {"regions", det.region_count},
+                  {"excluded_regions", det.excluded_regions},
                   {"green_px", det.green_px},
                   {"yellow_px", det.yellow_px},
                   {"tip_source", det.tip_source},
                   {"p_B_tip_mm", {det.p_B_tip.x() * 1e3, det.p_B_tip.y() * 1e3, det.p_B_tip.z() * 1e3}},
                   {"liquid_px_around_tip", det.liquid_px_around_tip},
+                  {"target_px", {det.target_px.x(), det.target_px.y()}},
+                  {"p_B_target_mm", {det.p_B_target.x() * 1e3, det.p_B_target.y() * 1e3,
+                                     det.p_B_target.z() * 1e3}},
                   {"ik_converged", d.ik_converged},
                   {"reason", d.reason}};
         if (iou_liquid >= 0) o["iou"] = {{"liquid", iou_liquid}, {"green", iou_green}, {"yellow", iou_yellow}};

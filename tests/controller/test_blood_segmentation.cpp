@@ -215,6 +215,43 @@ TEST(BloodSegmentation, TargetPixelLiesInsideANonConvexRegion) {
   }
 }
 
+TEST(BloodSegmentation, LowestTargetsThePoolNotTheWetFloorJoiningIt) {
+  // A wet floor (big disc, surface at x_B 16 mm) joined to a pool 3 mm lower
+  // (x_B 19 mm, gravity along +x_B): one region, whose centroid is on the floor.
+  SyntheticScene s;
+  s.calib.gravity_B = Eigen::Vector3d::UnitX();
+  const double pool_y = 0.0045, pool_z = 0.095, pool_r = 0.0025;
+  s.liquid.push_back(LiquidDisc{-0.003, 0.095, 0.005, 0.016, true});
+  s.liquid.push_back(LiquidDisc{pool_y, pool_z, pool_r, 0.019, true});
+  const auto f = Paint(s, 0.0);
+  BloodSegmentationConfig cfg;
+  const BloodDetection centroid = SegmentBlood(f.frame, s.calib, cfg);
+  ASSERT_TRUE(centroid.found);
+  ASSERT_EQ(centroid.region_count, 1) << "the floor and the pool must touch";
+  EXPECT_NEAR(centroid.p_B_target.x(), 0.016, 1e-6) << "the centre is on the floor";
+  cfg.target_point = "lowest";
+  const BloodDetection lowest = SegmentBlood(f.frame, s.calib, cfg);
+  ASSERT_TRUE(lowest.found && lowest.has_depth);
+  EXPECT_NEAR(lowest.p_B_target.x(), 0.019, 1e-6) << "the target is on the pool's surface";
+  // Innermost in the pool's visible part: within a third of its radius of its centre.
+  EXPECT_LT(std::hypot(lowest.p_B_target.y() - pool_y, lowest.p_B_target.z() - pool_z),
+            pool_r / 3);
+}
+
+TEST(BloodSegmentation, LowestOnALevelPoolIsTheRegionCentre) {
+  SyntheticScene s;
+  s.calib.gravity_B = Eigen::Vector3d::UnitX();
+  s.liquid.push_back(LiquidDisc{0.002, 0.095, 0.004, 0.016, true});
+  const auto f = Paint(s, 0.0);
+  BloodSegmentationConfig cfg;
+  const BloodDetection centroid = SegmentBlood(f.frame, s.calib, cfg);
+  cfg.target_point = "lowest";
+  const BloodDetection lowest = SegmentBlood(f.frame, s.calib, cfg);
+  ASSERT_TRUE(centroid.found && lowest.found);
+  // The disc is level (one x_B), so all of it is the lowest pool: the paper's target.
+  EXPECT_EQ(lowest.target_px, centroid.target_px);
+}
+
 TEST(BloodSegmentation, ThresholdIsConfigurable) {
   SyntheticScene s;
   s.liquid.push_back(LiquidDisc{0.0, 0.095, 0.004, 0.016, true});
