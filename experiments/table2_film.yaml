@@ -2,9 +2,12 @@
 # does for the Bowl: the cavities' walls above the pools start 30 um wet, stranded droplets
 # spread into the film, film of 20 um and more is drawn for the camera, and the record's
 # film_mL is what the walls still hold at the end (liquid_mL and removed % count the film).
+# The controller is set for wet floors (controller/README.md, "Wet floors"): the target is
+# the centre of a region's lowest pool, not of the region (a drained floor stays red and
+# joins pools into one region whose centre lies on the floor).
 #   ctcr-suction run experiments/table2_film.yaml --out out/table2_film --jobs 2
-# Measured 2026-12-18 (experiments/reference/table2_0p5mm/trials_film.csv): Two Spheres
-# 99.84% in 22.0 s; Terrain Flat only 87.7% in 100.5 s, a wet floor fools the stall rule.
+# Measured 2026-12-18 (experiments/reference/table2_0p5mm/trials_film.csv, README there):
+# Two Spheres 99.74% in 21.3 s; Terrain Flat 94.2% in 119.6 s (87.7% with the centroid).
 name: table2_film
 include:
   - table2.yaml
@@ -13,3 +16,6 @@ trial:
     film:
       enabled: true
       initial_thickness_um: 30
+  controller:
+    blood:
+      target_point: lowest

@@ -233,9 +233,11 @@ TEST(BloodSegmentation, LowestTargetsThePoolNotTheWetFloorJoiningIt) {
   const BloodDetection lowest = SegmentBlood(f.frame, s.calib, cfg);
   ASSERT_TRUE(lowest.found && lowest.has_depth);
   EXPECT_NEAR(lowest.p_B_target.x(), 0.019, 1e-6) << "the target is on the pool's surface";
-  // Innermost in the pool's visible part: within a third of its radius of its centre.
+  // The pool is seen whole (it only touches the floor): its centre, to a pixel
+  // (0.25 mm at 0.12 m) plus the half-pixel lift.
+  constexpr double kPoolCentreTol_m = 0.4e-3;
   EXPECT_LT(std::hypot(lowest.p_B_target.y() - pool_y, lowest.p_B_target.z() - pool_z),
-            pool_r / 3);
+            kPoolCentreTol_m);
 }
 
 TEST(BloodSegmentation, LowestOnALevelPoolIsTheRegionCentre) {
