@@ -2,8 +2,9 @@
 # the cavities' walls above the pools start 30 um wet, stranded droplets spread into the
 # film, and film of 20 um and more is drawn, so the controller sees it.
 #   ctcr-suction run experiments/table2_coarse_film.yaml --out out/table2_coarse_film --jobs 2
-# Measured 2026-12-18 (1,029 s wall; 971 s with the controller's newer failed-visit rules): the terrains' trials chase film
-# the tip cannot empty, and half of them run into the cap (experiments/README.md).
+# The blood target is the centre of a region's lowest pool, as in table2_film.yaml.
+# Measured 2026-12-18 (experiments/README.md): the terrains' trials chase film the tip cannot
+# empty; Terrain Flat 99.36% with 5 of 8 at the cap, Terrain Curved 99.89% with 1.
 name: table2_coarse_film
 include:
   - table2_coarse.yaml
@@ -12,3 +13,6 @@ trial:
     film:
       enabled: true
       initial_thickness_um: 30
+  controller:
+    blood:
+      target_point: lowest   # a wet wall or floor is as red as the pool (controller/README.md)
