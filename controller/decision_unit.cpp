@@ -209,11 +209,12 @@ DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMe
     return EnterHoming(c, o, m, true, why);
   }
   m.visit_reached_liquid = true;
+  // The tip's depth below the local surface, else below the target's.
+  const Eigen::Vector3d& p_B_surface = o.local_surface_found ? o.p_B_local_surface : m.p_B_target;
+  const double below_m =
+      o.local_surface_found || m.have_target ? o.down_B.dot(o.p_B_tip - p_B_surface) : 0.0;
   if (o.green_visible) {
     m.lost_marker_streak = 0;
-    const Eigen::Vector3d& p_B_surface = o.local_surface_found ? o.p_B_local_surface : m.p_B_target;
-    const double below_m =
-        o.local_surface_found || m.have_target ? o.down_B.dot(o.p_B_tip - p_B_surface) : 0.0;
     if (below_m >= c.max_depth_below_surface_mm * 1e-3)
       return SuctionHold(c, o, m, "green ring visible but the tip is " + Mm(below_m) +
                                       " below the surface (limit): holding and sucking");
@@ -223,9 +224,8 @@ DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMe
   }
   if (o.yellow_visible) {
     m.lost_marker_streak = 0;
-    const std::string depth =
-        o.local_surface_found ? DepthNote(o.down_B.dot(o.p_B_tip - o.p_B_local_surface)) : "";
-    return SuctionHold(c, o, m, "only the yellow ring visible: at depth, holding and sucking" + depth);
+    return SuctionHold(c, o, m, "only the yellow ring visible: at depth, holding and sucking" +
+                                    (o.local_surface_found ? DepthNote(below_m) : ""));
   }
   if (++m.lost_marker_streak > c.max_lost_marker_frames)
     return EnterHoming(c, o, m, true,

@@ -103,11 +103,8 @@ cv::Point LowestPoolPixelOf(const cv::Mat& labels, const Component& c, const Fra
   if (samples.empty()) return NearestPixelOf(labels, c, c.centroid_px);
   auto low = samples.begin() + static_cast<std::ptrdiff_t>(samples.size() / 50);
   std::nth_element(samples.begin(), low, samples.end());
-  const double limit = *low + tolerance_m;
-  cv::Mat pool = cv::Mat::zeros(padded.size(), CV_8UC1);
-  for (int y = 0; y < pool.rows; ++y)
-    for (int x = 0; x < pool.cols; ++x)
-      if (height.at<double>(y, x) <= limit) pool.at<std::uint8_t>(y, x) = 1;  // NaN: false
+  cv::Mat pool;
+  cv::compare(height, *low + tolerance_m, pool, cv::CMP_LE);  // NaN compares false
   // The centre of the largest low part, as the paper's centre of a region: on a
   // level pool that part is nearly the whole region, and the innermost pixel of
   // a wide level region jumps with every ripple of its outline.
