@@ -172,6 +172,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
       RunResult res;
       {
         ProgressDisplay display(err, StyleFromName(progress), static_cast<int>(trials.size()));
+        req.process_per_trial = hooks.process_per_trial;
         res = RunTrials(trials, hooks.trial, req, display);
       }
       auto records = LoadRecords(req.out_dir);

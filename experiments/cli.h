@@ -16,6 +16,7 @@ using DatasetFn = std::function<DatasetResult(const TrialConfig&, const TrialSpe
 
 struct CliHooks {
   TrialFn trial;
+  bool process_per_trial = false;  ///< `run`: each trial in a child process (RunRequest)
   DatasetFn dataset;
   std::string python = "/usr/bin/python3";  ///< Debian's, never a pyenv one
   std::string notebook_script;              ///< notebooks_export/export_notebook.py

@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
   using namespace ctcr::experiments;
   CliHooks hooks;
   hooks.trial = &RunTrial;
+  hooks.process_per_trial = true;  // a crash in a trial (the GL driver) fails only that trial
   hooks.dataset = &WriteDataset;
   hooks.notebook_script = CTCR_NOTEBOOK_SCRIPT;
   return RunCli(argc, argv, hooks, std::cout, std::cerr);

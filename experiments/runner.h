@@ -23,6 +23,11 @@ struct RunRequest {
   bool resume = false;        ///< skip trials whose record exists
   bool retry_failed = false;  ///< with resume: run again trials recorded as failed
   bool save_frames = false;   ///< --frames (see ApplyFrameOptions)
+  /// Each trial in a forked child process, so that a crash (a segfault in the
+  /// renderer's driver, the out-of-memory killer) is one failed trial, recorded
+  /// with its signal, and the batch goes on. Records do not depend on it. The
+  /// program sets it; tests whose fake trial counts its calls leave it off.
+  bool process_per_trial = false;
 };
 
 struct RunResult {
@@ -37,7 +42,8 @@ struct RunResult {
 /// error (results are never overwritten); with resume, a record made with a
 /// different TrialConfig or spec is an error. After each trial its timeline
 /// CSV and then its record are written atomically, and the tables regenerated.
-/// An exception from `trial_fn` becomes a failed record with its message.
+/// An exception from `trial_fn` becomes a failed record with its message; with
+/// process_per_trial, so does a trial process that dies.
 /// @throws std::invalid_argument for the checks above; std::runtime_error on I/O.
 RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& trial_fn,
                     const RunRequest& request, ProgressDisplay& display);

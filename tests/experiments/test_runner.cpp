@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -44,6 +46,24 @@ RunResult RunBatch(const std::vector<PlannedTrial>& trials, const TrialFn& fn, c
   req.resume = resume;
   req.retry_failed = retry_failed;
   return RunTrials(trials, fn, req, display);
+}
+
+// A batch with each trial in a child process; `progress_lines` gets the
+// display's lines.
+RunResult RunBatchInChildren(const std::vector<PlannedTrial>& trials, const TrialFn& fn,
+                             const std::string& out, int jobs, std::string* progress_lines) {
+  std::ostringstream lines;
+  RunResult r;
+  {
+    ProgressDisplay display(lines, ProgressStyle::kLines, static_cast<int>(trials.size()));
+    RunRequest req;
+    req.out_dir = out;
+    req.jobs = jobs;
+    req.process_per_trial = true;
+    r = RunTrials(trials, fn, req, display);
+  }
+  if (progress_lines) *progress_lines = lines.str();
+  return r;
 }
 
 TrialFn Counting(FakeTrialCounter* c) {
@@ -174,6 +194,74 @@ TEST(Runner, FailedTrialIsRecordedAndTheBatchGoesOn) {
   EXPECT_EQ(m.calls, 1);
   EXPECT_EQ(RecordFromJson(ReadFile(RecordPath(out.path(), "bowl-p1-s2")), "f").record.status,
             "finished");
+}
+
+// The same files from trials in child processes as in the runner's own, an
+// exception in a child included, and the children's progress reaches the
+// display.
+TEST(Runner, TrialsInChildProcessesWriteTheSameFilesAndReportProgress) {
+  auto trials = BowlTrials();
+  TrialFn fn = [](const TrialConfig& cfg, const TrialSpec& s, const ProgressFn& p) {
+    if (s.trial_id == "bowl-p2-s2") throw std::runtime_error("solver diverged");
+    return FakeTrial(cfg, s, p, nullptr);
+  };
+  TempDir own, children;
+  RunBatch(trials, fn, own.path(), 2);
+  std::string lines;
+  RunResult r = RunBatchInChildren(trials, fn, children.path(), 2, &lines);
+  EXPECT_EQ(r.ran_ids.size(), 8u);
+  EXPECT_EQ(r.failed, 1);
+  EXPECT_EQ(Snapshot(own.path()), Snapshot(children.path()));
+  for (const auto& t : trials) {
+    if (t.spec.trial_id == "bowl-p2-s2") continue;  // it throws before its first step
+    EXPECT_NE(lines.find("[" + t.spec.trial_id + "] t="), std::string::npos)
+        << t.spec.trial_id << "'s progress did not reach the display:\n"
+        << lines;
+  }
+  EXPECT_NE(lines.find("state=Suction Liquid"), std::string::npos)
+      << "a state name with spaces comes through whole:\n"
+      << lines;
+}
+
+// A trial whose process dies (here it aborts, as a failed assert or a driver
+// would) is recorded as failed with the signal, and every other trial of the
+// batch runs.
+TEST(Runner, ACrashedTrialProcessIsAFailedRecordAndTheBatchGoesOn) {
+  auto trials = BowlTrials();
+  TrialFn crashing = [](const TrialConfig& cfg, const TrialSpec& s, const ProgressFn& p) {
+    if (s.trial_id == "bowl-p1-s2") std::abort();
+    if (s.trial_id == "bowl-p3-s1") ::kill(::getpid(), SIGKILL);  // as the OOM killer does
+    return FakeTrial(cfg, s, p, nullptr);
+  };
+  TempDir own, out;
+  RunBatch(trials, Counting(nullptr), own.path(), 1);
+  RunResult r = RunBatchInChildren(trials, crashing, out.path(), 2, nullptr);
+  EXPECT_EQ(r.ran_ids.size(), 8u);
+  EXPECT_EQ(r.failed, 2);
+  const std::map<std::string, std::string> want = {
+      {"bowl-p1-s2", "crashed: the trial's process was killed by signal 6 (Aborted)"},
+      {"bowl-p3-s1", "crashed: the trial's process was killed by signal 9 (Killed)"}};
+  for (const auto& rec : LoadRecords(out.path())) {
+    const std::string& id = rec.record.spec.trial_id;
+    if (want.count(id)) {
+      EXPECT_EQ(rec.record.status, "failed") << id;
+      EXPECT_EQ(rec.record.reason, want.at(id));
+      continue;
+    }
+    const std::string path = RecordPath(own.path(), id);
+    EXPECT_EQ(rec.record.status, RecordFromJson(ReadFile(path), path).record.status) << id;
+  }
+  auto own_files = Snapshot(own.path()), files = Snapshot(out.path());
+  for (const char* table : {"trials.csv", "summary.json", "collisions.csv"})
+    own_files.erase(table), files.erase(table);
+  for (const auto& [id, reason] : want)
+    for (const char* ext : {".json", ".timeline.csv"}) {
+      const std::string rel = "trials/" + id + ext;
+      ASSERT_EQ(files.count(rel), 1u) << rel;
+      own_files.erase(rel), files.erase(rel);
+    }
+  EXPECT_EQ(own_files, files) << "the other trials' files differ from a run without crashes";
+  EXPECT_NE(ReadFile(out / "trials.csv").find("killed by signal 6"), std::string::npos);
 }
 
 TEST(Runner, UnreadableRecordIsRunAgainOnResume) {
