@@ -231,6 +231,7 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
     obs.target_has_depth = det.target_has_depth;
     obs.p_B_target = det.p_B_target;
     obs.excluded_regions = blood.excluded_regions;
+    obs.liquid_px = blood.liquid_px;
     obs.green_visible = det.green_visible;
     obs.yellow_visible = det.yellow_visible;
     obs.liquid_px_around_tip = det.liquid_px_around_tip;

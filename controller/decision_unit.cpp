@@ -55,6 +55,7 @@ void ResetForHoming(DecisionMemory& m) {
   m.lost_marker_streak = 0;
   m.have_target = false;
   m.stalled_hold_streak = 0;
+  m.stall_lifts_done = 0;
 }
 
 /// Enters Homing; the first command lifts the tip out of the liquid when asked.
@@ -92,6 +93,7 @@ DecisionOutput MoveTowardTarget(const DecisionConfig& c, const Observation& o, D
     m.move_steps = 0;
     m.lost_marker_streak = 0;
     m.visit_reached_liquid = false;
+    m.stall_lifts_done = 0;
     return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
                 prefix + "above the liquid target (" + Mm(dist) + " off): descending");
   }
@@ -120,9 +122,31 @@ bool ConfirmsFinish(const DecisionConfig& c, int confirm_count) {
   return confirm_count >= c.confirm_frames;
 }
 
+/// At home, before a visit: whether the visits since the liquid seen from home
+/// last shrank have reached max_visits_without_progress.
+bool VisitsMadeNoProgress(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
+  if (m.home_best_liquid_px < 0 ||
+      o.liquid_px < (1.0 - c.min_progress_fraction) * m.home_best_liquid_px) {
+    m.home_best_liquid_px = o.liquid_px;
+    m.visits_without_progress = 0;
+    return false;
+  }
+  ++m.visits_without_progress;
+  return c.max_visits_without_progress > 0 &&
+         m.visits_without_progress >= c.max_visits_without_progress;
+}
+
 DecisionOutput Homing(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
   if (!o.at_home) return GoHome(m, "returning home");
   if (o.liquid_found && o.target_has_depth) {
+    if (VisitsMadeNoProgress(c, o, m)) {
+      m.state = ControlState::kFinishSuction;
+      return Hold(m, std::to_string(m.visits_without_progress) +
+                         " visits in a row left the liquid seen from home at " +
+                         std::to_string(o.liquid_px) + " px (fewest " +
+                         std::to_string(m.home_best_liquid_px) +
+                         "): what is left cannot be sucked; suction finished");
+    }
     m.state = ControlState::kMoveToLiquid;
     m.confirm_count = 0;
     StartMove(m);
@@ -183,10 +207,19 @@ DecisionOutput SuctionHold(const DecisionConfig& c, const Observation& o, Decisi
     m.hold_best_px = o.liquid_px_around_tip;
     m.stalled_hold_streak = 1;
   } else if (++m.stalled_hold_streak > c.max_stalled_hold_frames) {
-    return EnterHoming(c, o, m, true,
-                       "suction stalled: the liquid around the tip did not shrink for " +
-                           std::to_string(c.max_stalled_hold_frames) + " frames" +
-                           NoteFailedVisit(c, m));
+    const std::string stalled = "suction stalled: the liquid around the tip did not shrink for " +
+                                std::to_string(c.max_stalled_hold_frames) + " frames";
+    if (m.stall_lifts_done < c.stall_lifts) {
+      ++m.stall_lifts_done;
+      m.stalled_hold_streak = 0;
+      const double lift_m = c.stall_lift_mm * 1e-3;
+      m.max_tip_down_m = o.down_B.dot(o.p_B_tip) - lift_m;
+      return Step(m, -o.down_B, lift_m,
+                  stalled + ": lifting " + Mm(lift_m) + " and going no deeper (lift " +
+                      std::to_string(m.stall_lifts_done) + " of " + std::to_string(c.stall_lifts) +
+                      ")");
+    }
+    return EnterHoming(c, o, m, true, stalled + NoteFailedVisit(c, m));
   }
   return Hold(m, why);
 }
@@ -218,8 +251,12 @@ DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMe
     if (below_m >= c.max_depth_below_surface_mm * 1e-3)
       return SuctionHold(c, o, m, "green ring visible but the tip is " + Mm(below_m) +
                                       " below the surface (limit): holding and sucking");
+    const double step_m = c.suction_down_step_mm * 1e-3;
+    if (m.stall_lifts_done > 0 && o.down_B.dot(o.p_B_tip) + step_m > m.max_tip_down_m)
+      return SuctionHold(c, o, m, "green ring visible, at the depth a stalled hold left: holding" +
+                                      DepthNote(below_m));
     m.stalled_hold_streak = 0;
-    return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
+    return Step(m, o.down_B, step_m,
                 "green ring visible with liquid around the tip: moving down" + DepthNote(below_m));
   }
   if (o.yellow_visible) {
@@ -283,8 +320,12 @@ DecisionOutput Decide(const DecisionConfig& c, const Observation& o, DecisionMem
 }
 
 bool MayFinish(const DecisionConfig& c, const DecisionMemory& m) {
+  const bool next_visit_may_be_the_last =
+      c.max_visits_without_progress > 0 && m.home_best_liquid_px >= 0 &&
+      m.visits_without_progress + 1 >= c.max_visits_without_progress;
   return m.state == ControlState::kFinishSuction ||
-         (m.state == ControlState::kHoming && ConfirmsFinish(c, m.confirm_count + 1));
+         (m.state == ControlState::kHoming &&
+          (ConfirmsFinish(c, m.confirm_count + 1) || next_visit_may_be_the_last));
 }
 
 std::string NoteCommandFailure(const DecisionConfig& c, DecisionMemory& m) {

@@ -48,12 +48,25 @@ struct DecisionConfig {
   /// for this many frames: the sink cannot reach it from here (tip on the
   /// floor, liquid behind a rim): the region counts as done.
   int max_stalled_hold_frames = 45;
+  /// A stalled hold first lifts the tip stall_lift_mm, this many times, before
+  /// the visit counts as stalled; after a lift the tip goes no deeper than it was
+  /// lifted to. In a pool shallower than the green ring the marker rule drives the
+  /// tip into the floor, where the sink's capture ball holds no liquid (Terrain Flat
+  /// with the wall film: 1.3-2.6 mm deep, nothing removed while holding). 0: none.
+  int stall_lifts = 0;
+  double stall_lift_mm = 0.5;
   /// Visits to one place that end without clearing it (suction stalled, or the
   /// approach point unreachable) before the place is given up: the target
   /// selection skips it, and liquid left only there counts as none at home.
   /// Without it a few particles the sink cannot reach keep a trial to its cap.
   int max_failed_visits = 2;
   double give_up_radius_mm = 2.0;       ///< failed visits this close count as one place (mm)
+  /// Visits in a row after which the liquid seen from home has not shrunk by
+  /// min_progress_fraction end the suction: what is left cannot be sucked from
+  /// where the tip gets (a wall film the camera sees red, Terrain Flat with the
+  /// film: 1.1-1.3% of the fill, chased to the 150 s cap). 0: never.
+  int max_visits_without_progress = 0;
+  double min_progress_fraction = 0.05;  ///< of the fewest liquid px seen from home so far
   bool rehome_between_regions = true;   ///< paper: home after each region; false: go straight on
 
   template <class A>
@@ -93,10 +106,20 @@ struct DecisionConfig {
       "Fresh frames to wait for the previous motion to finish before acting anyway");
     a("max_stalled_hold_frames", max_stalled_hold_frames, 1, 100000,
       "Suction holds without the liquid around the tip shrinking before the region counts as done");
+    a("stall_lifts", stall_lifts, 0, 1000,
+      "Lifts of stall_lift_mm a stalled hold makes, each capping the depth, before the visit "
+      "counts as stalled (0 = none)");
+    a("stall_lift_mm", stall_lift_mm, 0.01, 20.0,
+      "Lift after a stalled hold; the tip then goes no deeper (mm)");
     a("max_failed_visits", max_failed_visits, 1, 100000,
       "Visits to one place ending stalled or unreachable before the place is given up");
     a("give_up_radius_mm", give_up_radius_mm, 0.01, 50.0,
       "Failed visits this close count as one place; given-up places are skipped (mm)");
+    a("max_visits_without_progress", max_visits_without_progress, 0, 100000,
+      "Visits in a row that leave the liquid seen from home no smaller before Finish Suction "
+      "(0 = never)");
+    a("min_progress_fraction", min_progress_fraction, 0.0, 1.0,
+      "Shrinkage of the liquid seen from home that counts as progress (fraction)");
     a("rehome_between_regions", rehome_between_regions,
       "Go home after each region (paper); false: lift and go straight to the next region");
   }
@@ -113,6 +136,7 @@ struct Observation {
   bool target_has_depth = false;
   Eigen::Vector3d p_B_target = Eigen::Vector3d::Zero();  ///< m
   int excluded_regions = 0;  ///< liquid regions skipped because their place was given up
+  int liquid_px = 0;         ///< liquid pixels in the frame, given-up places included
   // Tip.
   bool green_visible = false;
   bool yellow_visible = false;
@@ -136,6 +160,10 @@ struct DecisionMemory {
   int wait_streak = 0;
   int stalled_hold_streak = 0; ///< Suction holds since the liquid around the tip last shrank
   int hold_best_px = 0;        ///< fewest liquid px around the tip during those holds
+  int stall_lifts_done = 0;    ///< this Suction visit's lifts after stalled holds
+  /// m, the deepest the tip may go along down_B (down_B . p_B_tip) after a stall
+  /// lift; meaningful once stall_lifts_done > 0.
+  double max_tip_down_m = 0.0;
   int move_steps = 0;
   /// m, the closest the tip came to the approach point since the last progress
   /// (infinity: a new target, not measured yet), and the steps since.
@@ -148,6 +176,10 @@ struct DecisionMemory {
   bool home_commanded = false; ///< the last motion command was go-home
   std::vector<Eigen::Vector3d> failed_visits_B;  ///< targets of visits that failed, m
   std::vector<Eigen::Vector3d> given_up_B;       ///< places given up (TargetExclusion), m
+  /// Fewest liquid px seen from home at the start of a visit (-1: none yet), and
+  /// the visits since that brought it no lower (max_visits_without_progress).
+  int home_best_liquid_px = -1;
+  int visits_without_progress = 0;
   // Counters for the trial record (never reset).
   int actions = 0;             ///< kStep and kGoHome commands issued
   int homing_count = 0;        ///< entries into Homing after the start

@@ -326,6 +326,98 @@ TEST(DecisionUnit, SuctionHoldThatRemovesNothingGivesTheRegionUp) {
   EXPECT_NE(out.reason.find("suction stalled"), std::string::npos) << out.reason;
 }
 
+// A tip buried in the floor (only the yellow ring shows) holds, stalls, and is
+// lifted stall_lift_mm; with the green ring seen again it holds there rather than
+// going back down; after stall_lifts lifts the visit counts as stalled.
+TEST(DecisionUnit, StalledHoldLiftsAndGoesNoDeeperBeforeGivingUp) {
+  DecisionConfig c;
+  c.max_stalled_hold_frames = 3;
+  c.stall_lifts = 2;
+  c.stall_lift_mm = 0.5;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  Observation o = InLiquid(false, true, 100);
+  const Eigen::Vector3d p_B_start = o.p_B_tip;
+  auto down_of = [&](const Eigen::Vector3d& p) { return o.down_B.dot(p - p_B_start); };
+  int lifts = 0;
+  DecisionOutput out;
+  for (int frame = 0; frame < 200; ++frame) {
+    out = Decide(c, o, m);
+    if (out.command.kind == CommandKind::kStep) {
+      const double along_down = out.command.direction_B.dot(o.down_B) * out.command.step_m;
+      if (out.state == ControlState::kSuctionLiquid) {
+        ASSERT_LT(along_down, 0.0) << "a capped visit never descends: " << out.reason;
+        EXPECT_NEAR(along_down, -c.stall_lift_mm * 1e-3, 1e-15);
+        EXPECT_NE(out.reason.find("lift " + std::to_string(++lifts) + " of 2"), std::string::npos)
+            << out.reason;
+      }
+      o.p_B_tip += out.command.direction_B * out.command.step_m;
+      o.green_visible = true;  // lifted out of the floor, the ring shows again
+    }
+    if (out.state == ControlState::kHoming) break;
+    if (out.command.kind == CommandKind::kHold && lifts > 0) {
+      EXPECT_NE(out.reason.find("the depth a stalled hold left"), std::string::npos)
+          << out.reason;
+    }
+  }
+  EXPECT_EQ(lifts, c.stall_lifts);
+  ASSERT_EQ(out.state, ControlState::kHoming);
+  EXPECT_NE(out.reason.find("suction stalled"), std::string::npos) << out.reason;
+  EXPECT_EQ(m.failed_visits_B.size(), 1u) << "the lifts do not make the visit a success";
+  EXPECT_LT(down_of(o.p_B_tip), 0.0) << "the homing lift went up too";
+
+  // The next visit starts without a cap: the green ring sends the tip down again.
+  m.have_target = true;
+  m.p_B_target = o.p_B_target;
+  m.state = ControlState::kMoveToLiquid;
+  Observation above = o;
+  above.p_B_tip = o.p_B_target - o.down_B * (c.hover_height_mm * 1e-3);
+  out = Decide(c, above, m);
+  ASSERT_EQ(out.state, ControlState::kSuctionLiquid) << out.reason;
+  above.p_B_tip += out.command.direction_B * out.command.step_m;
+  out = Decide(c, above, m);
+  ASSERT_EQ(out.command.kind, CommandKind::kStep) << out.reason;
+  EXPECT_GT(out.command.direction_B.dot(o.down_B), 0.0) << out.reason;
+}
+
+// Liquid seen from home that max_visits_without_progress visits in a row leave no
+// smaller (by min_progress_fraction of the fewest seen) ends the suction; a visit
+// that shrinks it starts the count again. MayFinish says so before the finishing frame.
+TEST(DecisionUnit, VisitsThatLeaveTheLiquidSeenFromHomeNoSmallerFinish) {
+  DecisionConfig c;
+  c.max_visits_without_progress = 3;
+  c.min_progress_fraction = 0.05;
+  Observation home = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  // px seen at home before each visit: 980 and 960 are within 5% of 1000; 900 is
+  // progress; then 890, 880, 870 are within 5% of 900, and the third ends it.
+  const std::vector<int> px = {1000, 980, 900, 890, 880, 870};
+  DecisionMemory m = InState(ControlState::kHoming);
+  for (std::size_t i = 0; i < px.size(); ++i) {
+    home.liquid_px = px[i];
+    m.state = ControlState::kHoming;  // the previous visit ended
+    const bool may_finish = MayFinish(c, m);
+    const DecisionOutput out = Decide(c, home, m);
+    if (i + 1 < px.size()) {
+      ASSERT_EQ(out.state, ControlState::kMoveToLiquid) << i << ": " << out.reason;
+    } else {
+      ASSERT_EQ(out.state, ControlState::kFinishSuction) << out.reason;
+      EXPECT_TRUE(may_finish) << "MayFinish said no before the finishing frame";
+      EXPECT_NE(out.reason.find("3 visits in a row left the liquid seen from home at 870 px "
+                                "(fewest 900)"),
+                std::string::npos)
+          << out.reason;
+    }
+  }
+  // Off (0), the same visits go on for ever.
+  c.max_visits_without_progress = 0;
+  DecisionMemory off = InState(ControlState::kHoming);
+  home.liquid_px = 1000;
+  for (int visit = 0; visit < 50; ++visit) {
+    off.state = ControlState::kHoming;
+    EXPECT_FALSE(MayFinish(c, off));
+    ASSERT_EQ(Decide(c, home, off).state, ControlState::kMoveToLiquid) << visit;
+  }
+}
+
 DecisionConfig GiveUpConfig() {
   DecisionConfig c;
   c.max_stalled_hold_frames = 3;
