@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "experiments/child_process.h"
 #include "experiments/plan.h"
 #include "experiments/record_io.h"
 #include "experiments/report.h"
@@ -90,6 +91,51 @@ int Notebook(const CliHooks& hooks, const std::string& dir, bool execute, std::o
   std::vector<std::string> args = {hooks.python, script, dir};
   if (!execute) args.push_back("--no-execute");
   return Spawn(args, err);
+}
+
+DatasetResult RunDataset(const DatasetFn& fn, const PlannedTrial& t, const DatasetRequest& r,
+                         const ProgressFn& progress) {
+  try {
+    return fn(t.config, t.spec, r, progress);
+  } catch (const std::exception& e) {
+    DatasetResult res;
+    res.status = "failed";
+    res.reason = std::string("exception: ") + e.what();
+    return res;
+  }
+}
+
+// RunDataset in a child process (child_process.h); the child sends its progress
+// (ProgressLine) and then "R <frames> <status> <reason>".
+DatasetResult DatasetInChild(const DatasetFn& fn, const PlannedTrial& t, const DatasetRequest& r,
+                             const ProgressFn& progress, ChildProcesses& children) {
+  DatasetResult res;
+  bool reported = false;
+  const ChildEnd end = children.Run(
+      [&](const SendLine& send) {
+        const DatasetResult mine =
+            RunDataset(fn, t, r, [&](const Progress& p) { send(ProgressLine(p)); });
+        send("R " + std::to_string(mine.frames) + " " + mine.status + " " + mine.reason);
+        return 0;
+      },
+      [&](const std::string& line) {
+        Progress p;
+        char status[32] = "";
+        int used = 0;
+        if (ParseProgressLine(line, p)) {
+          progress(p);
+        } else if (std::sscanf(line.c_str(), "R %d %31s %n", &res.frames, status, &used) == 2) {
+          res.status = status;
+          res.reason = used > 0 ? line.substr(static_cast<std::size_t>(used)) : "";
+          reported = true;
+        }
+      });
+  if (!reported) {
+    res.status = "failed";
+    res.reason = "crashed: the trial's process " + std::string(end.signal ? "was " : "") +
+                 end.Describe();
+  }
+  return res;
 }
 
 }  // namespace
@@ -217,6 +263,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
                               static_cast<int>(trials.size()));
       std::atomic<std::size_t> next{0};
       std::atomic<int> failed{0};
+      ChildProcesses children;
       auto worker = [&]() {
         for (std::size_t i; (i = next++) < trials.size();) {
           const auto& t = trials[i];
@@ -224,14 +271,10 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
           r.out_dir = (fs::path(ds_out) / t.spec.trial_id).string();
           fs::create_directories(r.out_dir);
           display.Start(t.spec.trial_id);
-          DatasetResult res;
-          try {
-            res = hooks.dataset(t.config, t.spec, r,
-                                [&](const Progress& p) { display.Update(t.spec.trial_id, p); });
-          } catch (const std::exception& e) {
-            res.status = "failed";
-            res.reason = std::string("exception: ") + e.what();
-          }
+          const ProgressFn progress = [&](const Progress& p) { display.Update(t.spec.trial_id, p); };
+          DatasetResult res = hooks.process_per_trial
+                                  ? DatasetInChild(hooks.dataset, t, r, progress, children)
+                                  : RunDataset(hooks.dataset, t, r, progress);
           if (res.status != "finished") ++failed;
           display.Finish(t.spec.trial_id, res.status + ", " + std::to_string(res.frames) +
                                               " frames" +

@@ -22,6 +22,21 @@ std::string Percent(double fraction) {
 }
 }  // namespace
 
+std::string ProgressLine(const Progress& p) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "P %.17g %.17g ", p.sim_time_s, p.removed_fraction);
+  return buf + p.state;
+}
+
+bool ParseProgressLine(const std::string& line, Progress& p) {
+  int used = 0;
+  if (std::sscanf(line.c_str(), "P %lg %lg %n", &p.sim_time_s, &p.removed_fraction, &used) != 2 ||
+      used == 0)
+    return false;
+  p.state = line.substr(static_cast<std::size_t>(used));
+  return true;
+}
+
 ProgressStyle DetectProgressStyle(int fd) {
   const char* term = std::getenv("TERM");
   if (::isatty(fd) && !(term && std::strcmp(term, "dumb") == 0)) return ProgressStyle::kBars;

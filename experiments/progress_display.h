@@ -19,6 +19,12 @@ enum class ProgressStyle { kBars, kLines, kQuiet };
 /// kBars when `fd` is a terminal (and TERM is not "dumb"), kLines otherwise.
 ProgressStyle DetectProgressStyle(int fd);
 
+/// Progress as one line of text, "P <sim_time_s> <removed_fraction> <state>", for a
+/// trial in a child process to send to its parent (child_process.h).
+std::string ProgressLine(const Progress& p);
+/// Reads a ProgressLine; false (and `p` unspecified) for any other line.
+bool ParseProgressLine(const std::string& line, Progress& p);
+
 class ProgressDisplay {
  public:
   /// `total` trials in this batch; `out` outlives the display.

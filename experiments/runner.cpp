@@ -1,24 +1,17 @@
 #include "experiments/runner.h"
 
-#include <fcntl.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
-#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 
+#include "experiments/child_process.h"
 #include "experiments/record_io.h"
 #include "experiments/results.h"
 
@@ -101,122 +94,46 @@ Ran RunAndWrite(const PlannedTrial& t, const TrialConfig& config, const TrialFn&
   return ran;
 }
 
-void WriteAll(int fd, const std::string& text) {
-  for (std::size_t done = 0; done < text.size();) {
-    ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return;  // the parent is gone; the record still reaches the disk
-    done += static_cast<std::size_t>(n);
-  }
-}
-
-// How the child says that writing the record failed (the message follows on the pipe).
+// How a trial's child says that writing the record failed (its last line says why).
 constexpr int kChildIoErrorExit = 3;
 
-// The child's messages on its pipe, one a line: "P <sim_time_s> <removed_fraction>
-// <state>" for progress, "E <message>" for an I/O error.
-void ChildMain(int fd, pid_t parent, const PlannedTrial& t, const TrialConfig& config,
-               const TrialFn& trial_fn, const std::string& out_dir) {
-  // A killed batch takes its trials with it rather than leaving them running.
-  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-  if (::getppid() != parent) ::_exit(1);
-  int code = 0;
-  try {
-    RunAndWrite(t, config, trial_fn, out_dir, [fd](const Progress& p) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "P %.17g %.17g ", p.sim_time_s, p.removed_fraction);
-      WriteAll(fd, buf + p.state + "\n");
-    });
-  } catch (const std::exception& e) {
-    WriteAll(fd, std::string("E ") + e.what() + "\n");
-    code = kChildIoErrorExit;
-  } catch (...) {
-    WriteAll(fd, "E unknown error writing the record\n");
-    code = kChildIoErrorExit;
-  }
-  // _exit: the parent's buffered output and atexit handlers are not the child's.
-  ::_exit(code);
-}
+// A trial's child sends its progress as ProgressLine and "E <message>" for an I/O error.
 
-// Why a child that left no record ended.
-std::string CrashReason(int status) {
-  if (WIFSIGNALED(status)) {
-    const int sig = WTERMSIG(status);
-    const char* name = ::strsignal(sig);
-    return "crashed: the trial's process was killed by signal " + std::to_string(sig) + " (" +
-           (name ? name : "unknown") + ")";
-  }
-  return "crashed: the trial's process exited with status " +
-         std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + " and no record";
-}
-
-// RunAndWrite in a forked child, so that a crash (a segfault in a driver, the
-// out-of-memory killer) ends only this trial: the parent then records it as failed
-// with the signal as its reason. Progress comes back over a pipe.
-// `fork_mu` is held from the pipe's making until the parent has closed its write
-// end: a child forked by another worker in between would hold that end open, and
-// this worker would see no end of its pipe until that other trial ended.
+// RunAndWrite in a child process (child_process.h): a trial whose process dies
+// without its record is recorded here as failed, with the signal as its reason.
 Ran RunInChild(const PlannedTrial& t, const TrialConfig& config, const TrialFn& trial_fn,
-               const std::string& out_dir, const ProgressFn& progress, std::mutex& fork_mu) {
+               const std::string& out_dir, const ProgressFn& progress, ChildProcesses& children) {
   auto w0 = std::chrono::steady_clock::now();
-  int fds[2];
-  pid_t pid = 0;
-  {
-    std::lock_guard<std::mutex> lock(fork_mu);
-    if (::pipe2(fds, O_CLOEXEC) != 0)
-      throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-    const pid_t parent = ::getpid();
-    pid = ::fork();
-    if (pid < 0) {
-      ::close(fds[0]);
-      ::close(fds[1]);
-      throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-    }
-    if (pid == 0) {
-      ::close(fds[0]);
-      ChildMain(fds[1], parent, t, config, trial_fn, out_dir);
-    }
-    ::close(fds[1]);
-  }
-  std::string io_error, pending;
-  char buf[4096];
-  for (;;) {
-    ssize_t n = ::read(fds[0], buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    pending.append(buf, static_cast<std::size_t>(n));
-    for (std::size_t eol; (eol = pending.find('\n')) != std::string::npos;) {
-      std::string line = pending.substr(0, eol);
-      pending.erase(0, eol + 1);
-      if (line.rfind("E ", 0) == 0) {
-        io_error = line.substr(2);
-        continue;
-      }
-      Progress p;
-      int used = 0;
-      if (std::sscanf(line.c_str(), "P %lg %lg %n", &p.sim_time_s, &p.removed_fraction, &used) ==
-              2 &&
-          used > 0) {
-        p.state = line.substr(static_cast<std::size_t>(used));
-        progress(p);
-      }
-    }
-  }
-  ::close(fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
-  if (WIFEXITED(status) && WEXITSTATUS(status) == kChildIoErrorExit && !io_error.empty())
-    throw std::runtime_error(io_error);
+  std::string io_error;
+  const ChildEnd end = children.Run(
+      [&](const SendLine& send) {
+        try {
+          RunAndWrite(t, config, trial_fn, out_dir,
+                      [&](const Progress& p) { send(ProgressLine(p)); });
+          return 0;
+        } catch (const std::exception& e) {
+          send(std::string("E ") + e.what());
+        }
+        return kChildIoErrorExit;
+      },
+      [&](const std::string& line) {
+        Progress p;
+        if (line.rfind("E ", 0) == 0)
+          io_error = line.substr(2);
+        else if (ParseProgressLine(line, p))
+          progress(p);
+      });
+  if (end.exit_status == kChildIoErrorExit && !io_error.empty()) throw std::runtime_error(io_error);
   const std::string path = RecordPath(out_dir, t.spec.trial_id);
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(path)) {
+  if (end.exit_status == 0 && fs::exists(path)) {
     StoredRecord stored = RecordFromJson(ReadFile(path), path);
     return Ran{stored.record, stored.wall_s};
   }
   Ran ran;
   ran.rec.spec = t.spec;
   ran.rec.status = "failed";
-  ran.rec.reason = CrashReason(status);
+  ran.rec.reason = "crashed: the trial's process " + std::string(end.signal ? "was " : "") +
+                   end.Describe() + (end.signal ? "" : " without a record");
   ran.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   WriteRecord(out_dir, t, ran.rec, ran.wall_s);
   return ran;
@@ -279,8 +196,8 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
 
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
-  std::mutex mu;       // result, first_error, table regeneration
-  std::mutex fork_mu;  // see RunInChild
+  std::mutex mu;            // result, first_error, table regeneration
+  ChildProcesses children;  // with process_per_trial
   std::exception_ptr first_error;
 
   // Trials run side by side (fewer when fewer are to run).
@@ -302,7 +219,7 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
       Ran ran;
       try {
         ran = request.process_per_trial
-                  ? RunInChild(t, config, trial_fn, request.out_dir, progress, fork_mu)
+                  ? RunInChild(t, config, trial_fn, request.out_dir, progress, children)
                   : RunAndWrite(t, config, trial_fn, request.out_dir, progress);
         std::lock_guard<std::mutex> lock(mu);
         result.ran_ids.push_back(t.spec.trial_id);

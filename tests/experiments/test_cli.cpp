@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -20,6 +21,8 @@ using testing::TempDir;
 struct Cli {
   testing::FakeTrialCounter calls;
   std::ostringstream out, err;
+  bool process_per_trial = false;
+  DatasetFn dataset;  ///< replaces the default fake when set
   int Run(std::vector<std::string> args) {
     out.str("");
     err.str("");
@@ -37,6 +40,8 @@ struct Cli {
       d.frames = 3;
       return d;
     };
+    if (dataset) hooks.dataset = dataset;
+    hooks.process_per_trial = process_per_trial;
     return RunCli(static_cast<int>(argv.size()), argv.data(), hooks, out, err);
   }
 };
@@ -107,6 +112,36 @@ TEST(Cli, DatasetCallsTheHookPerTrialWithItsFolder) {
   EXPECT_EQ(cli.Run({"dataset", Plan("bowl.yaml"), "--out", d.path(), "--trials", "0-2"}), 0)
       << cli.err.str();
   EXPECT_TRUE(std::filesystem::is_directory(d / "bowl-p1-s1"));
+}
+
+// With each trial in a child process, a dataset trial's result comes back whole
+// and one whose process dies is a failed trial with its signal; the others go on.
+TEST(Cli, DatasetTrialsInChildProcessesReportTheirEndAndACrash) {
+  TempDir d;
+  Cli cli;
+  cli.process_per_trial = true;
+  cli.dataset = [](const TrialConfig&, const TrialSpec& s, const DatasetRequest&,
+                   const ProgressFn&) {
+    if (s.trial_id == "bowl-p0-s2") std::abort();
+    DatasetResult r;
+    r.status = "finished";
+    r.frames = 7;
+    r.reason = "all frames written";
+    return r;
+  };
+  EXPECT_EQ(cli.Run({"dataset", Plan("bowl.yaml"), "--out", d.path(), "--trials", "0-2",
+                     "--jobs", "2"}),
+            1)
+      << cli.err.str();
+  const std::string err = cli.err.str();
+  for (const char* id : {"bowl-p0-s1", "bowl-p1-s1"})
+    EXPECT_NE(err.find("[" + std::string(id) + "] finished, 7 frames: all frames written"),
+              std::string::npos)
+        << err;
+  EXPECT_NE(err.find("[bowl-p0-s2] failed, 0 frames: crashed: the trial's process was killed "
+                     "by signal 6 (Aborted)"),
+            std::string::npos)
+      << err;
 }
 
 TEST(Cli, DescribeListsTrialKeys) {
