@@ -125,8 +125,9 @@ bool ConfirmsFinish(const DecisionConfig& c, int confirm_count) {
 /// At home, before a visit: whether the visits since the liquid seen from home
 /// last shrank have reached max_visits_without_progress.
 bool VisitsMadeNoProgress(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
+  if (m.home_first_liquid_px < 0) m.home_first_liquid_px = o.liquid_px;
   if (m.home_best_liquid_px < 0 ||
-      o.liquid_px < (1.0 - c.min_progress_fraction) * m.home_best_liquid_px) {
+      o.liquid_px < m.home_best_liquid_px - c.min_progress_fraction * m.home_first_liquid_px) {
     m.home_best_liquid_px = o.liquid_px;
     m.visits_without_progress = 0;
     return false;

@@ -62,11 +62,12 @@ struct DecisionConfig {
   int max_failed_visits = 2;
   double give_up_radius_mm = 2.0;       ///< failed visits this close count as one place (mm)
   /// Visits in a row after which the liquid seen from home has not shrunk by
-  /// min_progress_fraction end the suction: what is left cannot be sucked from
-  /// where the tip gets (a wall film the camera sees red, Terrain Flat with the
-  /// film: 1.1-1.3% of the fill, chased to the 150 s cap). 0: never.
+  /// min_progress_fraction of what was seen before the first visit end the
+  /// suction: what is left cannot be sucked from where the tip gets (a wall film
+  /// the camera sees red; Terrain Flat with the film: 1.0-1.6% of the fill, 2,800-3,300
+  /// of the first view's 13,600-13,800 px, chased to the 150 s cap). 0: never.
   int max_visits_without_progress = 0;
-  double min_progress_fraction = 0.05;  ///< of the fewest liquid px seen from home so far
+  double min_progress_fraction = 0.02;
   bool rehome_between_regions = true;   ///< paper: home after each region; false: go straight on
 
   template <class A>
@@ -119,7 +120,8 @@ struct DecisionConfig {
       "Visits in a row that leave the liquid seen from home no smaller before Finish Suction "
       "(0 = never)");
     a("min_progress_fraction", min_progress_fraction, 0.0, 1.0,
-      "Shrinkage of the liquid seen from home that counts as progress (fraction)");
+      "Shrinkage of the liquid seen from home that counts as progress (fraction of the first "
+      "view)");
     a("rehome_between_regions", rehome_between_regions,
       "Go home after each region (paper); false: lift and go straight to the next region");
   }
@@ -176,8 +178,10 @@ struct DecisionMemory {
   bool home_commanded = false; ///< the last motion command was go-home
   std::vector<Eigen::Vector3d> failed_visits_B;  ///< targets of visits that failed, m
   std::vector<Eigen::Vector3d> given_up_B;       ///< places given up (TargetExclusion), m
-  /// Fewest liquid px seen from home at the start of a visit (-1: none yet), and
-  /// the visits since that brought it no lower (max_visits_without_progress).
+  /// Liquid px seen from home at the start of the first visit and the fewest at
+  /// the start of one (-1: none yet), and the visits since that brought it no
+  /// lower (max_visits_without_progress).
+  int home_first_liquid_px = -1;
   int home_best_liquid_px = -1;
   int visits_without_progress = 0;
   // Counters for the trial record (never reset).

@@ -19,3 +19,6 @@ trial:
   controller:
     blood:
       target_point: lowest
+    decision:
+      stall_lifts: 5                  # a stalled hold lifts 0.5 mm (up to 5 times) and stays there
+      max_visits_without_progress: 3  # film patches the tip cannot empty end the suction

@@ -380,16 +380,17 @@ TEST(DecisionUnit, StalledHoldLiftsAndGoesNoDeeperBeforeGivingUp) {
 }
 
 // Liquid seen from home that max_visits_without_progress visits in a row leave no
-// smaller (by min_progress_fraction of the fewest seen) ends the suction; a visit
+// smaller (by min_progress_fraction of the first view) ends the suction; a visit
 // that shrinks it starts the count again. MayFinish says so before the finishing frame.
 TEST(DecisionUnit, VisitsThatLeaveTheLiquidSeenFromHomeNoSmallerFinish) {
   DecisionConfig c;
   c.max_visits_without_progress = 3;
   c.min_progress_fraction = 0.05;
   Observation home = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
-  // px seen at home before each visit: 980 and 960 are within 5% of 1000; 900 is
-  // progress; then 890, 880, 870 are within 5% of 900, and the third ends it.
-  const std::vector<int> px = {1000, 980, 900, 890, 880, 870};
+  // px seen at home before each visit, progress being 5% of the first view (50 px):
+  // 980 is none; 900 and 400 are; 375, 360 and 355 are not (over 5% of the fewest
+  // for the first, but less than 50 px below 400), and the third ends it.
+  const std::vector<int> px = {1000, 980, 900, 400, 375, 360, 355};
   DecisionMemory m = InState(ControlState::kHoming);
   for (std::size_t i = 0; i < px.size(); ++i) {
     home.liquid_px = px[i];
@@ -401,8 +402,8 @@ TEST(DecisionUnit, VisitsThatLeaveTheLiquidSeenFromHomeNoSmallerFinish) {
     } else {
       ASSERT_EQ(out.state, ControlState::kFinishSuction) << out.reason;
       EXPECT_TRUE(may_finish) << "MayFinish said no before the finishing frame";
-      EXPECT_NE(out.reason.find("3 visits in a row left the liquid seen from home at 870 px "
-                                "(fewest 900)"),
+      EXPECT_NE(out.reason.find("3 visits in a row left the liquid seen from home at 355 px "
+                                "(fewest 400)"),
                 std::string::npos)
           << out.reason;
     }
