@@ -205,12 +205,15 @@ DecisionOutput MoveToLiquid(const DecisionConfig& c, const Observation& o, Decis
 DecisionOutput SuctionHold(const DecisionConfig& c, const Observation& o, DecisionMemory& m,
                            const std::string& why) {
   if (m.stalled_hold_streak == 0 || o.liquid_px_around_tip < m.hold_best_px) {
+    m.hold_ever_shrank = m.stalled_hold_streak != 0;  // streak 0: a new hold begins
     m.hold_best_px = o.liquid_px_around_tip;
     m.stalled_hold_streak = 1;
   } else if (++m.stalled_hold_streak > c.max_stalled_hold_frames) {
     const std::string stalled = "suction stalled: the liquid around the tip did not shrink for " +
                                 std::to_string(c.max_stalled_hold_frames) + " frames";
-    if (m.stall_lifts_done < c.stall_lifts) {
+    // Only a hold that never shrank the liquid is sealed; one that drained its
+    // pool and then stopped (a hemisphere's last drops) has nothing to lift for.
+    if (!m.hold_ever_shrank && m.stall_lifts_done < c.stall_lifts) {
       ++m.stall_lifts_done;
       m.stalled_hold_streak = 0;
       const double lift_m = c.stall_lift_mm * 1e-3;

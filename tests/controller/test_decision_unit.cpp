@@ -306,6 +306,7 @@ TEST(DecisionUnit, SuctionGreenVisibleMovesDown) {
 TEST(DecisionUnit, SuctionHoldThatRemovesNothingGivesTheRegionUp) {
   DecisionConfig c;
   c.max_stalled_hold_frames = 5;
+  c.stall_lifts = 2;  // not for a hold that drained its pool: no lift below
   DecisionMemory m = InState(ControlState::kSuctionLiquid);
   // Shrinking liquid keeps the hold going however long it takes.
   for (int px = 200; px > 100; px -= 5) {
