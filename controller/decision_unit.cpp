@@ -11,6 +11,11 @@ namespace {
 // tip that IK cannot bring closer is no progress.
 constexpr double kMoveProgressSteps = 0.125;
 constexpr double kNewTarget = std::numeric_limits<double>::infinity();  // DecisionMemory::move_best_m
+// A hold that shrank the liquid around the tip by this fraction of what it began
+// with drained a pool: its stall is the pool's end, not a sealed mouth (stall_lifts).
+// Sealed holds in Terrain Flat with the film shrank by a few px, which a test for
+// any shrinkage took for draining (86.6% left where lifts reach 98.7%).
+constexpr double kDrainedHoldFraction = 0.2;
 
 std::string Mm(double m) {
   char buf[32];
@@ -205,15 +210,16 @@ DecisionOutput MoveToLiquid(const DecisionConfig& c, const Observation& o, Decis
 DecisionOutput SuctionHold(const DecisionConfig& c, const Observation& o, DecisionMemory& m,
                            const std::string& why) {
   if (m.stalled_hold_streak == 0 || o.liquid_px_around_tip < m.hold_best_px) {
-    m.hold_ever_shrank = m.stalled_hold_streak != 0;  // streak 0: a new hold begins
+    if (m.stalled_hold_streak == 0) m.hold_start_px = o.liquid_px_around_tip;  // a new hold
     m.hold_best_px = o.liquid_px_around_tip;
     m.stalled_hold_streak = 1;
   } else if (++m.stalled_hold_streak > c.max_stalled_hold_frames) {
     const std::string stalled = "suction stalled: the liquid around the tip did not shrink for " +
                                 std::to_string(c.max_stalled_hold_frames) + " frames";
-    // Only a hold that never shrank the liquid is sealed; one that drained its
-    // pool and then stopped (a hemisphere's last drops) has nothing to lift for.
-    if (!m.hold_ever_shrank && m.stall_lifts_done < c.stall_lifts) {
+    // A hold that drained its pool and then stopped (a hemisphere's last drops)
+    // has nothing to lift for; a sealed mouth's holds flicker by a few px.
+    const bool drained = m.hold_best_px < (1.0 - kDrainedHoldFraction) * m.hold_start_px;
+    if (!drained && m.stall_lifts_done < c.stall_lifts) {
       ++m.stall_lifts_done;
       m.stalled_hold_streak = 0;
       const double lift_m = c.stall_lift_mm * 1e-3;

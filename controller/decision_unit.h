@@ -48,7 +48,7 @@ struct DecisionConfig {
   /// for this many frames: the sink cannot reach it from here (tip on the
   /// floor, liquid behind a rim): the region counts as done.
   int max_stalled_hold_frames = 45;
-  /// A stalled hold in which the liquid around the tip never shrank first lifts
+  /// A stalled hold that did not drain the liquid around the tip first lifts
   /// the tip stall_lift_mm, this many times a visit, before the visit counts as
   /// stalled; after a lift the tip goes no deeper than it was lifted to. In a pool shallower than the green ring the marker rule drives the
   /// tip into the floor, where the sink's capture ball holds no liquid (Terrain Flat
@@ -162,7 +162,7 @@ struct DecisionMemory {
   int wait_streak = 0;
   int stalled_hold_streak = 0; ///< Suction holds since the liquid around the tip last shrank
   int hold_best_px = 0;        ///< fewest liquid px around the tip during those holds
-  bool hold_ever_shrank = false;  ///< the liquid around the tip shrank since the hold began
+  int hold_start_px = 0;       ///< liquid px around the tip when those holds began
   int stall_lifts_done = 0;    ///< this Suction visit's lifts after stalled holds
   /// m, the deepest the tip may go along down_B (down_B . p_B_tip) after a stall
   /// lift; meaningful once stall_lifts_done > 0.

@@ -327,8 +327,8 @@ TEST(DecisionUnit, SuctionHoldThatRemovesNothingGivesTheRegionUp) {
   EXPECT_NE(out.reason.find("suction stalled"), std::string::npos) << out.reason;
 }
 
-// A tip buried in the floor (only the yellow ring shows) holds, stalls, and is
-// lifted stall_lift_mm; with the green ring seen again it holds there rather than
+// A tip buried in the floor (only the yellow ring shows; the liquid around it
+// flickers by 3% but does not drain) holds, stalls, and is lifted stall_lift_mm; with the green ring seen again it holds there rather than
 // going back down; after stall_lifts lifts the visit counts as stalled.
 TEST(DecisionUnit, StalledHoldLiftsAndGoesNoDeeperBeforeGivingUp) {
   DecisionConfig c;
@@ -342,6 +342,7 @@ TEST(DecisionUnit, StalledHoldLiftsAndGoesNoDeeperBeforeGivingUp) {
   int lifts = 0;
   DecisionOutput out;
   for (int frame = 0; frame < 200; ++frame) {
+    o.liquid_px_around_tip = frame % 7 == 0 ? 100 : 97;  // a sealed mouth's flicker, not draining
     out = Decide(c, o, m);
     if (out.command.kind == CommandKind::kStep) {
       const double along_down = out.command.direction_B.dot(o.down_B) * out.command.step_m;
