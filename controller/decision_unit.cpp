@@ -99,6 +99,7 @@ DecisionOutput MoveTowardTarget(const DecisionConfig& c, const Observation& o, D
     m.lost_marker_streak = 0;
     m.visit_reached_liquid = false;
     m.stall_lifts_done = 0;
+    m.visit_drained = false;
     return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
                 prefix + "above the liquid target (" + Mm(dist) + " off): descending");
   }
@@ -216,10 +217,14 @@ DecisionOutput SuctionHold(const DecisionConfig& c, const Observation& o, Decisi
   } else if (++m.stalled_hold_streak > c.max_stalled_hold_frames) {
     const std::string stalled = "suction stalled: the liquid around the tip did not shrink for " +
                                 std::to_string(c.max_stalled_hold_frames) + " frames";
-    // A hold that drained its pool and then stopped (a hemisphere's last drops)
-    // has nothing to lift for; a sealed mouth's holds flicker by a few px.
+    // A first hold that drained its pool and then stopped (a hemisphere's last
+    // drops) has nothing to lift for; a sealed mouth's holds flicker by a few px.
+    // After a lift: go on while the lifts help (this hold drained) or the visit
+    // has drained nothing yet (still sealed).
     const bool drained = m.hold_best_px < (1.0 - kDrainedHoldFraction) * m.hold_start_px;
-    if (!drained && m.stall_lifts_done < c.stall_lifts) {
+    const bool lift = m.stall_lifts_done == 0 ? !drained : drained || !m.visit_drained;
+    m.visit_drained = m.visit_drained || drained;
+    if (lift && m.stall_lifts_done < c.stall_lifts) {
       ++m.stall_lifts_done;
       m.stalled_hold_streak = 0;
       const double lift_m = c.stall_lift_mm * 1e-3;

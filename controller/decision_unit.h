@@ -49,7 +49,8 @@ struct DecisionConfig {
   /// floor, liquid behind a rim): the region counts as done.
   int max_stalled_hold_frames = 45;
   /// A stalled hold that did not drain the liquid around the tip first lifts
-  /// the tip stall_lift_mm, this many times a visit, before the visit counts as
+  /// the tip stall_lift_mm, and goes on lifting while the lifts help (a hold
+  /// drains) or none has yet, this many times a visit, before the visit counts as
   /// stalled; after a lift the tip goes no deeper than it was lifted to. In a pool shallower than the green ring the marker rule drives the
   /// tip into the floor, where the sink's capture ball holds no liquid (Terrain Flat
   /// with the wall film: 1.3-2.6 mm deep, nothing removed while holding). 0: none.
@@ -163,6 +164,7 @@ struct DecisionMemory {
   int stalled_hold_streak = 0; ///< Suction holds since the liquid around the tip last shrank
   int hold_best_px = 0;        ///< fewest liquid px around the tip during those holds
   int hold_start_px = 0;       ///< liquid px around the tip when those holds began
+  bool visit_drained = false;  ///< a stalled hold of this Suction visit had drained its pool
   int stall_lifts_done = 0;    ///< this Suction visit's lifts after stalled holds
   /// m, the deepest the tip may go along down_B (down_B . p_B_tip) after a stall
   /// lift; meaningful once stall_lifts_done > 0.

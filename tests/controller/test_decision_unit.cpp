@@ -381,6 +381,34 @@ TEST(DecisionUnit, StalledHoldLiftsAndGoesNoDeeperBeforeGivingUp) {
   EXPECT_GT(out.command.direction_B.dot(o.down_B), 0.0) << out.reason;
 }
 
+// Lifts go on while they help: a sealed hold is lifted; the hold after that lift
+// drains (100 -> 60 px) and stalls, so it is lifted again; the next hold drains
+// nothing, and with the visit's pool drained that is its end: home, 2 lifts of 5.
+TEST(DecisionUnit, StallLiftsGoOnWhileTheyHelp) {
+  DecisionConfig c;
+  c.max_stalled_hold_frames = 3;
+  c.stall_lifts = 5;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  Observation o = InLiquid(false, true, 100);
+  int lifts = 0, frames_since_lift = 0;
+  DecisionOutput out;
+  for (int frame = 0; frame < 200; ++frame, ++frames_since_lift) {
+    o.liquid_px_around_tip =
+        lifts == 0 ? 100 : lifts == 1 ? std::max(60, 100 - 5 * frames_since_lift) : 60;
+    out = Decide(c, o, m);
+    if (out.state == ControlState::kHoming) break;
+    if (out.command.kind == CommandKind::kStep) {
+      ASSERT_LT(out.command.direction_B.dot(o.down_B), 0.0) << out.reason;
+      ++lifts;
+      frames_since_lift = 0;
+      o.p_B_tip += out.command.direction_B * out.command.step_m;
+    }
+  }
+  EXPECT_EQ(lifts, 2);
+  ASSERT_EQ(out.state, ControlState::kHoming);
+  EXPECT_NE(out.reason.find("suction stalled"), std::string::npos) << out.reason;
+}
+
 // Liquid seen from home that max_visits_without_progress visits in a row leave no
 // smaller (by min_progress_fraction of the first view) ends the suction; a visit
 // that shrinks it starts the count again. MayFinish says so before the finishing frame.
