@@ -6,8 +6,12 @@
 # the centre of a region's lowest pool, not of the region (a drained floor stays red and
 # joins pools into one region whose centre lies on the floor).
 #   ctcr-suction run experiments/table2_film.yaml --out out/table2_film --jobs 2
+# Stalled holds that drained nothing are lifted (the tip was buried in the floor), and
+# three visits in a row that leave the liquid seen from home no smaller end the suction
+# (film patches the tip cannot empty).
 # Measured 2026-12-18 (experiments/reference/table2_0p5mm/trials_film.csv, README there):
-# Two Spheres 99.74% in 21.3 s; Terrain Flat 94.2% in 119.6 s (87.7% with the centroid).
+# Two Spheres 99.77% in 25.2 s; Terrain Flat 97.2% in 109.0 s (94.2% in 119.6 s with
+# `lowest` alone, 87.7% with the centroid).
 name: table2_film
 include:
   - table2.yaml
