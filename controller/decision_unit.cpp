@@ -60,7 +60,6 @@ void ResetForHoming(DecisionMemory& m) {
   m.lost_marker_streak = 0;
   m.have_target = false;
   m.stalled_hold_streak = 0;
-  m.stall_lifts_done = 0;
 }
 
 /// Enters Homing; the first command lifts the tip out of the liquid when asked.
@@ -131,9 +130,8 @@ bool ConfirmsFinish(const DecisionConfig& c, int confirm_count) {
 /// At home, before a visit: whether the visits since the liquid seen from home
 /// last shrank have reached max_visits_without_progress.
 bool VisitsMadeNoProgress(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
-  if (m.home_first_liquid_px < 0) m.home_first_liquid_px = o.liquid_px;
-  if (m.home_best_liquid_px < 0 ||
-      o.liquid_px < m.home_best_liquid_px - c.min_progress_fraction * m.home_first_liquid_px) {
+  if (m.home_first_liquid_px < 0) m.home_first_liquid_px = m.home_best_liquid_px = o.liquid_px;
+  if (o.liquid_px < m.home_best_liquid_px - c.min_progress_fraction * m.home_first_liquid_px) {
     m.home_best_liquid_px = o.liquid_px;
     m.visits_without_progress = 0;
     return false;
@@ -336,7 +334,7 @@ DecisionOutput Decide(const DecisionConfig& c, const Observation& o, DecisionMem
 
 bool MayFinish(const DecisionConfig& c, const DecisionMemory& m) {
   const bool next_visit_may_be_the_last =
-      c.max_visits_without_progress > 0 && m.home_best_liquid_px >= 0 &&
+      c.max_visits_without_progress > 0 && m.home_first_liquid_px >= 0 &&
       m.visits_without_progress + 1 >= c.max_visits_without_progress;
   return m.state == ControlState::kFinishSuction ||
          (m.state == ControlState::kHoming &&

@@ -51,9 +51,10 @@ struct DecisionConfig {
   /// A stalled hold that did not drain the liquid around the tip first lifts
   /// the tip stall_lift_mm, and goes on lifting while the lifts help (a hold
   /// drains) or none has yet, this many times a visit, before the visit counts as
-  /// stalled; after a lift the tip goes no deeper than it was lifted to. In a pool shallower than the green ring the marker rule drives the
-  /// tip into the floor, where the sink's capture ball holds no liquid (Terrain Flat
-  /// with the wall film: 1.3-2.6 mm deep, nothing removed while holding). 0: none.
+  /// stalled; after a lift the tip goes no deeper than it was lifted to. In a pool
+  /// shallower than the green ring the marker rule drives the tip into the floor,
+  /// where the sink's capture ball holds no liquid (Terrain Flat with the wall film:
+  /// 1.3-2.6 mm deep, nothing removed while holding). 0: none.
   int stall_lifts = 0;
   double stall_lift_mm = 0.5;
   /// Visits to one place that end without clearing it (suction stalled, or the
@@ -182,8 +183,8 @@ struct DecisionMemory {
   std::vector<Eigen::Vector3d> failed_visits_B;  ///< targets of visits that failed, m
   std::vector<Eigen::Vector3d> given_up_B;       ///< places given up (TargetExclusion), m
   /// Liquid px seen from home at the start of the first visit and the fewest at
-  /// the start of one (-1: none yet), and the visits since that brought it no
-  /// lower (max_visits_without_progress).
+  /// the start of one (both -1 until the first), and the visits since that
+  /// brought it no lower (max_visits_without_progress).
   int home_first_liquid_px = -1;
   int home_best_liquid_px = -1;
   int visits_without_progress = 0;

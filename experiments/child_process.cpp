@@ -44,7 +44,8 @@ std::runtime_error SysError(const char* what) {
 std::string ChildEnd::Describe() const {
   if (signal != 0) {
     const char* name = ::strsignal(signal);
-    return "killed by signal " + std::to_string(signal) + " (" + (name ? name : "unknown") + ")";
+    return "was killed by signal " + std::to_string(signal) + " (" + (name ? name : "unknown") +
+           ")";
   }
   return "exited with status " + std::to_string(exit_status);
 }

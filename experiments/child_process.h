@@ -13,7 +13,7 @@ namespace ctcr::experiments {
 struct ChildEnd {
   int exit_status = -1;  ///< the body's return value; -1 when killed
   int signal = 0;        ///< the signal that killed it (0: it exited)
-  /// "killed by signal 11 (Segmentation fault)" or "exited with status 3".
+  /// "was killed by signal 11 (Segmentation fault)" or "exited with status 3".
   std::string Describe() const;
 };
 

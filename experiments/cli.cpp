@@ -132,8 +132,7 @@ DatasetResult DatasetInChild(const DatasetFn& fn, const PlannedTrial& t, const D
       });
   if (!reported) {
     res.status = "failed";
-    res.reason = "crashed: the trial's process " + std::string(end.signal ? "was " : "") +
-                 end.Describe();
+    res.reason = "crashed: the trial's process " + end.Describe();
   }
   return res;
 }

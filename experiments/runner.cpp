@@ -97,9 +97,8 @@ Ran RunAndWrite(const PlannedTrial& t, const TrialConfig& config, const TrialFn&
 // How a trial's child says that writing the record failed (its last line says why).
 constexpr int kChildIoErrorExit = 3;
 
-// A trial's child sends its progress as ProgressLine and "E <message>" for an I/O error.
-
-// RunAndWrite in a child process (child_process.h): a trial whose process dies
+// RunAndWrite in a child process (child_process.h), which sends its progress as
+// ProgressLine and "E <message>" for an I/O error. A trial whose process dies
 // without its record is recorded here as failed, with the signal as its reason.
 Ran RunInChild(const PlannedTrial& t, const TrialConfig& config, const TrialFn& trial_fn,
                const std::string& out_dir, const ProgressFn& progress, ChildProcesses& children) {
@@ -132,8 +131,8 @@ Ran RunInChild(const PlannedTrial& t, const TrialConfig& config, const TrialFn& 
   Ran ran;
   ran.rec.spec = t.spec;
   ran.rec.status = "failed";
-  ran.rec.reason = "crashed: the trial's process " + std::string(end.signal ? "was " : "") +
-                   end.Describe() + (end.signal ? "" : " without a record");
+  ran.rec.reason = "crashed: the trial's process " + end.Describe() +
+                   (end.signal ? "" : " without a record");
   ran.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   WriteRecord(out_dir, t, ran.rec, ran.wall_s);
   return ran;
@@ -210,8 +209,8 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
       TrialConfig config = t.config;
       config.world.fluid.thread_count =
           std::min(config.world.fluid.thread_count, FluidThreadShare(n_threads));
-      bool frames_honoured = ApplyFrameOptions(config, request.save_frames,
-                                               FramesDir(request.out_dir, t.spec.trial_id));
+      bool frames_honoured = ApplyFrameOptions(
+          config, request.save_frames, FramesDir(request.out_dir, t.spec.trial_id));
       if (request.save_frames && !frames_honoured)
         display.Note("[" + t.spec.trial_id + "] --frames: TrialConfig has no save_frames yet");
       display.Start(t.spec.trial_id);
