@@ -29,6 +29,7 @@
 #include "fluid/nearly_sorted.h"
 #include "fluid/neighbour_runs.h"
 #include "fluid/neighbour_slices.h"
+#include "fluid/parallel_for.h"
 #include "fluid/range_checker.h"
 #include "fluid/thread_pool.h"
 
@@ -1849,6 +1850,21 @@ void ExchangeParticles(FluidState& s, const std::vector<char>& remove,
     if (s.work.ptr) s.work.ptr->body_lb.clear();  // moved particles: no distance bound yet
   }
 }
+
+namespace detail {
+void ParallelFor(const FluidModel& model, FluidState& state, int64_t n,
+                 const std::function<void(int64_t, int64_t)>& fn) {
+  if (n <= 0) return;
+  if (!state.work.ptr) state.work.ptr = std::make_unique<Workspace>();
+  Workspace& w = *state.work.ptr;
+  const int threads = model.params().thread_count;
+  if (!w.pool || w.threads != threads) {
+    w.pool = std::make_unique<ThreadPool>(threads);
+    w.threads = threads;
+  }
+  w.pool->Run((n + kChunk - 1) / kChunk, [&](int64_t c) { fn(c * kChunk, std::min(n, (c + 1) * kChunk)); });
+}
+}  // namespace detail
 
 void RelaxSeededState(const FluidModel& model, FluidState& state, int steps, double dt_s,
                       const std::vector<BoundaryPose>& bodies) {

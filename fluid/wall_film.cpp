@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "fluid/parallel_for.h"
 #include "fluid/range_checker.h"
 
 namespace ctcr::fluid {
@@ -32,41 +33,117 @@ constexpr int kSeedSupportPasses = 3;
 constexpr double kAbsorbHysteresis = 0.5;
 constexpr double kGoldenAngle = 2.399963229728653;  // rad, pi (3 - sqrt 5): Vogel's spiral
 
-/// Wendland C2 in 2D: the film's areal density from its parcels (1/m^2).
-double Wendland2D(double r, double R) {
-  const double q = r / R;
-  if (q >= 1.0) return 0.0;
-  const double a = 1.0 - q;
-  return 7.0 / (M_PI * R * R) * a * a * a * a * (1.0 + 4.0 * q);
-}
+/// Wendland C2 in 2D of support R: the film's areal density from its parcels (1/m^2).
+struct Wendland2D {
+  explicit Wendland2D(double R) : R(R), norm(7.0 / (M_PI * R * R)) {}
+  double operator()(double r) const {
+    const double q = r / R;
+    if (q >= 1.0) return 0.0;
+    const double a = 1.0 - q;
+    return norm * a * a * a * a * (1.0 + 4.0 * q);
+  }
+  double R, norm;  // m, 1/m^2
+};
 
-/// Points hashed into cubic cells; queries visit the cells within reach of a point in a
-/// fixed order, so sums over neighbours are deterministic.
+/// Points sorted into cubic cells; queries visit the cells within reach of a point in a
+/// fixed order (rows along x, row by row), so sums over neighbours are deterministic.
 class PointGrid {
  public:
-  PointGrid(const std::vector<Eigen::Vector3d>& pts, double cell) : pts_(pts), cell_(cell) {
-    keyed_.reserve(pts.size());
-    for (size_t i = 0; i < pts.size(); ++i) keyed_.push_back({Key(Cell(pts[i])), int64_t(i)});
-    std::sort(keyed_.begin(), keyed_.end());
+  PointGrid(const std::vector<Eigen::Vector3d>& pts, double cell) : cell_(cell) {
+    const int64_t n = int64_t(pts.size());
+    std::vector<std::pair<uint64_t, int64_t>> keyed(n);
+    for (int64_t i = 0; i < n; ++i) keyed[i] = {Key(Cell(pts[i])), i};
+    std::sort(keyed.begin(), keyed.end());
+    // The points in key order: a scan reads them as one stream.
+    keys_.resize(n); idx_.resize(n); pts_.resize(n);
+    for (int64_t m = 0; m < n; ++m) {
+      keys_[m] = keyed[m].first;
+      idx_[m] = keyed[m].second;
+      pts_[m] = pts[idx_[m]];
+    }
+    if (n == 0) return;
+    lo_ = hi_ = Cell(pts_[0]);
+    for (const Eigen::Vector3d& q : pts_) {
+      lo_ = lo_.cwiseMin(Cell(q));
+      hi_ = hi_.cwiseMax(Cell(q));
+    }
+    // Each cell's first point, in a table over the points' box (key order is the
+    // table's order), where the box is not much emptier than the points are many: a
+    // row's run is then two lookups, not a binary search over all the points (which
+    // were most of a film step's thickness estimate).
+    const Eigen::Array3i ext = (hi_ - lo_).array() + 1;
+    const double cells = double(ext.x()) * ext.y() * ext.z();
+    if (cells > double(kDenseCellsPerPoint) * n + kDenseCellsAlways) return;
+    nx_ = ext.x(); ny_ = ext.y();
+    start_.assign(int64_t(cells) + 1, 0);
+    for (const Eigen::Vector3d& q : pts_) ++start_[CellIndex(Cell(q)) + 1];
+    for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
   }
   /// f(j, r2) for every point j with |p_j - p|^2 < r^2, cell by cell in a fixed order.
   template <class F>
   void ForNear(const Eigen::Vector3d& p, double r, F&& f) const {
-    const Eigen::Vector3i c = Cell(p);
-    const int k = int(std::ceil(r / cell_));
     const double r2 = r * r;
-    for (int dz = -k; dz <= k; ++dz)
-      for (int dy = -k; dy <= k; ++dy) {  // a row of cells is one run of keys
-        const uint64_t lo = Key(c + Eigen::Vector3i(-k, dy, dz)), hi = Key(c + Eigen::Vector3i(k, dy, dz));
-        auto it = std::lower_bound(keyed_.begin(), keyed_.end(), std::make_pair(lo, int64_t(-1)));
-        for (; it != keyed_.end() && it->first <= hi; ++it) {
-          const double d2 = (pts_[it->second] - p).squaredNorm();
-          if (d2 < r2) f(it->second, d2);
-        }
+    VisitRuns(p, r, [&](int64_t m, int64_t end) {
+      for (; m < end; ++m) {
+        const double d2 = (pts_[m] - p).squaredNorm();
+        if (d2 < r2) f(idx_[m], d2);
       }
+    });
+  }
+  /// The sum of w(|p_j - p|) over the same points, added in the same order.
+  template <class W>
+  double SumNear(const Eigen::Vector3d& p, double r, const W& w) const {
+    const double r2 = r * r;
+    double sum = 0.0;
+    VisitRuns(p, r, [&](int64_t m, int64_t end) {
+      double s = sum;  // in a register through the run: the same additions in the same order
+      for (; m < end; ++m) {
+        const double d2 = (pts_[m] - p).squaredNorm();
+        if (d2 < r2) s += w(std::sqrt(d2));
+      }
+      sum = s;
+    });
+    return sum;
   }
 
  private:
+  /// g(m, end) for each run [m, end) of points (in key order) in the cells within reach
+  /// of p. Rows of cells, and cells at a row's ends, that lie wholly beyond r are skipped:
+  /// the points they hold fail the distance test anyway.
+  template <class G>
+  void VisitRuns(const Eigen::Vector3d& p, double r, G&& g) const {
+    if (pts_.empty()) return;
+    const Eigen::Vector3i c = Cell(p);
+    const int k = int(std::ceil(r / cell_));
+    // A cell is skipped only when it lies beyond r by this margin, far above the
+    // rounding of Cell() and of the distance test (1e-12 m at a 1 mm cell).
+    const double reach = r + 1e-9 * cell_, reach2 = reach * reach;
+    // Distance from v to the cell [i, i + 1) cell_ along one axis.
+    const auto gap = [&](double v, int i) { return std::max({0.0, i * cell_ - v, v - (i + 1) * cell_}); };
+    for (int z = std::max(c.z() - k, lo_.z()); z <= std::min(c.z() + k, hi_.z()); ++z) {
+      const double gz = gap(p.z(), z);
+      if (gz * gz > reach2) continue;
+      for (int y = std::max(c.y() - k, lo_.y()); y <= std::min(c.y() + k, hi_.y()); ++y) {
+        const double gy = gap(p.y(), y), g2 = gy * gy + gz * gz;
+        if (g2 > reach2) continue;
+        const double rx = std::sqrt(reach2 - g2);
+        const int x0 = std::max({c.x() - k, lo_.x(), int(std::floor((p.x() - rx) / cell_))});
+        const int x1 = std::min({c.x() + k, hi_.x(), int(std::floor((p.x() + rx) / cell_))});
+        if (x0 > x1) continue;
+        // The row's cells x0..x1 are one run of keys.
+        if (!start_.empty()) {
+          g(start_[CellIndex({x0, y, z})], start_[CellIndex({x1, y, z}) + 1]);
+        } else {
+          const int64_t m = std::lower_bound(keys_.begin(), keys_.end(), Key({x0, y, z})) - keys_.begin();
+          g(m, std::upper_bound(keys_.begin() + m, keys_.end(), Key({x1, y, z})) - keys_.begin());
+        }
+      }
+    }
+  }
+  // The cell table is made where the points' box has at most this many cells per point,
+  // plus this many (a few MB at most beyond the points' own share).
+  static constexpr int kDenseCellsPerPoint = 64;
+  static constexpr int kDenseCellsAlways = 1 << 18;
   Eigen::Vector3i Cell(const Eigen::Vector3d& p) const {
     return {int(std::floor(p.x() / cell_)), int(std::floor(p.y() / cell_)), int(std::floor(p.z() / cell_))};
   }
@@ -74,9 +151,16 @@ class PointGrid {
     auto u = [](int v) { return uint64_t(uint32_t(v + (1 << 20))) & 0x1FFFFF; };  // 21 bits each
     return (u(c.z()) << 42) | (u(c.y()) << 21) | u(c.x());
   }
-  const std::vector<Eigen::Vector3d>& pts_;
+  int64_t CellIndex(const Eigen::Vector3i& q) const {
+    return (int64_t(q.z() - lo_.z()) * ny_ + (q.y() - lo_.y())) * nx_ + (q.x() - lo_.x());
+  }
   double cell_;
-  std::vector<std::pair<uint64_t, int64_t>> keyed_;
+  std::vector<uint64_t> keys_;            // per point in key order: its cell's key
+  std::vector<int64_t> idx_;              // its index in the caller's points
+  std::vector<Eigen::Vector3d> pts_;      // its position
+  Eigen::Vector3i lo_ = Eigen::Vector3i::Zero(), hi_ = Eigen::Vector3i::Zero();  // the points' cells' box
+  int64_t nx_ = 0, ny_ = 0;
+  std::vector<int64_t> start_;            // per cell of the box, then the end: its first point (empty: none made)
 };
 
 /// Moves p_B onto the body's surface along the baked normal; returns that normal.
@@ -90,11 +174,17 @@ Eigen::Vector3d Project(const FluidModel& fluid, int body, Eigen::Vector3d& p_B)
   return n_B;
 }
 
+/// fn(i0, i1) over [0, n): on the fluid's workers in StepFilm (parallel_for.h), in one
+/// piece where there are none.
+using ForRange = std::function<void(int64_t n, const std::function<void(int64_t, int64_t)>& fn)>;
+void InOnePiece(int64_t n, const std::function<void(int64_t, int64_t)>& fn) { fn(0, n); }
+
 /// The film's thickness at each parcel: the parcels' areal density, each read with the
 /// support its spacing asks for: `passes` fixed-point passes from `guess` (the last
 /// thickness; missing or <= 0: none).
 std::vector<double> Thickness(const WallFilmModel& film, const std::vector<Eigen::Vector3d>& p_B,
-                              const std::vector<double>& guess, int passes = 1) {
+                              const std::vector<double>& guess, const ForRange& for_range,
+                              int passes = 1) {
   const WallFilmParams& P = film.params();
   const double v = film.parcel_volume_m3();
   const auto support = [&](double h) {
@@ -106,12 +196,12 @@ std::vector<double> Thickness(const WallFilmModel& film, const std::vector<Eigen
   const PointGrid grid(p_B, P.kernel_radius_m);
   for (int pass = 0; pass < passes; ++pass) {
     std::vector<double> next(p_B.size(), 0.0);
-    for (size_t i = 0; i < p_B.size(); ++i) {
-      const double R = support(h[i]);
-      double sum = 0.0;
-      grid.ForNear(p_B[i], R, [&](int64_t, double d2) { sum += Wendland2D(std::sqrt(d2), R); });
-      next[i] = v * sum;
-    }
+    for_range(int64_t(p_B.size()), [&](int64_t i0, int64_t i1) {
+      for (int64_t i = i0; i < i1; ++i) {
+        const double R = support(h[i]);
+        next[i] = v * grid.SumNear(p_B[i], R, Wendland2D(R));
+      }
+    });
     h.swap(next);
   }
   return h;
@@ -165,7 +255,7 @@ void SeedFilm(const WallFilmModel& film, const FluidModel& fluid, WallFilmState&
         ++s.seeded_parcels;
       }
   s.thickness_m.resize(s.p_B.size(), thickness_m);
-  s.thickness_m = Thickness(film, s.p_B, s.thickness_m, kSeedSupportPasses);
+  s.thickness_m = Thickness(film, s.p_B, s.thickness_m, InOnePiece, kSeedSupportPasses);
 }
 
 FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, WallFilmState& s,
@@ -184,6 +274,10 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
   const Eigen::Vector3d g_W = in.gravity_scale * Eigen::Vector3d(g[0], g[1], g[2]);
   const Eigen::Vector3d g_B = X_B_W.linear() * g_W;
   FilmStepResult res;
+  // Loops whose iterations write only their own entries run on the fluid's workers.
+  const ForRange parallel = [&](int64_t count, const std::function<void(int64_t, int64_t)>& fn) {
+    detail::ParallelFor(fluid, liquid, count, fn);
+  };
 
   // 1. Pool particles (more than strand_max_neighbours neighbours) are what a parcel
   // merges into; stranded ones (fewer, within a spacing of the wall, not beside a capsule,
@@ -208,11 +302,8 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
   // A droplet joins the film only where the film stays well under max_thickness_m with it:
   // a particle the film has just made of a puddle would otherwise spread back into it.
   const PointGrid film_grid(s.p_B, R);
-  const auto film_at = [&](const Eigen::Vector3d& p_B) {
-    double sum = 0.0;
-    film_grid.ForNear(p_B, R, [&](int64_t, double d2) { sum += Wendland2D(std::sqrt(d2), R); });
-    return v * sum;
-  };
+  const Wendland2D film_kernel(R);
+  const auto film_at = [&](const Eigen::Vector3d& p_B) { return v * film_grid.SumNear(p_B, R, film_kernel); };
   // Liquid beside a capsule (the tube) is no stranded droplet: the tube takes its
   // neighbours' place, and the sink at its tip is there to draw it.
   const auto near_capsule = [&](const Eigen::Vector3d& q_W) {
@@ -220,10 +311,20 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
       if (CapsuleDistance(c, q_W) < h) return true;
     return false;
   };
+  // The wall's layer and its pool counts first, on the workers (each particle writes only
+  // its own entries); then the stranded ones in order.
+  std::vector<char> on_wall(n, 0);
+  parallel(n, [&](int64_t i0, int64_t i1) {
+    for (int64_t i = i0; i < i1; ++i) {
+      if (!liquid.mass_fraction.empty() && liquid.mass_fraction[i] < 1.0) continue;  // a sink's
+      if (fluid.BodyDistance(body, X_B_W * p_W[i]) >= sp) continue;
+      on_wall[i] = 1;
+      is_pool(i);
+    }
+  });
   for (int64_t i = 0; i < n; ++i) {
-    if (!liquid.mass_fraction.empty() && liquid.mass_fraction[i] < 1.0) continue;  // a sink's
+    if (!on_wall[i] || is_pool(i)) continue;
     const Eigen::Vector3d p_B = X_B_W * p_W[i];
-    if (fluid.BodyDistance(body, p_B) >= sp || is_pool(i)) continue;
     if (!near_capsule(p_W[i]) && film_at(p_B) + P.deposit_thickness_m <= kAbsorbHysteresis * P.max_thickness_m) {
       stranded[i] = 1;
       foot_B.push_back(p_B);
@@ -249,9 +350,11 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
   double t = 0.0;
   std::vector<Eigen::Vector3d> u_B(s.p_B.size()), n_B(s.p_B.size());
   // The wall's normal at each parcel; after a move, the one its projection ends on.
-  for (size_t i = 0; i < s.p_B.size(); ++i) fluid.BodyDistance(body, s.p_B[i], &n_B[i]);
+  parallel(s.parcels(), [&](int64_t i0, int64_t i1) {
+    for (int64_t i = i0; i < i1; ++i) fluid.BodyDistance(body, s.p_B[i], &n_B[i]);
+  });
   while (t < in.dt_s * (1.0 - 1e-12) && !s.p_B.empty()) {
-    s.thickness_m = Thickness(film, s.p_B, s.thickness_m);
+    s.thickness_m = Thickness(film, s.p_B, s.thickness_m, parallel);
     const std::vector<double>& th = s.thickness_m;
     double umax = 0.0;
     for (size_t i = 0; i < s.p_B.size(); ++i) {
@@ -263,10 +366,12 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
     const double remain = in.dt_s - t;
     const double pieces = std::max(1.0, std::ceil(remain * umax / (kMaxMoveOfKernel * R) - 1e-9));
     const double dt = remain / pieces;
-    for (size_t i = 0; i < s.p_B.size(); ++i) {
-      s.p_B[i] += dt * u_B[i];
-      n_B[i] = Project(fluid, body, s.p_B[i]);
-    }
+    parallel(s.parcels(), [&](int64_t i0, int64_t i1) {
+      for (int64_t i = i0; i < i1; ++i) {
+        s.p_B[i] += dt * u_B[i];
+        n_B[i] = Project(fluid, body, s.p_B[i]);
+      }
+    });
     res.max_speed_m_per_s = std::max(res.max_speed_m_per_s, umax);
     t += dt;
     ++res.substeps;
@@ -327,15 +432,20 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
       if (!gone[i] && th[i] > P.max_thickness_m) thick.push_back({-th[i], int64_t(i)});
     std::sort(thick.begin(), thick.end());
     const PointGrid parcels(s.p_B, R);
+    std::vector<std::pair<double, int64_t>> group;
+    // The room first: a puddle with no room for its particle (in a corner, against the
+    // tube) stays and is tried again every step, so its group is gathered only when the
+    // particle can go (the room does not depend on the group).
     for (const auto& [neg_h, i] : thick) {
       if (gone[i]) continue;
-      std::vector<std::pair<double, int64_t>> group;
-      parcels.ForNear(s.p_B[i], R, [&](int64_t j, double d2) { if (!gone[j]) group.push_back({d2, j}); });
-      if (int64_t(group.size()) < M) continue;
-      std::sort(group.begin(), group.end());
       Eigen::Vector3d f_B = s.p_B[i];
       const Eigen::Vector3d c_W = X_W_B * f_B + 0.5 * sp * (X_W_B.linear() * Project(fluid, body, f_B));
       if (!free_at(c_W)) continue;
+      group.clear();
+      parcels.ForNear(s.p_B[i], R, [&](int64_t j, double d2) { if (!gone[j]) group.push_back({d2, j}); });
+      if (int64_t(group.size()) < M) continue;
+      // The M nearest (distinct indices: a strict order, so the same M as a full sort).
+      std::partial_sort(group.begin(), group.begin() + M, group.end());
       for (int k = 0; k < M; ++k) gone[group[k].second] = 1;
       add_W.push_back(c_W);
     }

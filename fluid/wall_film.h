@@ -20,7 +20,8 @@
 // - a sink whose capture zone touches the film draws parcels, within its flow cap less
 //   what it took as particles in the step.
 // Accounting is exact in parcels (FilmAccount): a particle is parcels_per_particle parcels.
-// Single-threaded and in a fixed order: bit-identical for any fluid thread count.
+// Its per-parcel and per-particle loops run on the fluid's workers in fixed chunks (each
+// writes its own entries), the rest in a fixed order: bit-identical for any thread count.
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -3,7 +3,7 @@
 // solution; a stranded particle spreads into the film and parcels that reach the pool
 // come back as particles, with the account exact in parcels every step; a sink draws
 // the film within its flow cap; a posed body carries its film; bit-identical for any
-// thread count.
+// thread count; a particle far away changes nothing.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -221,8 +221,9 @@ TEST(WallFilm, DrainsIntoThePoolWhichTakesItBackAsParticles) {
   for (int64_t i = 0; i < liquid.size(); ++i) ASSERT_GT(w.box.box(liquid.position(i)), 0.0);
 }
 
-// The film steps in one thread in a fixed order, so with the fluid it stays bit-identical
-// whatever the fluid's thread count.
+// The film's loops run on the fluid's workers in fixed chunks, each writing its own
+// entries, and the rest in a fixed order: with the fluid it stays bit-identical whatever
+// the fluid's thread count.
 TEST(WallFilm, BitIdenticalForAnyThreadCount) {
   PoolScene a = MakePoolScene(1), b = MakePoolScene(2);
   StepInputs in;
@@ -237,6 +238,33 @@ TEST(WallFilm, BitIdenticalForAnyThreadCount) {
   ASSERT_EQ(a.state.parcels(), b.state.parcels());
   EXPECT_GT(a.state.returned_particles, 0);
   for (int64_t i = 0; i < a.state.parcels(); ++i) ASSERT_EQ(a.state.p_B[i], b.state.p_B[i]) << i;
+  EXPECT_EQ(a.state.thickness_m, b.state.thickness_m);
+}
+
+// The film's neighbour queries keep a table of every cell in their points' box, unless
+// the box is mostly empty (a particle far from the rest), where they search the sorted
+// cells instead. Both visit the same points in the same order: one particle 0.3 m off
+// along each axis (out of everything's reach; its box has 2.7e7 cells of 1 mm against
+// the table's limit of about 3.5e5 here) leaves every step's film and liquid as they were.
+TEST(WallFilm, AFarParticleChangesNothing) {
+  PoolScene a = MakePoolScene(), b = MakePoolScene();
+  ExchangeParticles(b.box.state, {}, {Eigen::Vector3d(0.3, 0.3, 0.3)});
+  FilmStepInputs fin;
+  for (int k = 0; k < 50; ++k) {  // film steps alone: the film reaches the pool at ~0.1 s
+    StepFilm(*a.film, *a.box.model, a.state, a.box.state, fin);
+    StepFilm(*b.film, *b.box.model, b.state, b.box.state, fin);
+  }
+  EXPECT_GT(a.state.returned_particles, 0);
+  EXPECT_EQ(a.state.absorbed_particles, b.state.absorbed_particles);
+  EXPECT_EQ(a.state.returned_particles, b.state.returned_particles);
+  EXPECT_EQ(a.state.p_B, b.state.p_B);
+  EXPECT_EQ(a.state.thickness_m, b.state.thickness_m);
+  // b's liquid is a's with the far one among it (returned particles come after it).
+  std::vector<Eigen::Vector3d> rest;
+  for (int64_t i = 0; i < b.box.state.size(); ++i)
+    if (b.box.state.position(i).z() < 0.2) rest.push_back(b.box.state.position(i));
+  ASSERT_EQ(int64_t(rest.size()), a.box.state.size());
+  for (int64_t i = 0; i < a.box.state.size(); ++i) ASSERT_EQ(a.box.state.position(i), rest[i]) << i;
 }
 
 TEST(WallFilm, AStrandedParticleSpreadsIntoTheFilmAndAPoolStays) {
