@@ -128,13 +128,17 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
                    {"controller_state", c.controller_state}});
   j["collisions"] = col;
   json tl = json::array();
-  for (const auto& s : r.timeline)
-    tl.push_back({{"t_s", s.t_s},
-                  {"state", s.state},
-                  {"removed_fraction", s.removed_fraction},
-                  {"p_W_tip_m", {s.p_W_tip_m[0], s.p_W_tip_m[1], s.p_W_tip_m[2]}},
-                  {"min_clearance_m", s.min_clearance_m},
-                  {"decision", s.decision}});
+  for (const auto& s : r.timeline) {
+    json e = {{"t_s", s.t_s},
+              {"state", s.state},
+              {"removed_fraction", s.removed_fraction},
+              {"p_W_tip_m", {s.p_W_tip_m[0], s.p_W_tip_m[1], s.p_W_tip_m[2]}},
+              {"min_clearance_m", s.min_clearance_m},
+              {"decision", s.decision}};
+    if (s.liquid_px >= 0) e["liquid_px"] = s.liquid_px;  // not recorded: left out, as read
+    if (s.liquid_px_around_tip >= 0) e["liquid_px_around_tip"] = s.liquid_px_around_tip;
+    tl.push_back(std::move(e));
+  }
   j["timeline"] = tl;
   j["wall_s"] = wall_s;
   return j.dump(1) + "\n";
@@ -201,6 +205,8 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
                                             : p.at(k).get<double>();
       s2.min_clearance_m = Num(t, "min_clearance_m");
       s2.decision = t.value("decision", std::string());  // records before it have none
+      s2.liquid_px = t.value("liquid_px", -1);         // nor these
+      s2.liquid_px_around_tip = t.value("liquid_px_around_tip", -1);
       r.timeline.push_back(s2);
     }
     out.wall_s = Num(j, "wall_s");

@@ -147,12 +147,14 @@ std::string CollisionsCsv(const std::vector<StoredRecord>& records) {
 
 std::string TimelineCsv(const TrialRecord& r) {
   std::ostringstream o;
-  o << "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm,decision\n";
+  o << "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm,liquid_px,"
+       "liquid_px_around_tip,decision\n";
+  const auto count = [](int px) { return px >= 0 ? std::to_string(px) : std::string(); };  // empty: not recorded
   for (const auto& s : r.timeline)
     o << Fmt(s.t_s) << ',' << Csv(s.state) << ',' << Fmt(s.removed_fraction * 100.0) << ','
       << Fmt(s.p_W_tip_m[0] * kMmPerM) << ',' << Fmt(s.p_W_tip_m[1] * kMmPerM) << ','
       << Fmt(s.p_W_tip_m[2] * kMmPerM) << ',' << Fmt(s.min_clearance_m * kMmPerM) << ','
-      << Csv(s.decision) << '\n';
+      << count(s.liquid_px) << ',' << count(s.liquid_px_around_tip) << ',' << Csv(s.decision) << '\n';
   return o.str();
 }
 

@@ -184,6 +184,8 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
     }
     pending->sample.state = state;
     pending->sample.decision = d.reason;
+    pending->sample.liquid_px = d.detections.liquid_px;
+    pending->sample.liquid_px_around_tip = d.detections.liquid_px_around_tip;
     rec.timeline.push_back(pending->sample);
     for (const StepCount& c : pending->steps) count_step(c);
     pending.reset();

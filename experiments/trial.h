@@ -37,6 +37,10 @@ struct TimelineSample {
   double removed_fraction = 0.0;
   double p_W_tip_m[3] = {0.0, 0.0, 0.0};
   double min_clearance_m = 0.0;  ///< tube-phantom clearance (<0 when penetrating)
+  /// What the controller saw in the frame: the liquid's pixels (given-up places included)
+  /// and those in the window around the tip. -1: not recorded (records before them).
+  int liquid_px = -1;
+  int liquid_px_around_tip = -1;
   std::string decision;          ///< the controller's reason for this frame's command
 };
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Closed-loop trials through the real `ctcr-suction` program.
 
-usage: test_closed_loop.py removal RUNNER PLAN OUT   -- removed % >= 95
+usage: test_closed_loop.py removal RUNNER PLAN OUT   -- removed % >= 95, the timeline's
+         liquid pixels from the pool at the start to a tenth at most at the end
        test_closed_loop.py determinism RUNNER PLAN OUT -- records identical
          across two runs and across --jobs 1 / --jobs 2 (wall-clock fields aside)
 """
@@ -44,6 +45,15 @@ def main():
             if r["status"] == "failed" or r["removed_percent"] < MIN_REMOVED_PERCENT:
                 sys.exit(f"FAIL: {name} removed {r['removed_percent']:.2f}% "
                          f"(need {MIN_REMOVED_PERCENT}%), status {r['status']}")
+            # The timeline records what the controller saw: the pool from home at the
+            # start, far fewer liquid pixels at the end, the tip's window within the frame.
+            tl = r["timeline"]
+            px = [s["liquid_px"] for s in tl]
+            if any(s["liquid_px_around_tip"] < 0 or s["liquid_px_around_tip"] > s["liquid_px"]
+                   for s in tl):
+                sys.exit(f"FAIL: {name}: a pixel count is negative or the tip's window exceeds the frame's")
+            if not px[0] > 0 or not px[-1] < px[0] // 10:
+                sys.exit(f"FAIL: {name}: liquid pixels {px[0]} at the start, {px[-1]} at the end")
     elif mode == "determinism":
         a = run(runner, plan, out / "a", 1)
         b = run(runner, plan, out / "b", 1)

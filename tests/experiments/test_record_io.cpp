@@ -23,6 +23,8 @@ TrialRecord Sample() {
   r.reason = "quote \" and, comma\nnewline";
   r.timeline.back().min_clearance_m = std::nan("");  // no clearance measured
   r.timeline.back().decision = "re-planned (liquid moved 2.0 mm); moving, \"quoted\"";
+  r.timeline.back().liquid_px = 4321;
+  r.timeline.back().liquid_px_around_tip = 0;
   return r;
 }
 
@@ -38,6 +40,9 @@ TEST(RecordIo, RoundTripIsExactIncludingNaN) {
   EXPECT_TRUE(std::isnan(back.record.timeline.back().min_clearance_m));
   EXPECT_EQ(back.record.reason, r.reason);
   EXPECT_EQ(back.record.timeline.back().decision, r.timeline.back().decision);
+  EXPECT_EQ(back.record.timeline.back().liquid_px, 4321);
+  EXPECT_EQ(back.record.timeline.back().liquid_px_around_tip, 0);
+  EXPECT_EQ(back.record.timeline.front().liquid_px, -1);  // the fake trial records none
   EXPECT_EQ(back.wall_s, 1.25);
   ASSERT_EQ(back.record.state_work.size(), r.state_work.size());
   EXPECT_EQ(back.record.state_work.at("Suction Liquid").fluid_substeps,
@@ -73,15 +78,21 @@ TEST(RecordIo, RecordsWithoutStateWorkStillLoad) {
   EXPECT_EQ(back.record.actions, r.actions);
 }
 
-TEST(RecordIo, RecordsWithoutDecisionsStillLoad) {
-  // Timelines written before the decision column existed.
+TEST(RecordIo, RecordsWithoutDecisionsOrPixelCountsStillLoad) {
+  // Timelines written before the decision and pixel-count columns existed.
   TrialRecord r = Sample();
   nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(TrialConfig{}), 1.25));
-  for (auto& sample : j.at("timeline")) sample.erase("decision");
+  for (auto& sample : j.at("timeline")) {
+    sample.erase("decision");
+    sample.erase("liquid_px");
+    sample.erase("liquid_px_around_tip");
+  }
   ASSERT_FALSE(j.at("timeline").back().contains("decision"));
   StoredRecord back = RecordFromJson(j.dump(1), "old.json");
   EXPECT_EQ(back.record.timeline.size(), r.timeline.size());
   EXPECT_EQ(back.record.timeline.back().decision, "");
+  EXPECT_EQ(back.record.timeline.back().liquid_px, -1);
+  EXPECT_EQ(back.record.timeline.back().liquid_px_around_tip, -1);
 }
 
 TEST(RecordIo, ConfigJsonHoldsEveryTrialConfigKey) {

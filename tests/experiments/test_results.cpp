@@ -88,11 +88,18 @@ TEST(Results, TimelineCsvSpeaksMmAndPercent) {
   s.p_W_tip_m[2] = -0.002;
   s.min_clearance_m = 0.0015;
   s.decision = "moving to the liquid, 2.1 mm to the approach point";  // a comma: quoted
+  s.liquid_px = 1234;
+  s.liquid_px_around_tip = 56;
+  r.timeline.push_back(s);
+  s.liquid_px = s.liquid_px_around_tip = -1;  // a record from before the counts
+  s.decision = "";
   r.timeline.push_back(s);
   EXPECT_EQ(TimelineCsv(r),
-            "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm,decision\n"
-            "0.2,Move to Liquid,50,1,0,-2,1.5,\"moving to the liquid, 2.1 mm to the approach "
-            "point\"\n");
+            "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm,liquid_px,"
+            "liquid_px_around_tip,decision\n"
+            "0.2,Move to Liquid,50,1,0,-2,1.5,1234,56,\"moving to the liquid, 2.1 mm to the approach "
+            "point\"\n"
+            "0.2,Move to Liquid,50,1,0,-2,1.5,,,\n");
 }
 
 }  // namespace
