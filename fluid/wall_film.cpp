@@ -88,7 +88,21 @@ class PointGrid {
         const double d2 = (pts_[m] - p).squaredNorm();
         if (d2 < r2) f(idx_[m], d2);
       }
+      return true;
     });
+  }
+  /// How many points j within r of p have pred(j), counted in the same order and no
+  /// further than limit + 1: whether there are more than limit is all a caller asks.
+  template <class P>
+  int CountNear(const Eigen::Vector3d& p, double r, int limit, P&& pred) const {
+    const double r2 = r * r;
+    int count = 0;
+    VisitRuns(p, r, [&](int64_t m, int64_t end) {
+      for (; m < end; ++m)
+        if ((pts_[m] - p).squaredNorm() < r2 && pred(idx_[m]) && ++count > limit) return false;
+      return true;
+    });
+    return count;
   }
   /// The sum of w(|p_j - p|) over the same points, added in the same order.
   template <class W>
@@ -102,14 +116,15 @@ class PointGrid {
         if (d2 < r2) s += w(std::sqrt(d2));
       }
       sum = s;
+      return true;
     });
     return sum;
   }
 
  private:
   /// g(m, end) for each run [m, end) of points (in key order) in the cells within reach
-  /// of p. Rows of cells, and cells at a row's ends, that lie wholly beyond r are skipped:
-  /// the points they hold fail the distance test anyway.
+  /// of p, until g returns false. Rows of cells, and cells at a row's ends, that lie
+  /// wholly beyond r are skipped: the points they hold fail the distance test anyway.
   template <class G>
   void VisitRuns(const Eigen::Vector3d& p, double r, G&& g) const {
     if (pts_.empty()) return;
@@ -131,12 +146,14 @@ class PointGrid {
         const int x1 = std::min({c.x() + k, hi_.x(), int(std::floor((p.x() + rx) / cell_))});
         if (x0 > x1) continue;
         // The row's cells x0..x1 are one run of keys.
+        bool go_on;
         if (!start_.empty()) {
-          g(start_[CellIndex({x0, y, z})], start_[CellIndex({x1, y, z}) + 1]);
+          go_on = g(start_[CellIndex({x0, y, z})], start_[CellIndex({x1, y, z}) + 1]);
         } else {
           const int64_t m = std::lower_bound(keys_.begin(), keys_.end(), Key({x0, y, z})) - keys_.begin();
-          g(m, std::upper_bound(keys_.begin() + m, keys_.end(), Key({x1, y, z})) - keys_.begin());
+          go_on = g(m, std::upper_bound(keys_.begin() + m, keys_.end(), Key({x1, y, z})) - keys_.begin());
         }
+        if (!go_on) return;
       }
     }
   }
@@ -291,10 +308,9 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
   std::vector<int8_t> pool_memo(n, -1);
   const auto is_pool = [&](int64_t i) {
     if (pool_memo[i] < 0) {
-      int count = 0;
-      if (liquid.mass_fraction.empty() || liquid.mass_fraction[i] >= 1.0)  // not a sink's
-        particles.ForNear(p_W[i], h, [&](int64_t j, double) { count += (j != i); });
-      pool_memo[i] = count > P.strand_max_neighbours;
+      const int most = P.strand_max_neighbours;
+      pool_memo[i] = (liquid.mass_fraction.empty() || liquid.mass_fraction[i] >= 1.0) &&  // not a sink's
+                     particles.CountNear(p_W[i], h, most, [&](int64_t j) { return j != i; }) > most;
     }
     return pool_memo[i] == 1;
   };
@@ -403,8 +419,8 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
   // the pool's edge: the first free place up the wall from the last to join.
   for (size_t i = 0; i < s.p_B.size(); ++i) {
     if (gone[i]) continue;
-    bool near = false;
-    particles.ForNear(X_W_B * s.p_B[i], kMergeSpacings * sp, [&](int64_t j, double) { near = near || (!stranded[j] && is_pool(j)); });
+    const bool near = particles.CountNear(X_W_B * s.p_B[i], kMergeSpacings * sp, 0,
+                                          [&](int64_t j) { return !stranded[j] && is_pool(j); }) > 0;
     if (!near) continue;
     gone[i] = 1;
     ++s.pending_parcels;
@@ -418,10 +434,10 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
     if (fluid.BodyDistance(body, X_B_W * c_W) < 0.5 * sp) return false;
     for (const Capsule& c : in.capsules)
       if (CapsuleDistance(c, c_W) < 0.5 * sp) return false;
-    bool free = true;
-    particles.ForNear(c_W, room, [&](int64_t j, double) { free = free && stranded[j]; });
-    for (const auto& a : add_W) free = free && (a - c_W).squaredNorm() >= room * room;
-    return free;
+    if (particles.CountNear(c_W, room, 0, [&](int64_t j) { return !stranded[j]; }) > 0) return false;
+    for (const auto& a : add_W)
+      if ((a - c_W).squaredNorm() < room * room) return false;
+    return true;
   };
   // A puddle: the thickest parcels first, each with its M - 1 nearest in the film.
   {
@@ -458,9 +474,9 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
       const Eigen::Vector3d c_W = X_W_B * f_B + 0.5 * sp * n_W + (0.5 * sp * k) * up_W;
       if (!free_at(c_W)) continue;
       // In the pool, not stranded beside it (it would spread back into the film).
-      int count = 0;
-      particles.ForNear(c_W, h, [&](int64_t j, double) { count += !stranded[j] && is_pool(j); });
-      if (count <= P.strand_max_neighbours) continue;
+      const int most = P.strand_max_neighbours;
+      if (particles.CountNear(c_W, h, most, [&](int64_t j) { return !stranded[j] && is_pool(j); }) <= most)
+        continue;
       add_W.push_back(c_W);
       s.pending_parcels -= M;
     }
