@@ -69,8 +69,7 @@ class PointGrid {
     }
     // Each cell's first point, in a table over the points' box (key order is the
     // table's order), where the box is not much emptier than the points are many: a
-    // row's run is then two lookups, not a binary search over all the points (which
-    // were most of a film step's thickness estimate).
+    // row's run is then two lookups, not a binary search over all the points.
     const Eigen::Array3i ext = (hi_ - lo_).array() + 1;
     const double cells = double(ext.x()) * ext.y() * ext.z();
     if (cells > double(kDenseCellsPerPoint) * n + kDenseCellsAlways) return;
