@@ -209,8 +209,8 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
       TrialConfig config = t.config;
       config.world.fluid.thread_count =
           std::min(config.world.fluid.thread_count, FluidThreadShare(n_threads));
-      bool frames_honoured = ApplyFrameOptions(
-          config, request.save_frames, FramesDir(request.out_dir, t.spec.trial_id));
+      bool frames_honoured = ApplyFrameOptions(config, request.save_frames,
+                                               FramesDir(request.out_dir, t.spec.trial_id));
       if (request.save_frames && !frames_honoured)
         display.Note("[" + t.spec.trial_id + "] --frames: TrialConfig has no save_frames yet");
       display.Start(t.spec.trial_id);

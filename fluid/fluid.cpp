@@ -367,6 +367,18 @@ struct Workspace {
   std::vector<double> partial;  // per-chunk reduction slots
 };
 
+/// The state's workspace, made on first use, with a pool of `threads` workers (remade
+/// when the count changes): shared by the solver and detail::ParallelFor.
+static Workspace& WorkspaceWithPool(FluidState& s, int threads) {
+  if (!s.work.ptr) s.work.ptr = std::make_unique<Workspace>();
+  Workspace& w = *s.work.ptr;
+  if (!w.pool || w.threads != threads) {
+    w.pool = std::make_unique<ThreadPool>(threads);
+    w.threads = threads;
+  }
+  return w;
+}
+
 WorkspaceHandle::WorkspaceHandle() = default;
 WorkspaceHandle::~WorkspaceHandle() = default;
 WorkspaceHandle::WorkspaceHandle(const WorkspaceHandle&) {}
@@ -528,12 +540,7 @@ class Solver {
  public:
   Solver(const FluidModel& m, FluidState& s, const StepInputs& in)
       : m_(m), p_(m.params()), s_(s), in_(in), k_(m.h_) {
-    if (!s_.work.ptr) s_.work.ptr = std::make_unique<Workspace>();
-    w_ = s_.work.ptr.get();
-    if (!w_->pool || w_->threads != p_.thread_count) {
-      w_->pool = std::make_unique<detail::ThreadPool>(p_.thread_count);
-      w_->threads = p_.thread_count;
-    }
+    w_ = &detail::WorkspaceWithPool(s_, p_.thread_count);
     rho0_ = p_.rest_density_kg_per_m3;
     wall_c_ = p_.wall_pressure_factor;
     mass_ = m.mass_kg_;
@@ -1855,13 +1862,7 @@ namespace detail {
 void ParallelFor(const FluidModel& model, FluidState& state, int64_t n,
                  const std::function<void(int64_t, int64_t)>& fn) {
   if (n <= 0) return;
-  if (!state.work.ptr) state.work.ptr = std::make_unique<Workspace>();
-  Workspace& w = *state.work.ptr;
-  const int threads = model.params().thread_count;
-  if (!w.pool || w.threads != threads) {
-    w.pool = std::make_unique<ThreadPool>(threads);
-    w.threads = threads;
-  }
+  Workspace& w = WorkspaceWithPool(state, model.params().thread_count);
   w.pool->Run((n + kChunk - 1) / kChunk, [&](int64_t c) { fn(c * kChunk, std::min(n, (c + 1) * kChunk)); });
 }
 }  // namespace detail

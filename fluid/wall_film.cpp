@@ -51,31 +51,36 @@ class PointGrid {
  public:
   PointGrid(const std::vector<Eigen::Vector3d>& pts, double cell) : cell_(cell) {
     const int64_t n = int64_t(pts.size());
+    if (n == 0) return;
+    std::vector<Eigen::Vector3i> cell_of(n);
     std::vector<std::pair<uint64_t, int64_t>> keyed(n);
-    for (int64_t i = 0; i < n; ++i) keyed[i] = {Key(Cell(pts[i])), i};
+    lo_ = hi_ = Cell(pts[0]);
+    for (int64_t i = 0; i < n; ++i) {
+      cell_of[i] = Cell(pts[i]);
+      keyed[i] = {Key(cell_of[i]), i};
+      lo_ = lo_.cwiseMin(cell_of[i]);
+      hi_ = hi_.cwiseMax(cell_of[i]);
+    }
     std::sort(keyed.begin(), keyed.end());
     // The points in key order: a scan reads them as one stream.
-    keys_.resize(n); idx_.resize(n); pts_.resize(n);
+    idx_.resize(n); pts_.resize(n);
     for (int64_t m = 0; m < n; ++m) {
-      keys_[m] = keyed[m].first;
       idx_[m] = keyed[m].second;
       pts_[m] = pts[idx_[m]];
-    }
-    if (n == 0) return;
-    lo_ = hi_ = Cell(pts_[0]);
-    for (const Eigen::Vector3d& q : pts_) {
-      lo_ = lo_.cwiseMin(Cell(q));
-      hi_ = hi_.cwiseMax(Cell(q));
     }
     // Each cell's first point, in a table over the points' box (key order is the
     // table's order), where the box is not much emptier than the points are many: a
     // row's run is then two lookups, not a binary search over all the points.
     const Eigen::Array3i ext = (hi_ - lo_).array() + 1;
     const double cells = double(ext.x()) * ext.y() * ext.z();
-    if (cells > double(kDenseCellsPerPoint) * n + kDenseCellsAlways) return;
+    if (cells > double(kDenseCellsPerPoint) * n + kDenseCellsAlways) {
+      keys_.resize(n);
+      for (int64_t m = 0; m < n; ++m) keys_[m] = keyed[m].first;
+      return;
+    }
     nx_ = ext.x(); ny_ = ext.y();
     start_.assign(int64_t(cells) + 1, 0);
-    for (const Eigen::Vector3d& q : pts_) ++start_[CellIndex(Cell(q)) + 1];
+    for (const Eigen::Vector3i& q : cell_of) ++start_[CellIndex(q) + 1];
     for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
   }
   /// f(j, r2) for every point j with |p_j - p|^2 < r^2, cell by cell in a fixed order.
@@ -171,7 +176,7 @@ class PointGrid {
     return (int64_t(q.z() - lo_.z()) * ny_ + (q.y() - lo_.y())) * nx_ + (q.x() - lo_.x());
   }
   double cell_;
-  std::vector<uint64_t> keys_;            // per point in key order: its cell's key
+  std::vector<uint64_t> keys_;            // per point in key order: its cell's key (no table only)
   std::vector<int64_t> idx_;              // its index in the caller's points
   std::vector<Eigen::Vector3d> pts_;      // its position
   Eigen::Vector3i lo_ = Eigen::Vector3i::Zero(), hi_ = Eigen::Vector3i::Zero();  // the points' cells' box
