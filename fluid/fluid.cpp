@@ -559,10 +559,15 @@ class Solver {
   template <class F>
   void For(F&& f) {  // f(i0, i1, chunk)
     const int64_t n = N();
-    w_->pool->Run(Chunks(), [&](int64_t c) {
+    const auto chunk = [&](int64_t c) {
       const int64_t i0 = c * kChunk, i1 = std::min(n, i0 + kChunk);
       f(i0, i1, c);
-    });
+    };
+    if (n < p_.min_particles_for_threads) {
+      for (int64_t c = 0; c < Chunks(); ++c) chunk(c);  // the same chunks: the same results
+    } else {
+      w_->pool->Run(Chunks(), chunk);
+    }
   }
   // The slices of the work chunk [i0, i1): f(slice, rows), rows = its real lanes.
   template <class F>

@@ -32,6 +32,11 @@ struct FluidParams {
   int max_solver_iterations = 50;           // per pressure / divergence solve
   int min_solver_iterations = 1;            // 2 ran 11% more iterations for the same density errors (README)
   int thread_count = 2;                     // worker threads (results do not depend on it)
+  // A sub-step over fewer particles runs on the calling thread alone: there, handing each
+  // of its ~70 loops to the workers costs more than their share of the work. A 1 mm Bowl
+  // trial (1,500 particles) spent 15% longer in its world steps on 2 threads than on 1;
+  // a 0.5 mm Two Spheres trial (4,000) 30% less (README). 0: always thread_count.
+  int min_particles_for_threads = 2048;
   std::array<double, 3> gravity_m_per_s2 = {0.0, 0.0, -9.81};  // m/s^2, world frame
   double blowup_speed_m_per_s = 50.0;       // m/s; a faster particle flags status blowup
   // Particles are kept >= factor * spacing off walls. 0.15 (was 0.25): the projection held
@@ -80,6 +85,8 @@ struct FluidParams {
     a("max_solver_iterations", max_solver_iterations, 1, 10000, "Iteration cap of each solve");
     a("min_solver_iterations", min_solver_iterations, 1, 100, "Iterations each solve runs at least");
     a("thread_count", thread_count, 1, 256, "Worker threads; results are bit-identical for any count");
+    a("min_particles_for_threads", min_particles_for_threads, 0, 1000000000,
+      "Sub-steps over fewer particles run on one thread (0 = always thread_count)");
     a("gravity_m_per_s2", gravity_m_per_s2, -1.0e3, 1.0e3, "Gravity in the world frame");
     a("blowup_speed_m_per_s", blowup_speed_m_per_s, 1.0e-3, 1.0e6, "Speed that flags a blow-up");
     a("wall_clearance_factor", wall_clearance_factor, 0.0, 1.0, "Minimum wall distance / spacing");

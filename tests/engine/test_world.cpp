@@ -271,6 +271,7 @@ TEST(World, BitIdenticalAcrossRunsAndThreadCounts) {
   auto run = [&](int threads) {
     WorldConfig c = CoarseConfig();
     c.fluid.thread_count = threads;
+    c.fluid.min_particles_for_threads = 0;  // 434 particles: on the workers all the same
     World w(c, scenario, 1);
     robot::Joints q = w.joints();
     q[0] += 0.3;

@@ -12,6 +12,7 @@ namespace {
 FluidState RunWithThreads(int threads) {
   FluidParams p = BloodParams();
   p.thread_count = threads;
+  p.min_particles_for_threads = 0;  // 512 particles: on the workers all the same
   auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(8e-3, 4e-3, 6e-3), Eigen::Vector3d(4e-3, 4e-3, 4e-3));
   StepInputs in;
   in.dt_s = 0.004;

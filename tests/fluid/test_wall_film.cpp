@@ -174,6 +174,7 @@ PoolScene MakePoolScene(int threads = FluidParams{}.thread_count) {
   PoolScene w;
   FluidParams p = BloodParams();
   p.thread_count = threads;
+  p.min_particles_for_threads = 0;  // 1,440 particles: on the workers all the same
   w.box = testing::MakeBoxScene(p, Eigen::Vector3d(10e-3, 6e-3, 12e-3),
                                 Eigen::Vector3d(10e-3, 6e-3, kPoolDepth));
   RelaxSeededState(*w.box.model, w.box.state);
