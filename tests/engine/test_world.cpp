@@ -202,7 +202,9 @@ TEST(World, BleedingAddsItsRateWhileOnAndTheAccountCountsIt) {
     ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
     const LiquidAccount a = w.liquid();
     ASSERT_EQ(a.initial_particles, a.present_particles + a.removed_particles);
-    if (w.time_s() > c.bleeding.stop_s + w.dt_s()) EXPECT_EQ(info.fluid.emitted_this_step, 0);
+    if (w.time_s() > c.bleeding.stop_s + w.dt_s()) {
+      EXPECT_EQ(info.fluid.emitted_this_step, 0);
+    }
   }
   const double expected = c.bleeding.rate_mL_per_s * 1e-6 * c.bleeding.stop_s / start.particle_volume_m3;
   const std::int64_t emitted = w.liquid().initial_particles - start.initial_particles;

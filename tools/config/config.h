@@ -301,9 +301,11 @@ class Describer {
 /// Every field of T with its default, range and description.
 template <class T>
 std::vector<FieldInfo> Describe() {
-  T t{};
+  // On the heap: a T{} on the stack made GCC 12 warn that its defaulted strings may be used
+  // uninitialized (a false positive of its inlined string destructors).
+  const auto t = std::make_unique<T>();
   Describer d;
-  t.Serialize(d);
+  t->Serialize(d);
   return d.rows();
 }
 
