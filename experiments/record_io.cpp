@@ -118,6 +118,7 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
          {"solver_iterations", v.solver_iterations},
          {"world_step_wall_s", v.world_step_wall_s}};
     if (v.fluid_particle_substeps) w["fluid_particle_substeps"] = *v.fluid_particle_substeps;
+    if (v.fluid_asleep_s > 0.0) w["fluid_asleep_s"] = v.fluid_asleep_s;  // only where it slept
   }
   json col = json::array();
   for (const auto& c : r.collisions)
@@ -184,6 +185,7 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
                 ? std::optional(v.at("fluid_particle_substeps").get<std::int64_t>())
                 : std::nullopt;
         w.world_step_wall_s = Num(v, "world_step_wall_s");
+        if (v.contains("fluid_asleep_s")) w.fluid_asleep_s = Num(v, "fluid_asleep_s");
       }
     for (const auto& c : j.at("collisions")) {
       CollisionEvent e;

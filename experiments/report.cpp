@@ -159,16 +159,24 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
       << Pad("state", w0) << Pad("simulated s", 14) << Pad("mean sub-step ms", 18)
       << Pad("iterations per sub-step", 25) << Pad("world-step wall s per simulated s", 35)
       << "world-step wall us per particle-step\n";
+    std::string asleep;  // where the fluid slept (FluidParams::sleep_speed_m_per_s)
     for (const auto& [state, sum] : by_state) {
       const double steps = double(sum.work.fluid_substeps);
       const double particle_steps = double(sum.work.fluid_particle_substeps.value_or(0));
+      const double stepped_s = sum.sim_s - sum.work.fluid_asleep_s;
+      if (sum.work.fluid_asleep_s > 0.0 && sum.sim_s > 0.0)
+        asleep += (asleep.empty() ? "" : ", ") + state + " " +
+                  F("%.0f%%", 100.0 * sum.work.fluid_asleep_s / sum.sim_s);
       o << Pad(state, w0) << Pad(F("%.1f", sum.sim_s), 14)
-        << Pad(steps > 0 ? F("%.3f", kMsPerS * sum.sim_s / steps) : "-", 18)
+        << Pad(steps > 0 ? F("%.3f", kMsPerS * stepped_s / steps) : "-", 18)
         << Pad(steps > 0 ? F("%.2f", sum.work.solver_iterations / steps) : "-", 25)
         << Pad(sum.sim_s > 0 ? F("%.2f", sum.work.world_step_wall_s / sum.sim_s) : "-", 35)
         << (particle_steps > 0 ? F("%.3f", kUsPerS * sum.counted_wall_s / particle_steps) : "-")
         << "\n";
     }
+    if (!asleep.empty())
+      o << "  the fluid was asleep (held still, no sub-steps) for " << asleep
+        << " of the simulated time; the mean sub-step is over the rest\n";
     if (without_work > 0)
       o << "  (" << without_work << " of " << records.size()
         << " records, written before these counts, are left out)\n";

@@ -237,6 +237,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
     const StepCount c{{.fluid_substeps = info.fluid.substeps,
                        .fluid_particle_substeps = info.fluid.particle_substeps,
                        .solver_iterations = info.fluid.solver_iterations,
+                       .fluid_asleep_s = info.fluid.asleep ? world.dt_s() : 0.0,
                        .world_step_wall_s = std::chrono::duration<double>(Clock::now() - s0).count()},
                       world.dt_s()};
     if (pending)

@@ -52,6 +52,7 @@ struct StateWork {
   /// Particles summed over sub-steps: the work. Empty in records written before the count.
   std::optional<std::int64_t> fluid_particle_substeps = 0;
   std::int64_t solver_iterations = 0;  ///< density + divergence, summed over sub-steps
+  double fluid_asleep_s = 0.0;         ///< simulated s the fluid was held still (asleep)
   double world_step_wall_s = 0.0;      ///< wall-clock time in World::Step (not deterministic)
 
   /// Adds another's counts; a particle count adds only where `o` has one.
@@ -60,6 +61,7 @@ struct StateWork {
     if (o.fluid_particle_substeps)
       fluid_particle_substeps = fluid_particle_substeps.value_or(0) + *o.fluid_particle_substeps;
     solver_iterations += o.solver_iterations;
+    fluid_asleep_s += o.fluid_asleep_s;
     world_step_wall_s += o.world_step_wall_s;
     return *this;
   }

@@ -1858,6 +1858,8 @@ void ExchangeParticles(FluidState& s, const std::vector<char>& remove,
   if (!remove.empty()) KeepUnflagged(cols, remove);
   for (const Eigen::Vector3d& p : add_W) AppendParticle(s, p, Eigen::Vector3d::Zero());
   if (s.size() != n || !add_W.empty()) {
+    s.asleep = false;  // the pool changed: it is stepped again
+    s.quiet_s = 0.0;
     s.density_kg_per_m3.clear();  // a diagnostic of the last sub-step; the next refills it
     if (s.work.ptr) s.work.ptr->body_lb.clear();  // moved particles: no distance bound yet
   }
@@ -1890,6 +1892,67 @@ void RelaxSeededState(const FluidModel& model, FluidState& state, int steps, dou
   state.has_prev = false;
 }
 
+namespace {
+// A sleeping pool wakes when a capsule or a sink's draw comes within this many support
+// radii of its box: it is stepped again before anything touches it.
+constexpr double kWakeSupports = 2.0;
+
+// Whether anything but gravity could move the pool this step: a capsule or a sink's
+// draw (2 capture radii) in reach of the particles' box, an emitting source, a body
+// that moved or moves, particles fading out, or no step before this one to compare with.
+bool Disturbed(const FluidModel& model, const FluidState& s, const StepInputs& in) {
+  if (in.gravity_scale != 1.0 || !s.has_prev || !s.mass_fraction.empty()) return true;
+  for (const Source& src : in.sources)
+    if (src.enabled) return true;
+  const int nb = model.body_count();
+  if (!in.bodies.empty()) {
+    if (int(s.prev_bodies.size()) != nb) return true;
+    for (int b = 0; b < nb; ++b) {
+      const BoundaryPose& now = in.bodies[b];
+      if (!now.v_W.isZero(0.0) || !now.w_W.isZero(0.0) ||
+          (now.X_W_body.matrix().array() != s.prev_bodies[b].X_W_body.matrix().array()).any())
+        return true;
+    }
+  }
+  if (s.size() == 0) return false;
+  Eigen::Vector3d lo = s.position(0), hi = lo;
+  for (int64_t i = 1; i < s.size(); ++i) {
+    const Eigen::Vector3d q = s.position(i);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  const double reach = kWakeSupports * model.support_radius_m();
+  // Whether the box [a, b] grown by r overlaps the particles' box.
+  const auto near = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) {
+    return ((a.array() - r) <= hi.array()).all() && ((b.array() + r) >= lo.array()).all();
+  };
+  for (const Capsule& c : in.capsules) {
+    const double r = c.radius_m + reach + c.v_W.norm() * in.dt_s;
+    if (near(c.a_W.cwiseMin(c.b_W), c.a_W.cwiseMax(c.b_W), r)) return true;
+  }
+  for (const Sink& k : in.sinks) {
+    const double r = 2.0 * k.capture_radius_m + reach;
+    if (k.enabled && near(k.position_W, k.position_W, r)) return true;
+  }
+  return false;
+}
+
+// A sleeping step: time passes, the poses are remembered, nothing moves.
+StepResult HoldStill(const FluidModel& model, FluidState& s, const StepInputs& in) {
+  StepResult r;
+  r.asleep = true;
+  r.particles = s.size();
+  r.removed_total = s.removed_count;
+  r.body_loads = s.asleep_loads;
+  r.body_loads.resize(model.body_count());
+  s.time_s += in.dt_s;
+  ++s.step_count;
+  s.prev_bodies = in.bodies.empty() ? std::vector<BoundaryPose>(model.body_count()) : in.bodies;
+  s.prev_capsules = in.capsules;
+  return r;
+}
+}  // namespace
+
 StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& inputs) {
   if (!(inputs.dt_s > 0.0))
     throw std::invalid_argument("StepInputs.dt_s must be > 0, got " + std::to_string(inputs.dt_s));
@@ -1897,8 +1960,27 @@ StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& in
     throw std::invalid_argument("StepInputs.bodies has " + std::to_string(inputs.bodies.size()) +
                                 " poses, the model has " + std::to_string(model.body_count()) +
                                 " bodies");
+  const FluidParams& p = model.params();
+  if (!(p.sleep_speed_m_per_s > 0.0)) {
+    Solver solver(model, state, inputs);
+    return solver.Run();
+  }
+  const bool disturbed = Disturbed(model, state, inputs);
+  if (state.asleep && !disturbed) return HoldStill(model, state, inputs);
+  state.asleep = false;
   Solver solver(model, state, inputs);
-  return solver.Run();
+  StepResult r = solver.Run();
+  const bool still = !disturbed && r.status == FluidStatus::kOk && r.removed_this_step == 0 &&
+                     r.emitted_this_step == 0 && r.max_speed_m_per_s < p.sleep_speed_m_per_s;
+  state.quiet_s = still ? state.quiet_s + inputs.dt_s : 0.0;
+  if (still && state.quiet_s >= p.sleep_after_s - 1e-12) {
+    state.asleep = true;
+    std::fill(state.vx.begin(), state.vx.end(), 0.0);
+    std::fill(state.vy.begin(), state.vy.end(), 0.0);
+    std::fill(state.vz.begin(), state.vz.end(), 0.0);
+    state.asleep_loads = r.body_loads;
+  }
+  return r;
 }
 
 }  // namespace ctcr::fluid

@@ -94,6 +94,12 @@ class FluidModel {
 enum class FluidStatus { kOk, kNaN, kBlowup };
 const char* ToString(FluidStatus s);
 
+/// Force and torque the liquid exerts on a rigid body, averaged over the world step.
+struct BodyLoad {
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();   // N
+  Eigen::Vector3d torque_W = Eigen::Vector3d::Zero();  // N m, about the body origin
+};
+
 /// Changing data. Positions and velocities are structure-of-arrays, world frame.
 struct FluidState {
   std::vector<double> x, y, z;     // m
@@ -118,6 +124,10 @@ struct FluidState {
   std::vector<BoundaryPose> prev_bodies;
   std::vector<Capsule> prev_capsules;
   bool has_prev = false;
+  // Sleep (FluidParams::sleep_speed_m_per_s): held still, and for how long it has been slow.
+  bool asleep = false;
+  double quiet_s = 0.0;                 // s
+  std::vector<BodyLoad> asleep_loads;   // the loads of the step it fell asleep in
   detail::WorkspaceHandle work;
 
   int64_t size() const { return static_cast<int64_t>(x.size()); }
@@ -140,12 +150,6 @@ struct StepInputs {
   double gravity_scale = 1.0;          // 0 while relaxing a seeded state
 };
 
-/// Force and torque the liquid exerts on a rigid body, averaged over the world step.
-struct BodyLoad {
-  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();   // N
-  Eigen::Vector3d torque_W = Eigen::Vector3d::Zero();  // N m, about the body origin
-};
-
 struct StepResult {
   FluidStatus status = FluidStatus::kOk;
   std::string message;
@@ -164,6 +168,7 @@ struct StepResult {
   int max_solver_iterations_hit = 0;   // sub-steps whose solve hit the cap
   std::vector<BodyLoad> body_loads;    // one per model body
   BodyLoad capsule_load;               // summed over all capsules
+  bool asleep = false;  // held still, no sub-steps (FluidParams::sleep_speed_m_per_s)
 };
 
 /// Removes the particles flagged in `remove` (size() entries, or empty: none) and appends
@@ -179,7 +184,8 @@ void RelaxSeededState(const FluidModel& model, FluidState& state, int steps = 20
                       double dt_s = 5.0e-4, const std::vector<BoundaryPose>& bodies = {});
 
 /// Advances the state by inputs.dt_s. Never throws on numerical trouble: a
-/// NaN or a blow-up stops sub-stepping and is reported in the result.
+/// NaN or a blow-up stops sub-stepping and is reported in the result. A sleeping
+/// state (FluidParams::sleep_speed_m_per_s) only advances its time.
 /// @throws std::invalid_argument if inputs.bodies has the wrong size or dt_s <= 0.
 StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& inputs);
 

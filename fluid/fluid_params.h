@@ -37,6 +37,13 @@ struct FluidParams {
   // trial (1,500 particles) spent 15% longer in its world steps on 2 threads than on 1;
   // a 0.5 mm Two Spheres trial (4,000) 30% less (README). 0: always thread_count.
   int min_particles_for_threads = 2048;
+  // Sleep, as Bullet deactivates a body: a pool whose fastest particle has stayed under
+  // this speed for sleep_after_s, with no capsule, sink or source in reach and its bodies
+  // at rest, is held still (velocities zero, no sub-steps) until one of them comes within
+  // two support radii of its box. A settled Bowl pool jitters at 3-9 mm/s (README).
+  // 0 = never (the reference tables' model).
+  double sleep_speed_m_per_s = 0.0;
+  double sleep_after_s = 0.1;
   std::array<double, 3> gravity_m_per_s2 = {0.0, 0.0, -9.81};  // m/s^2, world frame
   double blowup_speed_m_per_s = 50.0;       // m/s; a faster particle flags status blowup
   // Particles are kept >= factor * spacing off walls. 0.15 (was 0.25): the projection held
@@ -87,6 +94,10 @@ struct FluidParams {
     a("thread_count", thread_count, 1, 256, "Worker threads; results are bit-identical for any count");
     a("min_particles_for_threads", min_particles_for_threads, 0, 1000000000,
       "Sub-steps over fewer particles run on one thread (0 = always thread_count)");
+    a("sleep_speed_m_per_s", sleep_speed_m_per_s, 0.0, 1.0,
+      "A pool slower than this, with nothing in reach, is held still (0 = never)");
+    a("sleep_after_s", sleep_after_s, 0.0, 100.0,
+      "How long a pool stays that slow before it sleeps");
     a("gravity_m_per_s2", gravity_m_per_s2, -1.0e3, 1.0e3, "Gravity in the world frame");
     a("blowup_speed_m_per_s", blowup_speed_m_per_s, 1.0e-3, 1.0e6, "Speed that flags a blow-up");
     a("wall_clearance_factor", wall_clearance_factor, 0.0, 1.0, "Minimum wall distance / spacing");

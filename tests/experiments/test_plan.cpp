@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <set>
 
 #include "tests/experiments/test_support.h"
@@ -58,6 +59,29 @@ TEST(Plan, Table2IncludesAllFourScenarios) {
   EXPECT_EQ(scenarios, (std::set<std::string>{"bowl", "two_spheres", "terrain_flat",
                                               "terrain_curved"}));
   EXPECT_EQ(ExpandTrials(plans).size(), 4u * kPaperTrialsPerScenario);
+}
+
+TEST(Plan, EveryShippedPlanLoads) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(SourceDir() + "/experiments")) {
+    if (e.path().extension() != ".yaml") continue;
+    EXPECT_EQ(ErrorOf(e.path().string()), "") << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 13);  // the plans shipped when this test was written
+}
+
+TEST(Plan, SleepPlanIsTable2WithTheFluidsSleepOn) {
+  auto sleep = LoadPlanFile(Plan("table2_sleep.yaml"));
+  auto full = LoadPlanFile(Plan("table2.yaml"));
+  ASSERT_EQ(sleep.size(), full.size());
+  for (std::size_t i = 0; i < sleep.size(); ++i) {
+    EXPECT_EQ(sleep[i].scenario, full[i].scenario);
+    EXPECT_EQ(sleep[i].trial.world.fluid.sleep_speed_m_per_s, 0.02);
+    EXPECT_EQ(full[i].trial.world.fluid.sleep_speed_m_per_s, 0.0);  // off: the references' model
+    EXPECT_EQ(sleep[i].trial.sim_time_cap_s, full[i].trial.sim_time_cap_s);
+    EXPECT_EQ(sleep[i].trials.size(), full[i].trials.size());
+  }
 }
 
 TEST(Plan, QuickTable2OverridesEveryIncludedPlanAndKeepsTheRest) {

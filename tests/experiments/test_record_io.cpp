@@ -14,12 +14,19 @@
 namespace ctcr::experiments {
 namespace {
 
+// One default config, not a TrialConfig{} temporary per use: GCC 12 warned that the
+// temporaries' defaulted strings may be used uninitialized (a false positive).
+const TrialConfig& Defaults() {
+  static const TrialConfig c;
+  return c;
+}
+
 using testing::TempDir;
 using testing::WriteText;
 
 TrialRecord Sample() {
   TrialSpec spec{"bowl", "bowl", 2, 123456789012345ull, "bowl-p2-s123456789012345"};
-  TrialRecord r = testing::FakeTrial(TrialConfig{}, spec, nullptr);
+  TrialRecord r = testing::FakeTrial(Defaults(), spec, nullptr);
   r.reason = "quote \" and, comma\nnewline";
   r.timeline.back().min_clearance_m = std::nan("");  // no clearance measured
   r.timeline.back().decision = "re-planned (liquid moved 2.0 mm); moving, \"quoted\"";
@@ -30,7 +37,7 @@ TrialRecord Sample() {
 
 TEST(RecordIo, RoundTripIsExactIncludingNaN) {
   TrialRecord r = Sample();
-  std::string text = RecordToJson(r, ConfigToJson(TrialConfig{}), 1.25);
+  std::string text = RecordToJson(r, ConfigToJson(Defaults()), 1.25);
   StoredRecord back = RecordFromJson(text, "mem");
   EXPECT_EQ(RecordToJson(back.record, back.config_json, back.wall_s), text)
       << "write -> read -> write must reproduce the file byte for byte";
@@ -54,13 +61,13 @@ TEST(RecordIo, RoundTripIsExactIncludingNaN) {
 TEST(RecordIo, StateWorkWithoutParticleStepsStillLoads) {
   // Records written before the particle count: the other counts load, it reads empty.
   TrialRecord r = Sample();
-  nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(TrialConfig{}), 1.25));
+  nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(Defaults()), 1.25));
   for (auto& [state, work] : j.at("state_work").items()) work.erase("fluid_particle_substeps");
   StoredRecord back = RecordFromJson(j.dump(1), "old.json");
   ASSERT_EQ(back.record.state_work.size(), r.state_work.size());
   EXPECT_FALSE(back.record.state_work.at("Suction Liquid").fluid_particle_substeps.has_value());
   // Written back, it stays absent rather than becoming a count of 0.
-  EXPECT_FALSE(nlohmann::json::parse(RecordToJson(back.record, ConfigToJson(TrialConfig{}), 1.25))
+  EXPECT_FALSE(nlohmann::json::parse(RecordToJson(back.record, ConfigToJson(Defaults()), 1.25))
                    .at("state_work")
                    .at("Suction Liquid")
                    .contains("fluid_particle_substeps"));
@@ -68,10 +75,22 @@ TEST(RecordIo, StateWorkWithoutParticleStepsStillLoads) {
             r.state_work.at("Suction Liquid").solver_iterations);
 }
 
+TEST(RecordIo, FluidAsleepTimeRoundTripsAndIsWrittenOnlyWhereTheFluidSlept) {
+  TrialRecord r = Sample();
+  r.state_work["Homing"].fluid_asleep_s = 1.236;
+  const nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(Defaults()), 1.25));
+  EXPECT_EQ(j.at("state_work").at("Homing").at("fluid_asleep_s").get<double>(), 1.236);
+  // Where it never slept (every record of a plan without sleep) the key is absent.
+  EXPECT_FALSE(j.at("state_work").at("Suction Liquid").contains("fluid_asleep_s"));
+  const StoredRecord back = RecordFromJson(j.dump(1), "r.json");
+  EXPECT_EQ(back.record.state_work.at("Homing").fluid_asleep_s, 1.236);
+  EXPECT_EQ(back.record.state_work.at("Suction Liquid").fluid_asleep_s, 0.0);
+}
+
 TEST(RecordIo, RecordsWithoutStateWorkStillLoad) {
   // Records written before the per-state work existed.
   TrialRecord r = Sample();
-  nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(TrialConfig{}), 1.25));
+  nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(Defaults()), 1.25));
   j.erase("state_work");
   StoredRecord back = RecordFromJson(j.dump(1), "old.json");
   EXPECT_TRUE(back.record.state_work.empty());
@@ -81,7 +100,7 @@ TEST(RecordIo, RecordsWithoutStateWorkStillLoad) {
 TEST(RecordIo, RecordsWithoutDecisionsOrPixelCountsStillLoad) {
   // Timelines written before the decision and pixel-count columns existed.
   TrialRecord r = Sample();
-  nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(TrialConfig{}), 1.25));
+  nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(Defaults()), 1.25));
   for (auto& sample : j.at("timeline")) {
     sample.erase("decision");
     sample.erase("liquid_px");
@@ -100,7 +119,7 @@ TEST(RecordIo, ConfigJsonHoldsEveryTrialConfigKey) {
   c.sim_time_cap_s = 42.5;
   std::string j = ConfigToJson(c);
   EXPECT_NE(j.find("\"sim_time_cap_s\":42.5"), std::string::npos) << j;
-  EXPECT_NE(ConfigToJson(TrialConfig{}), j);
+  EXPECT_NE(ConfigToJson(Defaults()), j);
 }
 
 TEST(RecordIo, NotARecordIsRejectedNamingTheSource) {

@@ -74,6 +74,25 @@ TEST(Report, WorldStepsPerStateGiveMeanSubStepAndWallPerSimulatedSecond) {
             std::string::npos) << "no section for records without the counts";
 }
 
+TEST(Report, TheMeanSubStepLeavesOutTheTimeTheFluidSlept) {
+  StoredRecord a = Rec("bowl", 0, 99.0, 20.0);
+  a.record.state_durations_s["homing"] = 4.0;
+  a.record.state_work["homing"] = {.fluid_substeps = 1000,
+                                   .fluid_particle_substeps = 1'000'000,
+                                   .solver_iterations = 3000,
+                                   .fluid_asleep_s = 3.0,
+                                   .world_step_wall_s = 1.0};
+  const std::string t = FormatTable2({a});
+  // 4 s simulated, 3 s of it asleep: 1 s over 1000 sub-steps = 1 ms; 1 s / 4 s of wall.
+  EXPECT_NE(t.find("homing          4.0           1.000             3.00                     "
+                   "0.25                               1.000"),
+            std::string::npos) << t;
+  EXPECT_NE(t.find("the fluid was asleep (held still, no sub-steps) for homing 75% of the "
+                   "simulated time"),
+            std::string::npos) << t;
+  EXPECT_EQ(FormatTable2({Rec("bowl", 0, 99.0, 20.0)}).find("asleep"), std::string::npos);
+}
+
 TEST(Report, WallPerParticleStepLeavesOutRecordsWithoutTheCount) {
   // An old record's wall has no particle-steps beside it: dividing the summed wall by the
   // new records' count alone would overstate the cost.
