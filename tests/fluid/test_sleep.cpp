@@ -39,12 +39,17 @@ int StepUntilAsleep(testing::BoxScene& sc, const StepInputs& in) {
   return -1;
 }
 
+StepInputs WorldStep() {
+  StepInputs in;
+  in.dt_s = kDt;
+  return in;
+}
+
 double TopZ(const FluidState& s) { return *std::max_element(s.z.begin(), s.z.end()); }
 
 TEST(Sleep, AStillPoolSleepsAndThenOnlyItsTimeAdvances) {
   auto sc = MakePool(SleepyParams());
-  StepInputs in;
-  in.dt_s = kDt;
+  StepInputs in = WorldStep();
   const int steps = StepUntilAsleep(sc, in);
   ASSERT_GT(steps, 0) << "the pool never slept in " << kMaxStepsToSleep << " steps";
   // It slept no sooner than sleep_after_s of quiet steps.
@@ -72,8 +77,7 @@ TEST(Sleep, AStillPoolSleepsAndThenOnlyItsTimeAdvances) {
 
 TEST(Sleep, OffByDefault) {
   auto sc = MakePool(BloodParams());
-  StepInputs in;
-  in.dt_s = kDt;
+  StepInputs in = WorldStep();
   EXPECT_EQ(StepUntilAsleep(sc, in), -1);
 }
 
@@ -91,8 +95,7 @@ TEST(Sleep, ACapsuleComingDownWakesThePoolBeforeItTouches) {
     c.a_W = Eigen::Vector3d(3e-3, 3e-3, bottom + c.radius_m);
     c.b_W = c.a_W + Eigen::Vector3d(0.0, 0.0, 5e-3);
   };
-  StepInputs in;
-  in.dt_s = kDt;
+  StepInputs in = WorldStep();
   place(top + 4e-3);
   in.capsules = {c};
   ASSERT_GT(StepUntilAsleep(sc, in), 0);
@@ -122,8 +125,7 @@ TEST(Sleep, ACapsuleComingDownWakesThePoolBeforeItTouches) {
 
 TEST(Sleep, ASinkWhoseDrawReachesThePoolWakesIt) {
   auto sc = MakePool(SleepyParams());
-  StepInputs in;
-  in.dt_s = kDt;
+  StepInputs in = WorldStep();
   ASSERT_GT(StepUntilAsleep(sc, in), 0);
   Sink sink;
   sink.position_W = Eigen::Vector3d(3e-3, 3e-3, TopZ(sc.state) + 10e-3);  // far above
@@ -138,8 +140,7 @@ TEST(Sleep, ASinkWhoseDrawReachesThePoolWakesIt) {
 
 TEST(Sleep, AMovedBodyWakesIt) {
   auto sc = MakePool(SleepyParams());
-  StepInputs in;
-  in.dt_s = kDt;
+  StepInputs in = WorldStep();
   ASSERT_GT(StepUntilAsleep(sc, in), 0);
   BoundaryPose moved;
   moved.X_W_body.translation() = Eigen::Vector3d(1e-6, 0.0, 0.0);
@@ -151,8 +152,7 @@ TEST(Sleep, AMovedBodyWakesIt) {
 
 TEST(Sleep, NewParticlesWakeIt) {
   auto sc = MakePool(SleepyParams());
-  StepInputs in;
-  in.dt_s = kDt;
+  StepInputs in = WorldStep();
   ASSERT_GT(StepUntilAsleep(sc, in), 0);
   ExchangeParticles(sc.state, {}, {Eigen::Vector3d(3e-3, 3e-3, TopZ(sc.state) + 0.5e-3)});
   EXPECT_FALSE(sc.state.asleep);
