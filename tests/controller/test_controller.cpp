@@ -342,15 +342,18 @@ TEST(Controller, BadConstructionArgumentsThrow) {
   const robot::CtcrModel model;
   CameraCalibration calib = testing::TestCalibration();
   calib.fx = 0.0;
-  EXPECT_THROW(Controller(ControllerConfig{}, calib, model), std::invalid_argument);
+  // Named defaults, not ControllerConfig{} temporaries: GCC 12 warned that a temporary's
+  // defaulted string may be used uninitialized (a false positive).
+  const ControllerConfig defaults;
+  EXPECT_THROW(Controller(defaults, calib, model), std::invalid_argument);
   calib = testing::TestCalibration();
   calib.X_B_camera.linear() *= 2.0;
-  EXPECT_THROW(Controller(ControllerConfig{}, calib, model), std::invalid_argument);
+  EXPECT_THROW(Controller(defaults, calib, model), std::invalid_argument);
   ControllerConfig c;
   c.home_from_model = false;
   c.home_beta_mm = {-10.0, -20.0, 0.0};  // inner ahead of middle: invalid ordering
   EXPECT_THROW(Controller(c, testing::TestCalibration(), model), std::invalid_argument);
-  c = ControllerConfig{};
+  c = defaults;
   c.down_axis = "base_vector";
   c.down_B = {0.0, 0.0, 0.0};
   EXPECT_THROW(Controller(c, testing::TestCalibration(), model), std::invalid_argument);

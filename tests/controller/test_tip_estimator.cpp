@@ -28,7 +28,7 @@ SyntheticScene SceneAt(const Eigen::Vector3d& p_B_tip, double pitch_rad, double 
 TEST(TipEstimator, WithinOneMillimetreWhenRingsVisible) {
   const TipEstimatorConfig cfg;
   double worst = 0.0;
-  for (const Eigen::Vector3d p : {Eigen::Vector3d(0.0125, 0.0, 0.0972),
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.0125, 0.0, 0.0972),
                                   Eigen::Vector3d(0.010, 0.004, 0.090),
                                   Eigen::Vector3d(0.015, -0.005, 0.100)})
     for (double pitch : {0.1, 0.26, 0.5})
