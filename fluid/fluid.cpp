@@ -536,6 +536,15 @@ Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3
   return X;
 }
 
+// The end of a world step, stepped or held still: its count, and the poses the next
+// one starts from (sub-steps interpolate from them).
+void EndWorldStep(int body_count, FluidState& s, const StepInputs& in) {
+  ++s.step_count;
+  s.prev_bodies = in.bodies.empty() ? std::vector<BoundaryPose>(body_count) : in.bodies;
+  s.prev_capsules = in.capsules;
+  s.has_prev = true;
+}
+
 class Solver {
  public:
   Solver(const FluidModel& m, FluidState& s, const StepInputs& in)
@@ -1825,10 +1834,7 @@ StepResult Solver::Run() {
                     std::to_string(p_.blowup_speed_m_per_s) + " at t = " + std::to_string(s_.time_s) + " s";
     }
   }
-  ++s_.step_count;
-  s_.prev_bodies = in_.bodies.empty() ? std::vector<BoundaryPose>(nb) : in_.bodies;
-  s_.prev_capsules = in_.capsules;
-  s_.has_prev = true;
+  EndWorldStep(nb, s_, in_);
   res.particles = N();
   res.removed_total = s_.removed_count;
   res.mean_dt_s = res.substeps ? dt_sum / res.substeps : 0.0;
@@ -1943,13 +1949,24 @@ StepResult HoldStill(const FluidModel& model, FluidState& s, const StepInputs& i
   r.asleep = true;
   r.particles = s.size();
   r.removed_total = s.removed_count;
-  r.body_loads = s.asleep_loads;
-  r.body_loads.resize(model.body_count());
+  r.body_loads = s.asleep_loads;  // one per body: the loads of a stepped step
   s.time_s += in.dt_s;
-  ++s.step_count;
-  s.prev_bodies = in.bodies.empty() ? std::vector<BoundaryPose>(model.body_count()) : in.bodies;
-  s.prev_capsules = in.capsules;
+  EndWorldStep(model.body_count(), s, in);
   return r;
+}
+
+// After a stepped world step: a pool that stayed still long enough falls asleep.
+void MaybeFallAsleep(const FluidParams& p, FluidState& s, const StepResult& r, bool disturbed,
+                     double dt_s) {
+  const bool still = !disturbed && r.status == FluidStatus::kOk && r.removed_this_step == 0 &&
+                     r.emitted_this_step == 0 && r.max_speed_m_per_s < p.sleep_speed_m_per_s;
+  s.quiet_s = still ? s.quiet_s + dt_s : 0.0;
+  if (!still || s.quiet_s < p.sleep_after_s - 1e-12) return;
+  s.asleep = true;
+  std::fill(s.vx.begin(), s.vx.end(), 0.0);
+  std::fill(s.vy.begin(), s.vy.end(), 0.0);
+  std::fill(s.vz.begin(), s.vz.end(), 0.0);
+  s.asleep_loads = r.body_loads;
 }
 }  // namespace
 
@@ -1961,25 +1978,13 @@ StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& in
                                 " poses, the model has " + std::to_string(model.body_count()) +
                                 " bodies");
   const FluidParams& p = model.params();
-  if (!(p.sleep_speed_m_per_s > 0.0)) {
-    Solver solver(model, state, inputs);
-    return solver.Run();
-  }
-  const bool disturbed = Disturbed(model, state, inputs);
-  if (state.asleep && !disturbed) return HoldStill(model, state, inputs);
+  const bool sleeps = p.sleep_speed_m_per_s > 0.0;
+  const bool disturbed = sleeps && Disturbed(model, state, inputs);  // before the step moves it
+  if (sleeps && state.asleep && !disturbed) return HoldStill(model, state, inputs);
   state.asleep = false;
   Solver solver(model, state, inputs);
   StepResult r = solver.Run();
-  const bool still = !disturbed && r.status == FluidStatus::kOk && r.removed_this_step == 0 &&
-                     r.emitted_this_step == 0 && r.max_speed_m_per_s < p.sleep_speed_m_per_s;
-  state.quiet_s = still ? state.quiet_s + inputs.dt_s : 0.0;
-  if (still && state.quiet_s >= p.sleep_after_s - 1e-12) {
-    state.asleep = true;
-    std::fill(state.vx.begin(), state.vx.end(), 0.0);
-    std::fill(state.vy.begin(), state.vy.end(), 0.0);
-    std::fill(state.vz.begin(), state.vz.end(), 0.0);
-    state.asleep_loads = r.body_loads;
-  }
+  if (sleeps) MaybeFallAsleep(p, state, r, disturbed, inputs.dt_s);
   return r;
 }
 
