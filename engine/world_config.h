@@ -153,6 +153,17 @@ inline render::PaperCameraConfig FacingTheRobot() {
   return c;
 }
 
+/// A world's fluid sleeps while nothing near it moves, as Bullet deactivates a body at
+/// rest: a pool whose fastest particle stays under 20 mm/s (a settled pool jitters at
+/// 3-9 mm/s) is held still until the tube, the sink's draw or a source comes near. Table
+/// II at 0.5 mm ran 16-41% fewer particle-steps with the same removal and times as samples
+/// (fluid/README.md). The fluid library's own default never sleeps.
+inline fluid::FluidParams SleepsWhenStill() {
+  fluid::FluidParams p;
+  p.sleep_speed_m_per_s = 0.02;
+  return p;
+}
+
 struct WorldConfig {
   double dt_s = 0.004;  ///< fixed world step, s (the fluid sub-steps inside)
   std::string resolution = "scenario";  ///< particle spacing: scenario preset or `spacing`
@@ -164,7 +175,7 @@ struct WorldConfig {
   SuctionConfig suction;
   PhantomMotionConfig phantom_motion;
   BleedingConfig bleeding;
-  fluid::FluidParams fluid;
+  fluid::FluidParams fluid = SleepsWhenStill();
   FilmConfig film;
   /// The camera looks at the phantom from the side opposite the robot, so the
   /// tubes come into view from the right (a camera on the robot's side sits

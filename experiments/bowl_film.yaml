@@ -10,6 +10,10 @@ include:
   - bowl.yaml
 trial:
   world:
+    # Awake throughout: these records predate the world's sleeping fluid (engine's
+    # SleepsWhenStill), and the film with sleep was tried on one trial only.
+    fluid:
+      sleep_speed_m_per_s: 0
     film:
       enabled: true
       initial_thickness_um: 30

@@ -9,3 +9,4 @@ trial:
   world:
     fluid:
       wall_friction: 1.0
+      sleep_speed_m_per_s: 0   # awake throughout: its records predate the sleeping fluid

@@ -71,16 +71,17 @@ TEST(Plan, EveryShippedPlanLoads) {
   EXPECT_GE(n, 13);  // the plans shipped when this test was written
 }
 
-TEST(Plan, SleepPlanIsTable2WithTheFluidsSleepOn) {
-  auto sleep = LoadPlanFile(Plan("table2_sleep.yaml"));
-  auto full = LoadPlanFile(Plan("table2.yaml"));
-  ASSERT_EQ(sleep.size(), full.size());
-  for (std::size_t i = 0; i < sleep.size(); ++i) {
-    EXPECT_EQ(sleep[i].scenario, full[i].scenario);
-    EXPECT_EQ(sleep[i].trial.world.fluid.sleep_speed_m_per_s, 0.02);
-    EXPECT_EQ(full[i].trial.world.fluid.sleep_speed_m_per_s, 0.0);  // off: the references' model
-    EXPECT_EQ(sleep[i].trial.sim_time_cap_s, full[i].trial.sim_time_cap_s);
-    EXPECT_EQ(sleep[i].trials.size(), full[i].trials.size());
+TEST(Plan, Table2SleepsAndThePlansOfOlderRecordsStayAwake) {
+  // The world's fluid sleeps by default (engine::SleepsWhenStill); the film and no-slip
+  // plans keep it awake so that they still reproduce their reference records.
+  for (const auto& plan : LoadPlanFile(Plan("table2.yaml"))) {
+    EXPECT_EQ(plan.trial.world.fluid.sleep_speed_m_per_s, 0.02) << plan.scenario;
+  }
+  for (const char* file : {"bowl_film.yaml", "table2_film.yaml", "table2_coarse_film.yaml",
+                           "table2_coarse_no_slip.yaml"}) {
+    for (const auto& plan : LoadPlanFile(Plan(file))) {
+      EXPECT_EQ(plan.trial.world.fluid.sleep_speed_m_per_s, 0.0) << file << " " << plan.scenario;
+    }
   }
 }
 
