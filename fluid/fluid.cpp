@@ -1864,7 +1864,8 @@ void ExchangeParticles(FluidState& s, const std::vector<char>& remove,
   if (!remove.empty()) KeepUnflagged(cols, remove);
   for (const Eigen::Vector3d& p : add_W) AppendParticle(s, p, Eigen::Vector3d::Zero());
   if (s.size() != n || !add_W.empty()) {
-    s.asleep = false;  // the pool changed: it is stepped again
+    s.asleep = false;  // the pool changed: it is stepped again, and stays awake
+    s.stirred = true;
     s.quiet_s = 0.0;
     s.density_kg_per_m3.clear();  // a diagnostic of the last sub-step; the next refills it
     if (s.work.ptr) s.work.ptr->body_lb.clear();  // moved particles: no distance bound yet
@@ -1955,11 +1956,12 @@ StepResult HoldStill(const FluidModel& model, FluidState& s, const StepInputs& i
   return r;
 }
 
-// After a stepped world step: a pool that stayed still long enough falls asleep.
+// After a stepped world step: an unstirred pool that stayed still long enough falls asleep.
 void MaybeFallAsleep(const FluidParams& p, FluidState& s, const StepResult& r, bool disturbed,
                      double dt_s) {
-  const bool still = !disturbed && r.status == FluidStatus::kOk && r.removed_this_step == 0 &&
-                     r.emitted_this_step == 0 && r.max_speed_m_per_s < p.sleep_speed_m_per_s;
+  const bool still = !s.stirred && !disturbed && r.status == FluidStatus::kOk &&
+                     r.removed_this_step == 0 && r.emitted_this_step == 0 &&
+                     r.max_speed_m_per_s < p.sleep_speed_m_per_s;
   s.quiet_s = still ? s.quiet_s + dt_s : 0.0;
   if (!still || s.quiet_s < p.sleep_after_s - 1e-12) return;
   s.asleep = true;
@@ -1980,6 +1982,8 @@ StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& in
   const FluidParams& p = model.params();
   const bool sleeps = p.sleep_speed_m_per_s > 0.0;
   const bool disturbed = sleeps && Disturbed(model, state, inputs);  // before the step moves it
+  // The first step and relaxation steps count as disturbed but stir nothing.
+  if (disturbed && state.has_prev && inputs.gravity_scale == 1.0) state.stirred = true;
   if (sleeps && state.asleep && !disturbed) return HoldStill(model, state, inputs);
   state.asleep = false;
   Solver solver(model, state, inputs);

@@ -125,7 +125,11 @@ struct FluidState {
   std::vector<Capsule> prev_capsules;
   bool has_prev = false;
   // Sleep (FluidParams::sleep_speed_m_per_s): held still, and for how long it has been slow.
+  // A pool that something has stirred since it was made (a body, capsule, sink, source or
+  // an exchange of particles) stays awake: its remnants may creep slower than the
+  // settled pool's noise, and freezing them changed where they gathered (README).
   bool asleep = false;
+  bool stirred = false;
   double quiet_s = 0.0;                 // s
   std::vector<BodyLoad> asleep_loads;   // the loads of the step it fell asleep in
   detail::WorkspaceHandle work;

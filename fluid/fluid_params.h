@@ -40,8 +40,9 @@ struct FluidParams {
   // Sleep, as Bullet deactivates a body: a pool whose fastest particle has stayed under
   // this speed for sleep_after_s, with no capsule, sink or source in reach and its bodies
   // at rest, is held still (velocities zero, no sub-steps) until one of them comes within
-  // two support radii of its box. A settled Bowl pool jitters at 3-9 mm/s (README).
-  // 0 = never (the reference tables' model).
+  // two support radii of its box. A settled Bowl pool jitters at 3-9 mm/s (README). Once
+  // woken it stays awake: the seeded pool sleeps until the tube first comes near.
+  // 0 = never (this library's default; a world's fluid sleeps, engine/world_config.h).
   double sleep_speed_m_per_s = 0.0;
   double sleep_after_s = 0.1;
   std::array<double, 3> gravity_m_per_s2 = {0.0, 0.0, -9.81};  // m/s^2, world frame

@@ -1,5 +1,6 @@
 // Sleep (FluidParams::sleep_speed_m_per_s): a still pool with nothing in reach is held
-// still, and wakes before a capsule, a sink, a moving body or new particles reach it.
+// still, wakes before a capsule, a sink, a moving body or new particles reach it, and
+// then stays awake.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -148,6 +149,19 @@ TEST(Sleep, AMovedBodyWakesIt) {
   const StepResult r = Step(*sc.model, sc.state, in);
   EXPECT_FALSE(r.asleep);
   EXPECT_GT(r.substeps, 0);
+}
+
+// Once woken, a pool stays awake however still it is: a stirred pool's slow remnants
+// are not told apart from a settled pool's noise by their speed (README).
+TEST(Sleep, AWokenPoolStaysAwake) {
+  auto sc = MakePool(SleepyParams());
+  StepInputs in = WorldStep();
+  ASSERT_GT(StepUntilAsleep(sc, in), 0);
+  BoundaryPose moved;
+  moved.X_W_body.translation() = Eigen::Vector3d(1e-6, 0.0, 0.0);
+  in.bodies = {moved};  // moved once, then at rest there
+  EXPECT_FALSE(Step(*sc.model, sc.state, in).asleep);
+  EXPECT_EQ(StepUntilAsleep(sc, in), -1);
 }
 
 TEST(Sleep, NewParticlesWakeIt) {
