@@ -139,28 +139,18 @@ TEST(Sleep, ASinkWhoseDrawReachesThePoolWakesIt) {
   EXPECT_FALSE(sc.state.asleep);
 }
 
-TEST(Sleep, AMovedBodyWakesIt) {
-  auto sc = MakePool(SleepyParams());
-  StepInputs in = WorldStep();
-  ASSERT_GT(StepUntilAsleep(sc, in), 0);
-  BoundaryPose moved;
-  moved.X_W_body.translation() = Eigen::Vector3d(1e-6, 0.0, 0.0);
-  in.bodies = {moved};
-  const StepResult r = Step(*sc.model, sc.state, in);
-  EXPECT_FALSE(r.asleep);
-  EXPECT_GT(r.substeps, 0);
-}
-
 // Once woken, a pool stays awake however still it is: a stirred pool's slow remnants
 // are not told apart from a settled pool's noise by their speed (README).
-TEST(Sleep, AWokenPoolStaysAwake) {
+TEST(Sleep, AMovedBodyWakesItForGood) {
   auto sc = MakePool(SleepyParams());
   StepInputs in = WorldStep();
   ASSERT_GT(StepUntilAsleep(sc, in), 0);
   BoundaryPose moved;
   moved.X_W_body.translation() = Eigen::Vector3d(1e-6, 0.0, 0.0);
   in.bodies = {moved};  // moved once, then at rest there
-  EXPECT_FALSE(Step(*sc.model, sc.state, in).asleep);
+  const StepResult r = Step(*sc.model, sc.state, in);
+  EXPECT_FALSE(r.asleep);
+  EXPECT_GT(r.substeps, 0);
   EXPECT_EQ(StepUntilAsleep(sc, in), -1);
 }
 
