@@ -153,11 +153,11 @@ inline render::PaperCameraConfig FacingTheRobot() {
   return c;
 }
 
-/// A world's fluid sleeps while nothing near it moves, as Bullet deactivates a body at
-/// rest: a pool whose fastest particle stays under 20 mm/s (a settled pool jitters at
-/// 3-9 mm/s) is held still until the tube, the sink's draw or a source comes near. Table
-/// II at 0.5 mm ran 16-41% fewer particle-steps with the same removal and times as samples
-/// (fluid/README.md). The fluid library's own default never sleeps.
+/// A world's fluid sleeps, as Bullet deactivates a body at rest: the seeded pool, once its
+/// fastest particle stays under 20 mm/s (a settled pool jitters at 3-13 mm/s), is held
+/// still until the tube, the sink's draw or a source first comes near. Table II at 0.5 mm
+/// ran 11-30% fewer particle-steps with the same results as samples (fluid/README.md).
+/// The fluid library's own default never sleeps.
 inline fluid::FluidParams SleepsWhenStill() {
   fluid::FluidParams p;
   p.sleep_speed_m_per_s = 0.02;
