@@ -37,10 +37,20 @@ TEST(Report, ComputeSectionSumsTheTrialsWallTimes) {
   a.wall_s = 100.0;
   b.wall_s = 200.0;
   c.wall_s = 50.0;
+  // The particle-steps are summed over every state of every trial; a trial without the
+  // count (c: no state_work at all) leaves its scenario's and the total's cell "-".
+  a.record.state_work["homing"] = {.fluid_particle_substeps = 1'000'000};
+  a.record.state_work["suction_liquid"] = {.fluid_particle_substeps = 20'000'000};
+  b.record.state_work["suction_liquid"] = {.fluid_particle_substeps = 30'500'000};
   const std::string t = FormatTable2({a, b, c});
-  EXPECT_NE(t.find("Bowl            2       150.0 +- 70.7       300.0"), std::string::npos) << t;
-  EXPECT_NE(t.find("Two Spheres     1       50.0 +- 0.0         50.0"), std::string::npos) << t;
-  EXPECT_NE(t.find("all             3                           350.0"), std::string::npos) << t;
+  EXPECT_NE(t.find("Bowl            2       150.0 +- 70.7       300.0       51.5\n"),
+            std::string::npos) << t;
+  EXPECT_NE(t.find("Two Spheres     1       50.0 +- 0.0         50.0        -\n"),
+            std::string::npos) << t;
+  EXPECT_NE(t.find("all             3                           350.0       -  "),
+            std::string::npos) << t;
+  c.record.state_work["homing"] = {.fluid_particle_substeps = 2'000'000};
+  EXPECT_NE(FormatTable2({a, b, c}).find("350.0       53.5  "), std::string::npos);
 }
 
 TEST(Report, WorldStepsPerStateGiveMeanSubStepAndWallPerSimulatedSecond) {
