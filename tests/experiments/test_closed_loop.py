@@ -2,7 +2,8 @@
 """Closed-loop trials through the real `ctcr-suction` program.
 
 usage: test_closed_loop.py removal RUNNER PLAN OUT   -- removed % >= 95, the timeline's
-         liquid pixels from the pool at the start to a tenth at most at the end
+         liquid pixels from the pool at the start to a tenth at most at the end, the
+         fluid asleep only while the tube first approaches
        test_closed_loop.py determinism RUNNER PLAN OUT -- records identical
          across two runs and across --jobs 1 / --jobs 2 (wall-clock fields aside)
 """
@@ -54,6 +55,14 @@ def main():
                 sys.exit(f"FAIL: {name}: a pixel count is negative or the tip's window exceeds the frame's")
             if not px[0] > 0 or not px[-1] < px[0] // 10:
                 sys.exit(f"FAIL: {name}: liquid pixels {px[0]} at the start, {px[-1]} at the end")
+            # A world's fluid sleeps until the tube first comes near (engine::SleepsWhenStill)
+            # and never after: the seeded pool sleeps while the tube approaches, and the
+            # stirred pool stays awake through suction and homing.
+            asleep = {k: w.get("fluid_asleep_s", 0.0) for k, w in r["state_work"].items()}
+            if not asleep.get("move_to_liquid", 0.0) > 0.0:
+                sys.exit(f"FAIL: {name}: the seeded pool never slept before the tube came: {asleep}")
+            if asleep.get("suction_liquid", 0.0) > 0.0 or asleep.get("homing", 0.0) > 0.0:
+                sys.exit(f"FAIL: {name}: the pool slept after the tube had stirred it: {asleep}")
     elif mode == "determinism":
         a = run(runner, plan, out / "a", 1)
         b = run(runner, plan, out / "b", 1)
