@@ -76,6 +76,15 @@ double Quantile(std::vector<double> v, double q) {
 
 }  // namespace
 
+// The record's fluid particle-steps over all its states; NaN (which sums stay) where it
+// lacks the count.
+double ParticleSteps(const TrialRecord& r) {
+  double n = r.state_work.empty() ? std::nan("") : 0.0;
+  for (const auto& [state, w] : r.state_work)
+    n += w.fluid_particle_substeps ? double(*w.fluid_particle_substeps) : std::nan("");
+  return n;
+}
+
 std::string FormatTable2(const std::vector<StoredRecord>& records) {
   std::ostringstream o;
   o << "Table II (simulation): ours vs the paper\n"
@@ -113,33 +122,16 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
   // What the results cost: a researcher planning a rerun needs it, and a run resumed
   // over several sessions has no single wall time of its own. The fluid's particle-steps
   // are the work itself: deterministic, so two runs compare whatever the load.
-  struct Work {
-    double particle_steps = 0.0;
-    bool counted = true;  // false once a record without the count is added
-    void Add(const Work& w) {
-      particle_steps += w.particle_steps;
-      counted = counted && w.counted;
-    }
-  };
   std::map<std::string, std::vector<double>> wall;
-  std::map<std::string, Work> work_by_scenario;
-  double wall_sum = 0.0;
-  Work work_sum;
+  std::map<std::string, double> particle_steps;
+  double wall_sum = 0.0, particle_steps_sum = 0.0;
   for (const auto& r : records) {
-    const std::string& scenario = r.record.spec.scenario;
-    wall[scenario].push_back(r.wall_s);
+    wall[r.record.spec.scenario].push_back(r.wall_s);
     wall_sum += r.wall_s;
-    Work w{.counted = !r.record.state_work.empty()};
-    for (const auto& [state, sw] : r.record.state_work) {
-      w.counted = w.counted && sw.fluid_particle_substeps.has_value();
-      w.particle_steps += double(sw.fluid_particle_substeps.value_or(0));
-    }
-    work_by_scenario[scenario].Add(w);
-    work_sum.Add(w);
+    particle_steps[r.record.spec.scenario] += ParticleSteps(r.record);
+    particle_steps_sum += ParticleSteps(r.record);
   }
-  const auto millions = [](const Work& w) {
-    return w.counted ? F("%.1f", w.particle_steps / 1e6) : std::string("-");
-  };
+  const auto millions = [](double n) { return std::isnan(n) ? "-" : F("%.1f", n / 1e6); };
   o << "\nCompute (wall clock per trial, as measured, load included; the fluid's particle-steps, "
        "deterministic)\n"
     << Pad("scenario", w0) << Pad("trials", w1) << Pad("wall s per trial", 20) << Pad("sum s", 12)
@@ -150,10 +142,10 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
     for (double x : v) sum += x;
     o << Pad(Label(s.scenario), w0) << Pad(std::to_string(v.size()), w1)
       << Pad(Pm(ComputeStat(v), "%.1f"), 20) << Pad(F("%.1f", sum), 12)
-      << millions(work_by_scenario[s.scenario]) << "\n";
+      << millions(particle_steps[s.scenario]) << "\n";
   }
   o << Pad("all", w0) << Pad(std::to_string(records.size()), w1) << Pad("", 20)
-    << Pad(F("%.1f", wall_sum), 12) << millions(work_sum)
+    << Pad(F("%.1f", wall_sum), 12) << millions(particle_steps_sum)
     << "  (with --jobs J, about sum s / J of elapsed time)\n";
 
   // Where the simulated time goes: the fluid's sub-steps per controller state (records

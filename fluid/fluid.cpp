@@ -1866,7 +1866,6 @@ void ExchangeParticles(FluidState& s, const std::vector<char>& remove,
   if (s.size() != n || !add_W.empty()) {
     s.asleep = false;  // the pool changed: it is stepped again, and stays awake
     s.stirred = true;
-    s.quiet_s = 0.0;
     s.density_kg_per_m3.clear();  // a diagnostic of the last sub-step; the next refills it
     if (s.work.ptr) s.work.ptr->body_lb.clear();  // moved particles: no distance bound yet
   }
@@ -1959,7 +1958,7 @@ StepResult HoldStill(const FluidModel& model, FluidState& s, const StepInputs& i
 // After a stepped world step: an unstirred pool that stayed still long enough falls asleep.
 void MaybeFallAsleep(const FluidParams& p, FluidState& s, const StepResult& r, bool disturbed,
                      double dt_s) {
-  const bool still = !s.stirred && !disturbed && r.status == FluidStatus::kOk &&
+  const bool still = !disturbed && r.status == FluidStatus::kOk &&
                      r.removed_this_step == 0 && r.emitted_this_step == 0 &&
                      r.max_speed_m_per_s < p.sleep_speed_m_per_s;
   s.quiet_s = still ? s.quiet_s + dt_s : 0.0;
@@ -1980,7 +1979,8 @@ StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& in
                                 " poses, the model has " + std::to_string(model.body_count()) +
                                 " bodies");
   const FluidParams& p = model.params();
-  const bool sleeps = p.sleep_speed_m_per_s > 0.0;
+  // A stirred pool never sleeps again, so it skips the reach test (a pass over the particles).
+  const bool sleeps = p.sleep_speed_m_per_s > 0.0 && !state.stirred;
   const bool disturbed = sleeps && Disturbed(model, state, inputs);  // before the step moves it
   // The first step and relaxation steps count as disturbed but stir nothing.
   if (disturbed && state.has_prev && inputs.gravity_scale == 1.0) state.stirred = true;
