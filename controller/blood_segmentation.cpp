@@ -62,6 +62,11 @@ BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
     if (near != regions.end()) {
       out.kept_target = near != regions.begin();
       std::rotate(regions.begin(), near, near + 1);
+    } else if (prefer.tool != nullptr) {
+      const int r = config.keep_target_radius_px;
+      out.target_hidden = detail::AnyPixelWithin(prefer.tool->tube, p, r) ||
+                          detail::AnyPixelWithin(prefer.tool->green, p, r) ||
+                          detail::AnyPixelWithin(prefer.tool->yellow, p, r);
     }
   }
 

@@ -10,6 +10,7 @@
 
 #include "controller/frame.h"
 #include "controller/image_mask.h"
+#include "controller/segmenter.h"
 
 namespace ctcr::controller {
 
@@ -74,6 +75,10 @@ struct TargetExclusion {
 struct TargetPreference {
   bool active = false;
   Eigen::Vector2d px = Eigen::Vector2d::Zero();
+  /// The robot in this frame (tube and rings), or null. Where no region is
+  /// near `px` but the robot is, the target is behind it, not gone: the
+  /// approaching tube covers a small pool just before it arrives.
+  const ToolMasks* tool = nullptr;
 };
 
 struct BloodDetection {
@@ -83,6 +88,11 @@ struct BloodDetection {
   int region_count = 0;      ///< kept regions
   int excluded_regions = 0;  ///< kept regions skipped as targets (TargetExclusion)
   bool kept_target = false;  ///< the target is the preferred region, not the largest
+  /// No region is near the preferred pixel, but the tool covers pixels within
+  /// keep_target_radius_px of it: the preferred target is hidden, and the
+  /// target fields below hold the best visible region (if any) for a caller
+  /// that does not keep the hidden one.
+  bool target_hidden = false;
   bool found = false;        ///< a target region exists
   int target_area_px = 0;
   Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();  ///< centroid of the target region
@@ -98,7 +108,8 @@ ImageMask RedRatioMask(const Frame& frame, double red_ratio_threshold, int min_r
 /// The full blood pipeline on one frame. The frame must pass CheckFrame().
 /// Regions are tried largest first, except that the largest region within
 /// keep_target_radius_px of an active preference goes before all; excluded
-/// ones are counted, not targeted.
+/// ones are counted, not targeted. With no region that near, a tool pixel that
+/// near sets target_hidden.
 BloodDetection SegmentBlood(const Frame& frame, const CameraCalibration& calib,
                             const BloodSegmentationConfig& config,
                             const TargetExclusion& exclude = {},

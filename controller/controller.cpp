@@ -157,11 +157,15 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
     last_stamp_s_ = frame->stamp_s;
     d.stamp_s = frame->stamp_s;
     const std::string fault = CheckPlausible(*frame, config_);
+    ToolMasks masks;
     if (fault.empty()) {
-      // On the way to a target, its region stays the target (see TargetPreference).
+      masks = segmenter_->Segment(*frame);
+      // On the way to a target, its region stays the target, also behind the
+      // tube (see TargetPreference).
       TargetPreference prefer;
       if (memory_.state == ControlState::kMoveToLiquid && memory_.have_target)
-        if (auto px = ProjectFromBase(calib_, memory_.p_B_target)) prefer = {true, *px};
+        if (auto px = ProjectFromBase(calib_, memory_.p_B_target))
+          prefer = {true, *px, &masks};
       blood = SegmentBlood(*frame, calib_, config_.blood,
                            TargetExclusion{memory_.given_up_B,
                                            config_.decision.give_up_radius_mm * 1e-3},
@@ -178,7 +182,6 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
     } else {
       det.frame_status = FrameStatus::kFresh;
       ++status_.fresh_frames;
-      const ToolMasks masks = segmenter_->Segment(*frame);
       det.tube_px = masks.tube.Count();
       tip = EstimateTip(masks, *frame, calib_, config_.tip, tangent_B);
     }
@@ -216,6 +219,7 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
     det.target_px = blood.target_px;
     det.target_has_depth = blood.has_depth;
     det.p_B_target = blood.p_B_target;
+    det.target_hidden = blood.target_hidden;
     det.green_visible = tip.green.visible;
     det.yellow_visible = tip.yellow.visible;
     det.green_px = tip.green.pixel_count;
@@ -230,6 +234,7 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
     obs.liquid_found = det.liquid_found;
     obs.target_has_depth = det.target_has_depth;
     obs.p_B_target = det.p_B_target;
+    obs.target_hidden = det.target_hidden;
     obs.excluded_regions = blood.excluded_regions;
     obs.liquid_px = blood.liquid_px;
     obs.green_visible = det.green_visible;

@@ -57,6 +57,7 @@ struct Detections {
   Eigen::Vector2d target_px = Eigen::Vector2d::Zero();
   bool target_has_depth = false;
   Eigen::Vector3d p_B_target = Eigen::Vector3d::Zero();  ///< liquid surface point, m
+  bool target_hidden = false;  ///< the current target is behind the robot (kept, not re-planned)
   // Robot.
   int tube_px = 0;
   bool green_visible = false;

@@ -178,6 +178,10 @@ DecisionOutput Homing(const DecisionConfig& c, const Observation& o, DecisionMem
 }
 
 DecisionOutput MoveToLiquid(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
+  // The tube covering its own target as it nears is not the target gone: two
+  // remnants otherwise took turns as the target, each hidden in its turn.
+  if (o.target_hidden && m.have_target)
+    return MoveTowardTarget(c, o, m, "target hidden by the tube, keeping it; ");
   // A failed visit too: a remnant seen from home that the tube hides on the way
   // would otherwise be chased home and back until the time cap.
   if (!o.liquid_found)

@@ -139,6 +139,8 @@ struct Observation {
   bool liquid_found = false;
   bool target_has_depth = false;
   Eigen::Vector3d p_B_target = Eigen::Vector3d::Zero();  ///< m
+  /// The current target is behind the robot in the image (BloodDetection::target_hidden).
+  bool target_hidden = false;
   int excluded_regions = 0;  ///< liquid regions skipped because their place was given up
   int liquid_px = 0;         ///< liquid pixels in the frame, given-up places included
   // Tip.

@@ -68,6 +68,18 @@ cv::Point NearestPixelOf(const cv::Mat& labels, const Component& c, cv::Point2d 
   return best_p;
 }
 
+bool AnyPixelWithin(const ImageMask& mask, cv::Point2d p, int radius_px) {
+  const double r2 = double(radius_px) * radius_px;
+  const int x0 = std::max(0, static_cast<int>(std::floor(p.x - radius_px)));
+  const int x1 = std::min(mask.width - 1, static_cast<int>(std::ceil(p.x + radius_px)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(p.y - radius_px)));
+  const int y1 = std::min(mask.height - 1, static_cast<int>(std::ceil(p.y + radius_px)));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x)
+      if (mask.at(x, y) && (x - p.x) * (x - p.x) + (y - p.y) * (y - p.y) <= r2) return true;
+  return false;
+}
+
 cv::Point InnermostPixelOf(const cv::Mat& labels, const Component& c) {
   // Pad by one pixel so the image border counts as region border.
   const cv::Rect padded(c.box.x - 1, c.box.y - 1, c.box.width + 2, c.box.height + 2);

@@ -40,6 +40,9 @@ void PaintComponents(const cv::Mat& labels, const std::vector<Component>& keep, 
 /// The pixel of component `c` nearest to `p` (p itself when inside).
 cv::Point NearestPixelOf(const cv::Mat& labels, const Component& c, cv::Point2d p);
 
+/// Whether any set pixel of `mask` lies within radius_px of `p` (pixel centres).
+bool AnyPixelWithin(const ImageMask& mask, cv::Point2d p, int radius_px);
+
 /// The pixel of component `c` farthest from its border.
 cv::Point InnermostPixelOf(const cv::Mat& labels, const Component& c);
 

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "controller/camera_geometry.h"
@@ -138,6 +139,48 @@ TEST(BloodSegmentation, ThePreferredRegionStaysTheTargetWhileItIsNear) {
   const BloodDetection skipped = SegmentBlood(f.frame, s.calib, c, {given_up, 1e-3}, {true, *small_px});
   EXPECT_EQ(skipped.p_B_target, largest.p_B_target);
   EXPECT_EQ(skipped.excluded_regions, 1);
+}
+
+// The tube covering the preferred pool (two_spheres-p2-s2 at 0.5 mm): the
+// target is reported hidden, not replaced, while a tool pixel is within the keep
+// radius of it; the largest visible region is still given for the caller.
+TEST(BloodSegmentation, APreferredTargetBehindTheToolIsHidden) {
+  SyntheticScene s;
+  s.liquid.push_back(LiquidDisc{0.006, 0.085, 0.004, 0.018, true});  // the other pool, in view
+  const auto f = Paint(s, 0.0);
+  const BloodSegmentationConfig c;
+  const auto hidden_px = ProjectFromBase(s.calib, Eigen::Vector3d(0.016, -0.008, 0.100));
+  ASSERT_TRUE(hidden_px.has_value());
+  const int r = c.keep_target_radius_px;
+  // A tool mask with one pixel at (du, 0) from the preferred pixel.
+  auto tool_at = [&](double du) {
+    ToolMasks t{ImageMask::Zeros(f.frame.width, f.frame.height),
+                ImageMask::Zeros(f.frame.width, f.frame.height),
+                ImageMask::Zeros(f.frame.width, f.frame.height)};
+    const int u = static_cast<int>(std::lround(hidden_px->x() + du));
+    const int v = static_cast<int>(std::lround(hidden_px->y()));
+    t.tube.data[static_cast<std::size_t>(v) * t.tube.width + u] = 1;
+    return t;
+  };
+  const Eigen::Vector2d on_pixel(std::round(hidden_px->x()), std::round(hidden_px->y()));
+  const ToolMasks inside = tool_at(r - 1), outside = tool_at(r + 2);
+  const BloodDetection hid = SegmentBlood(f.frame, s.calib, c, {}, {true, on_pixel, &inside});
+  EXPECT_TRUE(hid.target_hidden);
+  ASSERT_TRUE(hid.found);
+  EXPECT_NEAR(hid.p_B_target.y(), 0.006, kLiftTol_m) << "the visible pool, for the caller";
+  EXPECT_FALSE(SegmentBlood(f.frame, s.calib, c, {}, {true, on_pixel, &outside}).target_hidden);
+  EXPECT_FALSE(SegmentBlood(f.frame, s.calib, c, {}, {true, on_pixel, nullptr}).target_hidden);
+  // The rings count as the tool too.
+  ToolMasks ring = inside;
+  std::swap(ring.tube, ring.yellow);
+  EXPECT_TRUE(SegmentBlood(f.frame, s.calib, c, {}, {true, on_pixel, &ring}).target_hidden);
+  // A visible region near the preferred pixel is kept, not hidden.
+  SyntheticScene both = s;
+  both.liquid.push_back(LiquidDisc{-0.008, 0.100, 0.002, 0.016, true});
+  const BloodDetection kept =
+      SegmentBlood(Paint(both, 0.0).frame, s.calib, c, {}, {true, on_pixel, &inside});
+  EXPECT_TRUE(kept.kept_target);
+  EXPECT_FALSE(kept.target_hidden);
 }
 
 TEST(BloodSegmentation, SpecklesAndTinyRegionsAreDropped) {

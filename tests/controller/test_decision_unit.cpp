@@ -208,6 +208,40 @@ TEST(DecisionUnit, MoveToLiquidHomesWhenLiquidGone) {
   EXPECT_EQ(m.homing_count, 1);
 }
 
+// two_spheres-p2-s2 (0.5 mm reference of 2026-12-18): as the tube neared one
+// remnant it hid it, the other became the target, and so on for 18 s. A target
+// behind the tube stays the target, also when no other liquid is in view.
+TEST(DecisionUnit, MoveToLiquidKeepsATargetTheTubeHides) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  const Eigen::Vector3d kept = m.p_B_target;
+  const Eigen::Vector3d other = kept + Eigen::Vector3d(0, 0.014, 0);
+  Observation o = WithLiquid(AtHome(), other);  // the other remnant is all that is seen
+  o.at_home = false;
+  o.p_B_tip = kept + Eigen::Vector3d(-0.004, 0.002, 0);
+  o.target_hidden = true;
+  DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.state, ControlState::kMoveToLiquid);
+  EXPECT_EQ(m.p_B_target, kept);
+  EXPECT_EQ(m.replans, 0);
+  EXPECT_NE(out.reason.find("hidden"), std::string::npos) << out.reason;
+  ASSERT_EQ(out.command.kind, CommandKind::kStep);
+  // The step heads for the hidden target's approach point, not the other remnant.
+  const Eigen::Vector3d approach = kept - o.down_B * (c.hover_height_mm * 1e-3);
+  EXPECT_NEAR(out.command.direction_B.dot((approach - o.p_B_tip).normalized()), 1.0, kDirTol);
+  // Nothing in view at all: still the hidden target, not homing.
+  Observation none = o;
+  none.liquid_found = false;
+  none.target_has_depth = false;
+  EXPECT_EQ(Decide(c, none, m).state, ControlState::kMoveToLiquid);
+  EXPECT_EQ(m.homing_count, 0);
+  // Seen again elsewhere and not hidden: the re-plan rule applies as before.
+  o.target_hidden = false;
+  Decide(c, o, m);
+  EXPECT_EQ(m.replans, 1);
+  EXPECT_EQ(m.p_B_target, other);
+}
+
 TEST(DecisionUnit, MoveToLiquidGivesUpUnreachableTarget) {
   DecisionConfig c;
   c.max_move_steps = 3;
