@@ -173,6 +173,7 @@ int main(int argc, char** argv) {
                   {"liquid_px", det.liquid_px},
                   {"regions", det.region_count},
                   {"excluded_regions", det.excluded_regions},
+                  {"target_hidden", det.target_hidden},
                   {"green_px", det.green_px},
                   {"yellow_px", det.yellow_px},
                   {"tip_source", det.tip_source},
