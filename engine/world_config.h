@@ -156,7 +156,7 @@ inline render::PaperCameraConfig FacingTheRobot() {
 /// A world's fluid sleeps, as Bullet deactivates a body at rest: the seeded pool, once its
 /// fastest particle stays under 20 mm/s (a settled pool jitters at 3-13 mm/s), is held
 /// still until the tube, the sink's draw or a source first comes near. Table II at 0.5 mm
-/// ran 11-30% fewer particle-steps with the same results as samples (fluid/README.md).
+/// ran 11-30% fewer particle-steps with the same results as samples (fluid/MEASUREMENTS.md).
 /// The fluid library's own default never sleeps.
 inline fluid::FluidParams SleepsWhenStill() {
   fluid::FluidParams p;

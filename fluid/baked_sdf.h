@@ -23,7 +23,7 @@ struct BakedSdf {
   double Distance(const Eigen::Vector3d& p_B, Eigen::Vector3d* n_B) const;
   /// Starts loading the nodes that Distance and VolumeDistance at p_B read. The
   /// grids are tens of MB and successive queries share no nodes, so each query
-  /// waited for memory (measured: ~170 ns each in the Bowl, fluid/README.md).
+  /// waited for memory (measured: ~170 ns each in the Bowl, fluid/MEASUREMENTS.md).
   void Prefetch(const Eigen::Vector3d& p_B) const;
 
   /// Volume distance: at each node the quadrature of the kernel over the solid

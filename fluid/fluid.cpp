@@ -48,7 +48,7 @@ constexpr double kBakedLipschitz = 3.0;
 constexpr double kClearSlackM = 1e-9;  // m, float rounding of the baked grid
 // Explicit surface tension is stable only below a capillary time step (Brackbill, Kothe
 // and Zemach 1992): dt <= B = sqrt(rho s^3 / (2 pi sigma)). Free blood drops (0.056 N/m,
-// drop_probe, fluid/README.md) flew apart at 1.53 B (0.25 mm, R 3 mm) and 1.64 B (0.5 mm,
+// drop_probe, fluid/MEASUREMENTS.md) flew apart at 1.53 B (0.25 mm, R 3 mm) and 1.64 B (0.5 mm,
 // R 5 mm), and held at 1.15 B and 0.82 B. 0.85 B is 0.5 ms for blood at 0.5 mm.
 constexpr double kCapillaryStepFraction = 0.85;
 // Explicit viscosity is stable only below a viscous time step: the Morris term's fastest
@@ -59,7 +59,7 @@ constexpr double kViscousStepFraction = 0.1;
 // The Kirkwood-Buff coefficient makes a free drop ring as if its surface tension were this
 // many times the one set: the l = 2 mode, fitted over 0.5 s with swings of 0.1-0.4 of the
 // mean square radius, reads 5.0x Rayleigh's sigma within 25% for R 3-5 mm at 0.5 mm
-// (drop_probe, fluid/README.md). The pair distribution at an SPH surface is not the
+// (drop_probe, fluid/MEASUREMENTS.md). The pair distribution at an SPH surface is not the
 // uniform one the relation assumes; and the bulk's cohesion adds a spurious elasticity
 // (the residual ringing's period grows as R^1.15, not R^1.5), so larger or finer drops
 // read stiffer (R 6 mm: 1.5x; R 3 mm at 0.25 mm: 1.4x).

@@ -11,7 +11,7 @@ namespace ctcr::fluid::detail {
 /// Sorts v ascending. Particles change cells a few at a time, so an insertion
 /// sort is linear here; past 8 moves per element on average it hands over to
 /// std::sort. Measured: std::sort of the 12,000 Bowl keys was 2% of a sub-step
-/// (fluid/README.md). Elements must be distinct for the order to be unique.
+/// (fluid/MEASUREMENTS.md). Elements must be distinct for the order to be unique.
 template <class T>
 void NearlySortedSort(std::vector<T>& v) {
   const int64_t n = static_cast<int64_t>(v.size());

@@ -8,7 +8,7 @@
 // across particles, each lane summing its own row in list order: the sums equal
 // the row-by-row loop's bit for bit. Row by row, the sweeps were scalar (a
 // floating-point sum over one row is not reassociated) at about 3 cycles per
-// neighbour (measured: fluid/README.md).
+// neighbour (measured: fluid/MEASUREMENTS.md).
 // Within each work chunk the particles are assigned to lanes longest row first
 // ("SELL-C-sigma" with sigma = the chunk): slices of consecutive particles padded
 // 13% of the Bowl's slots and 21% of the 3 cm box's, the sorted ones 1%. Rows

@@ -6,7 +6,7 @@
 // A fluid sub-step runs some 30 short parallel loops, 10-500 us each, with a few
 // us of serial work between them. Waking a sleeping worker through the kernel for
 // each one cost a fifth of a 1 mm trial's CPU (1.4 million futex calls in a 20 s
-// trial, fluid/README.md). So a worker, and the caller waiting for the workers,
+// trial, fluid/MEASUREMENTS.md). So a worker, and the caller waiting for the workers,
 // first spin-yield for a short, bounded time (kSpinRounds, about 100 us) and only
 // then sleep on a condition variable.
 
@@ -37,7 +37,7 @@ class ThreadPool {
   // Thread t first runs the chunks of its own contiguous block [t C / T, (t+1) C / T),
   // then helps with the others' (one atomic cursor per block). Handing chunks out
   // from one shared cursor made each sweep read half its inputs from the other
-  // core's cache: the parallel sweeps cost 33-45% more CPU than alone (fluid/README.md).
+  // core's cache: the parallel sweeps cost 33-45% more CPU than alone (fluid/MEASUREMENTS.md).
   struct alignas(64) Block {
     std::atomic<int64_t> next{0};
     int64_t end = 0;

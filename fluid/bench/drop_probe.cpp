@@ -1,6 +1,6 @@
 // Surface tension probe (not a test): a drop of blood without gravity, free or on a floor,
 // with the Akinci 2013 cohesion and curvature forces on (fluid/bench/drop_scene.h).
-// Measurements against closed forms (fluid/README.md):
+// Measurements against closed forms (fluid/MEASUREMENTS.md):
 //   static:    mean pressure within R/2 of the centre after --seconds; Laplace: 2 sigma / R
 //              above the bulk's own cohesive pressure, so compare radii.
 //   oscillate: the drop starts in its l = 2 mode; a damped cosine fitted to its quadrupole

@@ -207,7 +207,7 @@ double FastestAfterConvergingOn(double fraction) {
 TEST(Sink, ALeavingParticleIsNotShotOutByTheSolve) {
   // As an unknown of the pressure solves, a leaving particle's column scales with its
   // mass fraction and its row does not; beside a wall that gave one 100x the bulk's
-  // pressure and blew a coarse trial up (fluid/README.md). So it holds no pressure and
+  // pressure and blew a coarse trial up (fluid/MEASUREMENTS.md). So it holds no pressure and
   // its neighbours' carry it: at fractions 1/8 and 1/20 the fastest particle reads 1.3x
   // the all-full pool's; as an unknown, 4.7x and 3.4x.
   constexpr double kSpeedRatioBound = 2.0;

@@ -29,7 +29,7 @@ constexpr double kBesselJ1Zeros[] = {3.83171, 7.01559, 10.17347, 13.32369, 16.47
 // Once the diffusion length sqrt(nu t) exceeds the kernel's support (1.4 mm at 40 ms) the
 // spin follows the series: measured -0.02 at 40 ms, +0.05 at 80 ms, +0.03 at 120 ms (the
 // floor adds its spin). Earlier the layer is under-resolved and lags: 0.17 against 0.47
-// at 8 ms, 0.45 against 0.66 at 20 ms (fluid/README.md).
+// at 8 ms, 0.45 against 0.66 at 20 ms (fluid/MEASUREMENTS.md).
 constexpr double kSpinTol = 0.08;
 // Free slip: the baked distance grid is not exactly axisymmetric, and its ripples grip a
 // little (a spinning hemispherical bowl's liquid reached 9% of the bowl's rate after 0.3 s
