@@ -1,5 +1,6 @@
 #include "controller/decision_unit.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <limits>
 
@@ -47,6 +48,7 @@ DecisionOutput GoHome(DecisionMemory& m, std::string reason) {
 
 /// A new Move to Liquid episode: its step budgets start again.
 void StartMove(DecisionMemory& m) {
+  m.target_hidden = false;
   m.move_steps = 0;
   m.move_best_m = kNewTarget;
   m.move_stuck_steps = 0;
@@ -180,8 +182,8 @@ DecisionOutput Homing(const DecisionConfig& c, const Observation& o, DecisionMem
 DecisionOutput MoveToLiquid(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
   // The tube covering its own target as it nears is not the target gone: two
   // remnants otherwise took turns as the target, each hidden in its turn.
-  if (o.target_hidden && m.have_target)
-    return MoveTowardTarget(c, o, m, "target hidden by the tube, keeping it; ");
+  m.target_hidden = o.target_hidden && m.have_target;
+  if (m.target_hidden) return MoveTowardTarget(c, o, m, "target hidden by the tube, keeping it; ");
   // A failed visit too: a remnant seen from home that the tube hides on the way
   // would otherwise be chased home and back until the time cap.
   if (!o.liquid_found)
@@ -243,6 +245,13 @@ DecisionOutput SuctionHold(const DecisionConfig& c, const Observation& o, Decisi
 
 DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
   if (o.liquid_px_around_tip < c.min_liquid_px_around_tip) {
+    // Arrived at a target the tube hid: the window around the tip is then the tube's too,
+    // and an empty one says nothing yet. Down to the surface the target was seen at first.
+    const double above_m = m.have_target ? o.down_B.dot(m.p_B_target - o.p_B_tip) : 0.0;
+    if (m.target_hidden && !m.visit_reached_liquid && above_m > 0.0)
+      return Step(m, o.down_B, std::min(c.suction_down_step_mm * 1e-3, above_m),
+                  "target hidden by the tube: moving down to its surface (" + Mm(above_m) +
+                      " above it)");
     std::string why = "only " + std::to_string(o.liquid_px_around_tip) +
                       " liquid px around the tip: local region done";
     // Seen from home but never around the tip: chased home and back to the time

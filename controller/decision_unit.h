@@ -181,6 +181,9 @@ struct DecisionMemory {
   /// A visit that never has, and ends "done", failed: the liquid seen from home is
   /// not where the tip can get (hidden by the tube, or on a wall it cannot reach).
   bool visit_reached_liquid = false;
+  /// The last Move to Liquid frame found the target behind the robot
+  /// (Observation::target_hidden); read by the Suction visit that follows.
+  bool target_hidden = false;
   bool home_commanded = false; ///< the last motion command was go-home
   std::vector<Eigen::Vector3d> failed_visits_B;  ///< targets of visits that failed, m
   std::vector<Eigen::Vector3d> given_up_B;       ///< places given up (TargetExclusion), m

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 namespace ctcr::controller {
 namespace {
 
@@ -240,6 +242,45 @@ TEST(DecisionUnit, MoveToLiquidKeepsATargetTheTubeHides) {
   Decide(c, o, m);
   EXPECT_EQ(m.replans, 1);
   EXPECT_EQ(m.p_B_target, other);
+}
+
+// The tube that hid its target as it arrived also hides the liquid around its tip: the
+// visit goes down to the surface where the target was seen before it counts as done
+// (two_spheres-p2-s2: each remnant visited twice, one step below the approach point).
+TEST(DecisionUnit, AVisitToAHiddenTargetGoesDownToItsSurfaceFirst) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kMoveToLiquid);
+  const Eigen::Vector3d target = m.p_B_target;
+  Observation o = AtHome();
+  o.at_home = false;
+  o.target_hidden = true;
+  o.p_B_tip = target - o.down_B * (c.hover_height_mm * 1e-3);  // at the approach point
+  ASSERT_EQ(Decide(c, o, m).state, ControlState::kSuctionLiquid);
+  // No liquid around the tip, 3 mm above the target's surface: down, not done.
+  Observation s = o;
+  s.green_visible = true;
+  s.liquid_px_around_tip = 0;
+  for (double above_mm : {2.5, 0.3}) {
+    s.p_B_tip = target - s.down_B * (above_mm * 1e-3);
+    const DecisionOutput out = Decide(c, s, m);
+    ASSERT_EQ(out.state, ControlState::kSuctionLiquid) << out.reason;
+    ASSERT_EQ(out.command.kind, CommandKind::kStep);
+    EXPECT_NEAR(out.command.direction_B.dot(s.down_B), 1.0, kDirTol);
+    EXPECT_NEAR(out.command.step_m, std::min(c.suction_down_step_mm, above_mm) * 1e-3, 1e-12)
+        << "clipped to the surface";
+  }
+  // At the surface and still none: the visit failed, as before.
+  s.p_B_tip = target;
+  const DecisionOutput done = Decide(c, s, m);
+  EXPECT_EQ(done.state, ControlState::kHoming);
+  EXPECT_EQ(m.failed_visits_B.size(), 1u);
+  // A target in view on arrival: an empty window ends the visit at once.
+  DecisionMemory v = InState(ControlState::kMoveToLiquid);
+  Observation seen = WithLiquid(o, target);
+  seen.target_hidden = false;
+  ASSERT_EQ(Decide(c, seen, v).state, ControlState::kSuctionLiquid);
+  s.p_B_tip = target - s.down_B * 2.5e-3;
+  EXPECT_EQ(Decide(c, s, v).state, ControlState::kHoming);
 }
 
 TEST(DecisionUnit, MoveToLiquidGivesUpUnreachableTarget) {
