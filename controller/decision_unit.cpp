@@ -1,6 +1,7 @@
 #include "controller/decision_unit.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 
@@ -49,6 +50,7 @@ DecisionOutput GoHome(DecisionMemory& m, std::string reason) {
 /// A new Move to Liquid episode: its step budgets start again.
 void StartMove(DecisionMemory& m) {
   m.target_hidden = false;
+  m.hidden_descent_steps = 0;
   m.move_steps = 0;
   m.move_best_m = kNewTarget;
   m.move_stuck_steps = 0;
@@ -246,12 +248,18 @@ DecisionOutput SuctionHold(const DecisionConfig& c, const Observation& o, Decisi
 DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
   if (o.liquid_px_around_tip < c.min_liquid_px_around_tip) {
     // Arrived at a target the tube hid: the window around the tip is then the tube's too,
-    // and an empty one says nothing yet. Down to the surface the target was seen at first.
+    // and an empty one says nothing yet. Down to the surface the target was seen at first,
+    // in whole steps (steps clipped to the rest never got there: the joints stop short of
+    // a tiny one) and no more of them than the hover height takes, should the tip not move.
     const double above_m = m.have_target ? o.down_B.dot(m.p_B_target - o.p_B_tip) : 0.0;
-    if (m.target_hidden && !m.visit_reached_liquid && above_m > 0.0)
-      return Step(m, o.down_B, std::min(c.suction_down_step_mm * 1e-3, above_m),
+    const int max_steps = static_cast<int>(std::ceil(c.hover_height_mm / c.suction_down_step_mm)) + 1;
+    if (m.target_hidden && !m.visit_reached_liquid && above_m > 0.0 &&
+        m.hidden_descent_steps < max_steps) {
+      ++m.hidden_descent_steps;
+      return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
                   "target hidden by the tube: moving down to its surface (" + Mm(above_m) +
                       " above it)");
+    }
     std::string why = "only " + std::to_string(o.liquid_px_around_tip) +
                       " liquid px around the tip: local region done";
     // Seen from home but never around the tip: chased home and back to the time

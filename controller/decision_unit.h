@@ -184,6 +184,7 @@ struct DecisionMemory {
   /// The last Move to Liquid frame found the target behind the robot
   /// (Observation::target_hidden); read by the Suction visit that follows.
   bool target_hidden = false;
+  int hidden_descent_steps = 0;  ///< this visit's steps down to a hidden target's surface
   bool home_commanded = false; ///< the last motion command was go-home
   std::vector<Eigen::Vector3d> failed_visits_B;  ///< targets of visits that failed, m
   std::vector<Eigen::Vector3d> given_up_B;       ///< places given up (TargetExclusion), m

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
+#include <cmath>
 
 namespace ctcr::controller {
 namespace {
@@ -260,20 +260,26 @@ TEST(DecisionUnit, AVisitToAHiddenTargetGoesDownToItsSurfaceFirst) {
   Observation s = o;
   s.green_visible = true;
   s.liquid_px_around_tip = 0;
-  for (double above_mm : {2.5, 0.3}) {
+  for (double above_mm : {2.5, 1e-4}) {  // whole steps, also a hair above the surface
     s.p_B_tip = target - s.down_B * (above_mm * 1e-3);
     const DecisionOutput out = Decide(c, s, m);
     ASSERT_EQ(out.state, ControlState::kSuctionLiquid) << out.reason;
     ASSERT_EQ(out.command.kind, CommandKind::kStep);
     EXPECT_NEAR(out.command.direction_B.dot(s.down_B), 1.0, kDirTol);
-    EXPECT_NEAR(out.command.step_m, std::min(c.suction_down_step_mm, above_mm) * 1e-3, 1e-12)
-        << "clipped to the surface";
+    EXPECT_DOUBLE_EQ(out.command.step_m, c.suction_down_step_mm * 1e-3);
   }
   // At the surface and still none: the visit failed, as before.
   s.p_B_tip = target;
   const DecisionOutput done = Decide(c, s, m);
   EXPECT_EQ(done.state, ControlState::kHoming);
   EXPECT_EQ(m.failed_visits_B.size(), 1u);
+  // A tip that does not move down: the steps end after what the hover height takes.
+  DecisionMemory stuck = InState(ControlState::kMoveToLiquid);
+  ASSERT_EQ(Decide(c, o, stuck).state, ControlState::kSuctionLiquid);
+  s.p_B_tip = target - s.down_B * 2.5e-3;
+  const int steps = static_cast<int>(std::ceil(c.hover_height_mm / c.suction_down_step_mm)) + 1;
+  for (int k = 0; k < steps; ++k) ASSERT_EQ(Decide(c, s, stuck).state, ControlState::kSuctionLiquid);
+  EXPECT_EQ(Decide(c, s, stuck).state, ControlState::kHoming);
   // A target in view on arrival: an empty window ends the visit at once.
   DecisionMemory v = InState(ControlState::kMoveToLiquid);
   Observation seen = WithLiquid(o, target);
