@@ -186,8 +186,8 @@ DecisionOutput MoveToLiquid(const DecisionConfig& c, const Observation& o, Decis
   // remnants otherwise took turns as the target, each hidden in its turn.
   m.target_hidden = o.target_hidden && m.have_target;
   if (m.target_hidden) return MoveTowardTarget(c, o, m, "target hidden by the tube, keeping it; ");
-  // A failed visit too: a remnant seen from home that the tube hides on the way
-  // would otherwise be chased home and back until the time cap.
+  // A failed visit too: a remnant seen from home that vanishes on the way with no
+  // part of the robot near it would otherwise be chased home and back to the time cap.
   if (!o.liquid_found)
     return EnterHoming(c, o, m, false, "liquid no longer visible" + NoteFailedVisit(c, m));
   std::string prefix;
@@ -251,14 +251,16 @@ DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMe
     // and an empty one says nothing yet. Down to the surface the target was seen at first,
     // in whole steps (steps clipped to the rest never got there: the joints stop short of
     // a tiny one) and no more of them than the hover height takes, should the tip not move.
-    const double above_m = m.have_target ? o.down_B.dot(m.p_B_target - o.p_B_tip) : 0.0;
-    const int max_steps = static_cast<int>(std::ceil(c.hover_height_mm / c.suction_down_step_mm)) + 1;
-    if (m.target_hidden && !m.visit_reached_liquid && above_m > 0.0 &&
-        m.hidden_descent_steps < max_steps) {
-      ++m.hidden_descent_steps;
-      return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
-                  "target hidden by the tube: moving down to its surface (" + Mm(above_m) +
-                      " above it)");
+    if (m.target_hidden && !m.visit_reached_liquid) {
+      const double above_m = o.down_B.dot(m.p_B_target - o.p_B_tip);
+      const int max_steps =
+          static_cast<int>(std::ceil(c.hover_height_mm / c.suction_down_step_mm)) + 1;
+      if (above_m > 0.0 && m.hidden_descent_steps < max_steps) {
+        ++m.hidden_descent_steps;
+        return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
+                    "target hidden by the tube: moving down to its surface (" + Mm(above_m) +
+                        " above it)");
+      }
     }
     std::string why = "only " + std::to_string(o.liquid_px_around_tip) +
                       " liquid px around the tip: local region done";

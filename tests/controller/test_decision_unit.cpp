@@ -579,8 +579,8 @@ TEST(DecisionUnit, RepeatedlyFailedPlaceIsGivenUpAndFinishes) {
 }
 
 TEST(DecisionUnit, LiquidLostOnTheWayTwiceGivesThePlaceUp) {
-  // Terrain Curved / Flat: a few particles seen from home vanish behind the
-  // tube on the way; home and back ran to the time cap (coarse Table II).
+  // Terrain Curved / Flat: a few particles seen from home vanish from view on the
+  // way (no robot pixel near them); home and back ran to the time cap (coarse Table II).
   const DecisionConfig c = GiveUpConfig();
   DecisionMemory m = InState(ControlState::kMoveToLiquid);
   const Eigen::Vector3d p_B_place = m.p_B_target;
