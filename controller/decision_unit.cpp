@@ -103,6 +103,7 @@ DecisionOutput MoveTowardTarget(const DecisionConfig& c, const Observation& o, D
     m.visit_reached_liquid = false;
     m.stall_lifts_done = 0;
     m.visit_drained = false;
+    m.stalled_hold_streak = 0;  // a visit without homing first (rehome_between_regions off)
     return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
                 prefix + "above the liquid target (" + Mm(dist) + " off): descending");
   }
@@ -134,7 +135,10 @@ bool ConfirmsFinish(const DecisionConfig& c, int confirm_count) {
 /// At home, before a visit: whether the visits since the liquid seen from home
 /// last shrank have reached max_visits_without_progress.
 bool VisitsMadeNoProgress(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
-  if (m.home_first_liquid_px < 0) m.home_first_liquid_px = m.home_best_liquid_px = o.liquid_px;
+  if (m.home_first_liquid_px < 0) {  // the first view: no visit yet to judge
+    m.home_first_liquid_px = m.home_best_liquid_px = o.liquid_px;
+    return false;
+  }
   if (o.liquid_px < m.home_best_liquid_px - c.min_progress_fraction * m.home_first_liquid_px) {
     m.home_best_liquid_px = o.liquid_px;
     m.visits_without_progress = 0;

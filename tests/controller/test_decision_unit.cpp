@@ -530,6 +530,30 @@ TEST(DecisionUnit, VisitsThatLeaveTheLiquidSeenFromHomeNoSmallerFinish) {
   }
 }
 
+// The first view from home comes before any visit: it is what the visits are judged
+// against, not a visit that made no progress. With a view that never shrinks, the
+// suction ends after max_visits_without_progress visits, not one fewer; with 1, after
+// the first visit (and MayFinish says so only then).
+TEST(DecisionUnit, TheFirstViewFromHomeIsNoVisitWithoutProgress) {
+  const Observation home = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  for (int k : {1, 3}) {
+    DecisionConfig c;
+    c.max_visits_without_progress = k;
+    DecisionMemory m = InState(ControlState::kHoming);
+    for (int visits = 0; visits < k; ++visits) {
+      m.state = ControlState::kHoming;
+      EXPECT_FALSE(MayFinish(c, m)) << k << ": after " << visits << " visits";
+      ASSERT_EQ(Decide(c, home, m).state, ControlState::kMoveToLiquid)
+          << k << ": after " << visits << " visits";
+    }
+    m.state = ControlState::kHoming;
+    EXPECT_TRUE(MayFinish(c, m)) << k;
+    const DecisionOutput out = Decide(c, home, m);
+    ASSERT_EQ(out.state, ControlState::kFinishSuction) << k << ": " << out.reason;
+    EXPECT_EQ(out.reason.rfind(std::to_string(k) + " visits in a row", 0), 0u) << out.reason;
+  }
+}
+
 DecisionConfig GiveUpConfig() {
   DecisionConfig c;
   c.max_stalled_hold_frames = 3;
@@ -716,6 +740,35 @@ TEST(DecisionUnit, LocalRegionDoneGoesStraightOnWithoutRehoming) {
   EXPECT_EQ(out.state, ControlState::kMoveToLiquid);
   EXPECT_EQ(m.p_B_target, o.p_B_target);
   EXPECT_EQ(m.homing_count, 0);
+}
+
+// Going straight on to the next region (no homing between), the hold streak of the
+// last region does not carry over: the new region's holds are not stalled at once.
+TEST(DecisionUnit, AVisitWithoutHomingCountsItsStalledHoldsAfresh) {
+  DecisionConfig c;
+  c.rehome_between_regions = false;
+  c.max_stalled_hold_frames = 3;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  const Observation hold = InLiquid(false, true, 50);  // yellow only: at depth, holding
+  for (int i = 0; i < c.max_stalled_hold_frames; ++i)
+    ASSERT_EQ(Decide(c, hold, m).command.kind, CommandKind::kHold) << i;
+  Observation done = InLiquid(false, true, 0);
+  const Eigen::Vector3d p_B_next(0.016, 0.004, 0.095);
+  done.p_B_target = p_B_next;
+  ASSERT_EQ(Decide(c, done, m).state, ControlState::kMoveToLiquid);
+  Observation arrive = WithLiquid(AtHome(), p_B_next);
+  arrive.at_home = false;
+  arrive.p_B_tip = p_B_next - arrive.down_B * (c.hover_height_mm * 1e-3);
+  ASSERT_EQ(Decide(c, arrive, m).state, ControlState::kSuctionLiquid);
+  Observation next = InLiquid(false, true, 50);
+  next.p_B_target = p_B_next;
+  for (int i = 0; i < c.max_stalled_hold_frames; ++i) {
+    const DecisionOutput out = Decide(c, next, m);
+    ASSERT_EQ(out.command.kind, CommandKind::kHold) << i << ": " << out.reason;
+  }
+  const DecisionOutput out = Decide(c, next, m);
+  EXPECT_EQ(out.state, ControlState::kHoming);
+  EXPECT_NE(out.reason.find("suction stalled"), std::string::npos) << out.reason;
 }
 
 TEST(DecisionUnit, WaitsForMotionThenActsAnyway) {
