@@ -15,10 +15,11 @@
 namespace ctcr::controller {
 
 struct BloodSegmentationConfig {
-  /// Default 0.55: the renderer's liquid sits at red ratio >= 0.7 even in shade
-  /// and under its highlights' edges, the white phantom at ~0.33 whatever the
-  /// lighting, and the yellow marker (r ~ g, b low) at ~0.5, so 0.55 keeps a
-  /// margin of >= 0.05 to the nearest non-liquid colour (see README.md).
+  /// Default 0.55: the renderer's liquid sits at red ratio 0.91 without
+  /// specular light but comes down to 0.56-0.64 under the camera-facing fill
+  /// highlight, the white phantom at ~0.345 whatever the lighting, and the
+  /// yellow marker (r ~ g, b low) at <= 0.50. 0.55 keeps 0.05 to the yellow
+  /// marker but only 0.01 to the worst liquid pixel (see README.md).
   double red_ratio_threshold = 0.55;
   int min_rgb_sum = 20;        ///< darker pixels have no reliable colour ratio (ambient-lit liquid sums ~35)
   int open_radius_px = 1;      ///< removes isolated speckles

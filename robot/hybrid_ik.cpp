@@ -35,7 +35,7 @@ IkResult HybridIk::Solve(const IkRequest& req, FkState* state) const {
   Joints q = ProjectToLimits(model_, req.q_current);
   const Joints q_start = q;  // the robot's current joints: the table's joint-distance reference
   double best_r = std::numeric_limits<double>::infinity();
-  double ref_r = best_r;  // residual at the last 1% improvement
+  double ref_r = best_r;  // residual at the last progress (see "Progress" below)
   int since_progress = 0;
   int table_jumps = 0;
   std::vector<int> used_samples;  // sorted

@@ -65,7 +65,10 @@ class HybridIk {
   /// @throws std::invalid_argument on a bad config.
   HybridIk(const CtcrModel& model, IkConfig config = {},
            std::shared_ptr<const LookupTable> table = nullptr);
-  /// `state` (nullable) is the FK warm start, updated to the returned q's solve.
+  /// `state` (nullable) is the FK warm start. It is left at the solve of the
+  /// last iterate evaluated: the returned q's when converged; otherwise maybe
+  /// another iterate than the returned (best) q, or cold (has_warm_start false)
+  /// when an FK failure or a table jump came last.
   /// Unreachable targets: converged=false and the closest valid q found.
   IkResult Solve(const IkRequest& request, FkState* state) const;
 

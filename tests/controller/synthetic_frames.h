@@ -11,7 +11,6 @@
 
 #include <Eigen/Geometry>
 
-#include "controller/camera_geometry.h"
 #include "controller/frame.h"
 #include "controller/image_mask.h"
 
@@ -25,12 +24,15 @@ inline constexpr std::uint8_t kYellowRgb[3] = {242, 217, 26};
 
 /// Camera looking along +x_B (the test's "down") from x = -0.1 m, the robot
 /// entering from the right of the image: x_C = -z_B, y_C = y_B, z_C = x_B.
+/// fx != fy and cx != cy, so that code swapping them fails the tests.
 inline CameraCalibration TestCalibration() {
   CameraCalibration c;
   c.width = 540;
   c.height = 540;
-  c.fx = c.fy = 480.0;
-  c.cx = c.cy = 269.5;
+  c.fx = 480.0;
+  c.fy = 495.0;
+  c.cx = 270.5;
+  c.cy = 268.5;
   Eigen::Matrix3d R;
   R.col(0) = Eigen::Vector3d(0, 0, -1);
   R.col(1) = Eigen::Vector3d(0, 1, 0);
@@ -103,7 +105,10 @@ inline SyntheticFrame Paint(const SyntheticScene& s, double stamp_s) {
     const double z = d.surface_x_m - cam_x;
     for (int v = 0; v < h; ++v)
       for (int u = 0; u < w; ++u) {
-        const Eigen::Vector3d p_B = UnprojectToBase(c, u, v, z);
+        // Pinhole written out here, not UnprojectToBase: the painter must not
+        // share a bug with the code under test.
+        const Eigen::Vector3d p_C((u - c.cx) * z / c.fx, (v - c.cy) * z / c.fy, z);
+        const Eigen::Vector3d p_B = c.X_B_camera * p_C;
         const double dy = p_B.y() - d.y_m, dz = p_B.z() - d.z_m;
         if (dy * dy + dz * dz <= d.radius_m * d.radius_m)
           put(static_cast<std::size_t>(v) * w + u, static_cast<float>(z), 1, d.depth_valid);
@@ -117,12 +122,13 @@ inline SyntheticFrame Paint(const SyntheticScene& s, double stamp_s) {
       const Eigen::Vector3d p_C = X_C_B * (t.p_B_tip - dir * a);
       if (p_C.z() <= 0.0) continue;
       const double u0 = c.fx * p_C.x() / p_C.z() + c.cx, v0 = c.fy * p_C.y() / p_C.z() + c.cy;
-      const double r_px = c.fx * t.radius_m / p_C.z();
+      // The cross-section's radius in pixels, per axis (fx != fy: an ellipse).
+      const double ru_px = c.fx * t.radius_m / p_C.z(), rv_px = c.fy * t.radius_m / p_C.z();
       const std::uint8_t k = a < t.green_end_m ? 3 : a < t.yellow_end_m ? 4 : 2;
-      for (int v = static_cast<int>(std::floor(v0 - r_px)); v <= static_cast<int>(std::ceil(v0 + r_px)); ++v)
-        for (int u = static_cast<int>(std::floor(u0 - r_px)); u <= static_cast<int>(std::ceil(u0 + r_px)); ++u) {
+      for (int v = static_cast<int>(std::floor(v0 - rv_px)); v <= static_cast<int>(std::ceil(v0 + rv_px)); ++v)
+        for (int u = static_cast<int>(std::floor(u0 - ru_px)); u <= static_cast<int>(std::ceil(u0 + ru_px)); ++u) {
           if (u < 0 || v < 0 || u >= w || v >= h) continue;
-          const double du = (u - u0) / r_px, dv = (v - v0) / r_px;
+          const double du = (u - u0) / ru_px, dv = (v - v0) / rv_px;
           const double q = du * du + dv * dv;
           if (q > 1.0) continue;
           // Front surface of the cylinder: r sqrt(1 - q) ahead of the axis.

@@ -26,13 +26,24 @@ constexpr double kLiftTol_m = 0.2e-3;
 TEST(BloodSegmentation, RedRatioSeparatesRendererColours) {
   BloodSegmentationConfig c;
   auto ratio = [](const std::uint8_t* p) { return p[0] / double(p[0] + p[1] + p[2]); };
-  // Liquid, even in deep shade (x0.3) and with a white highlight of 20% of
-  // its brightness on top, stays above the threshold; the others stay below.
+  // Liquid, even in deep shade (x0.3), with a white highlight of 20% of its
+  // brightness on top, and at its worst under the camera-facing fill
+  // highlight (ratio 0.56, controller/README.md), stays above the threshold;
+  // the others stay below.
   EXPECT_GT(ratio(testing::kLiquidRgb), c.red_ratio_threshold);
   const std::uint8_t shaded[3] = {38, 2, 2};
   EXPECT_GT(ratio(shaded), c.red_ratio_threshold);
   const std::uint8_t highlight[3] = {154, 31, 34};
   EXPECT_GT(ratio(highlight), c.red_ratio_threshold);
+  // kLiquidRgb plus 72 of white: 200 / 357 = 0.560.
+  const std::uint8_t fill_highlight[3] = {200, 77, 80};
+  EXPECT_NEAR(ratio(fill_highlight), 0.56, 0.001);
+  EXPECT_GT(ratio(fill_highlight), c.red_ratio_threshold);
+  Frame one;  // ... and the integer mask agrees
+  one.width = one.height = 1;
+  one.rgb.assign(fill_highlight, fill_highlight + 3);
+  one.depth_m = {0.1f};
+  EXPECT_EQ(RedRatioMask(one, c.red_ratio_threshold, c.min_rgb_sum).data[0], 1);
   for (const std::uint8_t* other : {testing::kPhantomRgb, testing::kTubeRgb, testing::kGreenRgb,
                                     testing::kYellowRgb})
     EXPECT_LT(ratio(other), c.red_ratio_threshold - 0.04);

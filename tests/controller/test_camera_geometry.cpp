@@ -7,12 +7,12 @@
 namespace ctcr::controller {
 namespace {
 
-// Round trips through double arithmetic only.
+// Round trips and the hand-computed answers below: double round-off only.
 constexpr double kRoundTripTol = 1e-12;
 
 TEST(CameraGeometry, ProjectUnprojectRoundTrip) {
   const CameraCalibration c = testing::TestCalibration();
-  for (double u : {0.0, 100.5, 269.5, 539.0})
+  for (double u : {0.0, 100.5, 270.5, 539.0})
     for (double v : {0.0, 333.25, 539.0}) {
       const Eigen::Vector3d p_B = UnprojectToBase(c, u, v, 0.12);
       const auto px = ProjectFromBase(c, p_B);
@@ -22,6 +22,38 @@ TEST(CameraGeometry, ProjectUnprojectRoundTrip) {
       // z-depth: the point's coordinate along the optical axis.
       EXPECT_NEAR((c.X_B_camera.inverse() * p_B).z(), 0.12, kRoundTripTol);
     }
+}
+
+// Known answers by hand from the pinhole model of TestCalibration (fx = 480,
+// fy = 495, cx = 270.5, cy = 268.5 px; pixel centres at integer coordinates,
+// so pixel u sits at u - cx with no half-pixel shift):
+//   camera:  x_C = (u - cx) z / fx,  y_C = (v - cy) z / fy,  z_C = z;
+//   base:    p_B = R p_C + t = (z_C - 0.1, y_C, 0.09 - x_C)  (m),
+// and back: u = fx x_C / z_C + cx, v = fy y_C / z_C + cy. Swapped focal
+// lengths, swapped principal point or a half-pixel shift all miss by >= 0.1 mm
+// or >= 0.5 px.
+TEST(CameraGeometry, UnprojectsAHandComputedPixel) {
+  const CameraCalibration c = testing::TestCalibration();
+  // Pixel (318, 219) at z = 0.12 m: x_C = 47.5 * 0.12 / 480 = 0.011875 m,
+  // y_C = -49.5 * 0.12 / 495 = -0.012 m.
+  const Eigen::Vector3d p_C = UnprojectToCamera(c, 318.0, 219.0, 0.12);
+  EXPECT_NEAR(p_C.x(), 0.011875, kRoundTripTol);
+  EXPECT_NEAR(p_C.y(), -0.012, kRoundTripTol);
+  EXPECT_NEAR(p_C.z(), 0.12, kRoundTripTol);
+  const Eigen::Vector3d p_B = UnprojectToBase(c, 318.0, 219.0, 0.12);
+  EXPECT_NEAR(p_B.x(), 0.02, kRoundTripTol);
+  EXPECT_NEAR(p_B.y(), -0.012, kRoundTripTol);
+  EXPECT_NEAR(p_B.z(), 0.078125, kRoundTripTol);
+}
+
+TEST(CameraGeometry, ProjectsAHandComputedPoint) {
+  const CameraCalibration c = testing::TestCalibration();
+  // p_B = (0.05, 0.009, 0.06) m: p_C = (0.03, 0.009, 0.15) m, so
+  // u = 480 * 0.2 + 270.5 = 366.5 px and v = 495 * 0.06 + 268.5 = 298.2 px.
+  const auto px = ProjectFromBase(c, Eigen::Vector3d(0.05, 0.009, 0.06));
+  ASSERT_TRUE(px.has_value());
+  EXPECT_NEAR(px->x(), 366.5, kRoundTripTol);
+  EXPECT_NEAR(px->y(), 298.2, kRoundTripTol);
 }
 
 TEST(CameraGeometry, PrincipalPointLooksAlongOpticalAxis) {

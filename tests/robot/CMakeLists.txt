@@ -13,13 +13,14 @@ ctcr_scaled_timeout(_timeout_test_hybrid_ik_2000 600)
 set_tests_properties(test_hybrid_ik_2000 PROPERTIES LABELS physics TIMEOUT ${_timeout_test_hybrid_ik_2000})
 add_project_test(test_fk_rows SOURCES test_fk_rows.cpp LIBS ctcr_robot_tools LABELS unit)
 
-# The ctcr_fk tool itself: reference rows print the conventions' tips; a file
-# with malformed rows reports them, prints the good rows and exits non-zero.
-add_test(NAME ctcr_fk_reference_rows COMMAND ctcr_fk ${PROJECT_SOURCE_DIR}/robot/data/reference_rows.txt
-  --tubes ${PROJECT_SOURCE_DIR}/robot/data/table1.yaml)
+# The ctcr_fk tool itself: reference rows exit 0 and print all six of the
+# conventions' tips within their 0.05 mm; a file with malformed rows reports
+# them, prints the good rows and exits non-zero.
+add_test(NAME ctcr_fk_reference_rows COMMAND ${CMAKE_COMMAND} -DFK=$<TARGET_FILE:ctcr_fk>
+  -DINPUT=${PROJECT_SOURCE_DIR}/robot/data/reference_rows.txt -DTUBES=${PROJECT_SOURCE_DIR}/robot/data/table1.yaml
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fk_reference.cmake)
 ctcr_scaled_timeout(_timeout_ctcr_fk_reference_rows 60)
-set_tests_properties(ctcr_fk_reference_rows PROPERTIES LABELS e2e TIMEOUT ${_timeout_ctcr_fk_reference_rows}
-  PASS_REGULAR_EXPRESSION "^12\\.53[0-9]+ 0\\.000000 97\\.2[0-9]+ ")
+set_tests_properties(ctcr_fk_reference_rows PROPERTIES LABELS e2e TIMEOUT ${_timeout_ctcr_fk_reference_rows})
 add_test(NAME ctcr_fk_malformed_rows COMMAND ${CMAKE_COMMAND} -DFK=$<TARGET_FILE:ctcr_fk>
   -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/malformed_rows.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fk_malformed.cmake)
 ctcr_scaled_timeout(_timeout_ctcr_fk_malformed_rows 60)

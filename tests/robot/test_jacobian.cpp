@@ -1,5 +1,5 @@
 // Tip Jacobian (shooting sensitivities) against central differences of the
-// full boundary-value solve.
+// full boundary-value solve, and on joint limits against one-sided ones.
 #include "robot/jacobian.h"
 
 #include <gtest/gtest.h>
@@ -66,6 +66,72 @@ TEST(Jacobian, MatchesCentralDifferencesOfTheFullSolve) {
     const FkResult fk = SolveFk(model, q, nullptr, FkOutput::kTipOnly);
     EXPECT_LT((jr.X_B_tip.translation() - fk.X_B_tip.translation()).norm(), 1e-9);
   }
+}
+
+// Reference at a joint limit: each column one-sided, into the valid side,
+// from full re-solves at q + h and q + 2h with the stencil
+// (-3 f(0) + 4 f(h) - f(2h)) / 2h (truncation h^2 f'''(0) / 3). Used for every
+// column, also those whose both sides are valid (the tip is smooth there).
+TipJacobian OneSidedDifferences(const CtcrModel& m, const Joints& q) {
+  const FkResult f0 = SolveFk(m, q, nullptr, FkOutput::kTipOnly);
+  EXPECT_TRUE(f0.converged);
+  TipJacobian J;
+  for (int j = 0; j < 6; ++j) {
+    double h = j < 3 ? 1e-5 : 1e-6;  // rad, m: as in CentralDifferences
+    Joints probe = q;
+    probe[j] += 2 * h;
+    if (!IsValid(m, probe)) h = -h;
+    Joints q1 = q, q2 = q;
+    q1[j] += h;
+    q2[j] += 2 * h;
+    EXPECT_TRUE(IsValid(m, q1) && IsValid(m, q2)) << "column " << j << " has no valid side";
+    const FkResult f1 = SolveFk(m, q1, nullptr, FkOutput::kTipOnly);
+    const FkResult f2 = SolveFk(m, q2, nullptr, FkOutput::kTipOnly);
+    EXPECT_TRUE(f1.converged && f2.converged);
+    J.col(j) = (4 * Delta(f0.X_B_tip, f1.X_B_tip) - Delta(f0.X_B_tip, f2.X_B_tip)) / (2 * h);
+  }
+  return J;
+}
+
+TEST(Jacobian, OneSidedAtJointLimitsMatchesOneSidedFullSolves) {
+  FkOptions opt;
+  opt.residual_tol_per_m = 1e-13;  // as above: the reference divides solver error by h
+  const CtcrModel model(TubeSet{}, opt);
+  // Three poses on limits, so that ComputeTipJacobian takes its one-sided
+  // branch. Home (-40, -20, 0) mm: beta_outer = 0, column 5 only backward.
+  // Reference row (-30, -30, 0) mm, alpha (pi, 0, 0): the inner and middle
+  // proximal ends coincide too, columns 3 (backward) and 4 (forward). Distal
+  // ends of inner and middle coinciding at 72 mm, (-67, -10, 0) mm: columns 3
+  // (forward) and 4 (backward), where the tip has a kink.
+  Eigen::Matrix<double, 6, 1> proximal, distal;
+  proximal << 3.141592653589793, 0, 0, -30, -30, 0;
+  distal << 0.3, -0.4, 0, -67, -10, 0;
+  const Joints poses[] = {model.Home(), JointsFromRadMm(proximal), JointsFromRadMm(distal)};
+  // Both are second-order stencils with O(h^2) error (h = 1e-6 m in the
+  // library), agreeing to ~1e-8 of the column scale (measured); 1e-6 of it
+  // plus the floors of the test above leaves a wide margin, and stays far
+  // below a central difference across the distal kink (off by ~50%).
+  constexpr double kRelTol = 1e-6;
+  constexpr double kAbsTolPos = 1e-8;   // m per unit joint
+  constexpr double kAbsTolRot = 1e-6;   // rad per unit joint
+  for (const Joints& q : poses) {
+    ASSERT_TRUE(IsValid(model, q));
+    const JacobianResult jr = ComputeTipJacobian(model, q, nullptr);
+    ASSERT_TRUE(jr.converged);
+    const TipJacobian Jos = OneSidedDifferences(model, q);
+    for (int j = 0; j < 6; ++j) {
+      const double pos_scale = Jos.col(j).head<3>().norm(), rot_scale = Jos.col(j).tail<3>().norm();
+      EXPECT_LT((jr.J_B.col(j).head<3>() - Jos.col(j).head<3>()).norm(), kRelTol * pos_scale + kAbsTolPos)
+          << "column " << j << "\nq: " << q.transpose() << "\nJ:\n" << jr.J_B << "\nJos:\n" << Jos;
+      EXPECT_LT((jr.J_B.col(j).tail<3>() - Jos.col(j).tail<3>()).norm(), kRelTol * rot_scale + kAbsTolRot)
+          << "column " << j << "\nq: " << q.transpose();
+    }
+  }
+  // The distal pose has teeth: there a central difference straddling the
+  // limit is wrong, so a library that skipped the one-sided branch would fail.
+  const TipJacobian Jcd = CentralDifferences(model, poses[2]);
+  const TipJacobian Jos = OneSidedDifferences(model, poses[2]);
+  for (int j : {3, 4}) EXPECT_GT((Jcd.col(j) - Jos.col(j)).norm(), 0.1 * Jos.col(j).norm()) << "column " << j;
 }
 
 TEST(Jacobian, StraightOuterTubeRotationDoesNotMoveTheTip) {

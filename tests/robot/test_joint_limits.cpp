@@ -19,25 +19,46 @@ TEST(JointLimits, HomeAndReferenceJointsAreValid) {
   EXPECT_TRUE(IsValid(model, JointsFromRadMm(v)));
 }
 
+// Each case breaks exactly one constraint of IsValid and keeps every other
+// one with a margin far above kJointLimitTolerance, so dropping any single
+// check from IsValid fails its case. Home betas are (-40, -20, 0) mm; tube
+// lengths 139, 82, 42 mm, so the home ends are 99, 62, 42 mm.
 TEST(JointLimits, EachConstraintIsEnforced) {
   const CtcrModel model;
   const Joints home = model.Home();
+  ASSERT_TRUE(IsValid(model, home));
   auto with = [&](int j, double v) {
     Joints q = home;
     q[j] = v;
     return q;
   };
-  EXPECT_FALSE(IsValid(model, with(5, 0.001)));     // beta_outer > 0
-  EXPECT_FALSE(IsValid(model, with(4, 0.0005)));    // beta_middle > beta_outer
-  EXPECT_FALSE(IsValid(model, with(3, -0.0199)));   // beta_inner > beta_middle
-  EXPECT_FALSE(IsValid(model, with(4, -0.045)));    // end_middle 37 mm < end_outer 42 mm
-  EXPECT_FALSE(IsValid(model, with(3, -0.080)));    // end_inner 59 mm < end_middle 62 mm
-  EXPECT_FALSE(IsValid(model, with(0, 13.0)));      // alpha above alpha_max
+  auto betas_mm = [&](double bi, double bm, double bo) {  // alphas of home
+    Joints q = home;
+    q[3] = bi * 1e-3;
+    q[4] = bm * 1e-3;
+    q[5] = bo * 1e-3;
+    return q;
+  };
+  // Ordering of the proximal ends.
+  EXPECT_FALSE(IsValid(model, betas_mm(-19.9, -20, 0)));   // beta_inner > beta_middle
+  EXPECT_FALSE(IsValid(model, betas_mm(-40, 0.5, 0)));     // beta_middle > beta_outer (ends 99, 82.5, 42)
+  EXPECT_FALSE(IsValid(model, betas_mm(-40, -20, 1)));     // beta_outer > 0 (ends 99, 62, 43)
+  // Ordering of the distal ends: end_k = beta_k + L_k.
+  EXPECT_FALSE(IsValid(model, betas_mm(-50, -50, -43)));   // end_outer -1 mm < 0 (ends 89, 32)
+  EXPECT_FALSE(IsValid(model, betas_mm(-50, -45, 0)));     // end_middle 37 mm < end_outer 42 mm (end_inner 89)
+  EXPECT_FALSE(IsValid(model, betas_mm(-80, -20, 0)));     // end_inner 59 mm < end_middle 62 mm
+  // Alpha range, one bound each, and a non-finite alpha (only allFinite
+  // rejects it: every comparison with NaN is false).
+  EXPECT_FALSE(IsValid(model, with(0, model.alpha_max_rad() + 0.1)));
+  EXPECT_FALSE(IsValid(model, with(1, model.alpha_min_rad() - 0.1)));
   EXPECT_FALSE(IsValid(model, with(2, std::nan(""))));
+  // Strokes: the joints (-31, -20, 0) mm meet every ordering constraint.
   TubeSet t;
   t.inner.stroke_mm = t.middle.stroke_mm = t.outer.stroke_mm = 30.0;  // strokes nest
   t.home_beta_mm = {-30.0, -20.0, 0.0};
-  EXPECT_FALSE(IsValid(CtcrModel(t), with(3, -0.031)));  // beyond the inner stroke
+  const CtcrModel short_strokes(t);
+  EXPECT_TRUE(IsValid(short_strokes, betas_mm(-30, -20, 0)));
+  EXPECT_FALSE(IsValid(short_strokes, betas_mm(-31, -20, 0)));  // beyond the inner stroke
 }
 
 TEST(JointLimits, ProjectionIsValidAndIdentityOnValidJoints) {

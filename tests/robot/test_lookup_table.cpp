@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <thread>
@@ -79,14 +80,65 @@ TEST(LookupTable, QueryEqualsBruteForce) {
 
 TEST(LookupTable, JointDistanceTermPrefersNearbyJoints) {
   const CtcrModel model;
-  LookupTableConfig cfg = SmallConfig();
-  cfg.joint_distance_weight = 0.0;  // task distance alone
-  const LookupTable t = LookupTable::Build(model, cfg);
-  const Eigen::Vector3d target = t.samples().row(10).tail<3>().transpose();
-  const TableHit hit = t.Query(target, model.Home(), 2);
-  ASSERT_TRUE(hit.found);
-  EXPECT_EQ(hit.task_distance_m, 0.0);  // the sample sitting on the target wins
-  EXPECT_EQ(hit.index, 10);
+  const LookupTableConfig cfg_on = SmallConfig();  // default joint_distance_weight
+  LookupTableConfig cfg_off = SmallConfig();
+  cfg_off.joint_distance_weight = 0.0;             // task distance alone
+  ASSERT_GT(cfg_on.joint_distance_weight, 0.0);
+  const LookupTable on = LookupTable::Build(model, cfg_on);
+  const LookupTable off = LookupTable::Build(model, cfg_off);
+  ASSERT_EQ(on.samples(), off.samples());  // the weight only enters the query
+  const auto& S = on.samples();
+  auto tip = [&](int k) { return Eigen::Vector3d(S.row(k).tail<3>().transpose()); };
+  auto joints = [&](int k) { return Joints(S.row(k).head<6>().transpose()); };
+  // The table's joint distance (rad, mm, per-joint weights) from sample k's
+  // nearest whole-turn copy to q_ref.
+  auto joint_distance = [&](int k, const Joints& q_ref) {
+    const Joints q_k = NearestEquivalentRotations(model, joints(k), q_ref);
+    double d2 = 0.0;
+    for (int j = 0; j < 6; ++j) {
+      const double d = (q_k[j] - q_ref[j]) * (j < 3 ? 1.0 : 1e3);
+      d2 += cfg_on.joint_distance_scale[j] * d * d;
+    }
+    return std::sqrt(d2);
+  };
+  // Two samples with nearly the same tip but far apart in joints: a, and b,
+  // a's nearest neighbour in task space, within 0.5 mm (inside the 2-cell
+  // window) and closer than half of the joint-distance term between them.
+  constexpr double kNearTipsMm = 0.5;
+  int a = -1, b = -1;
+  for (int i = 0; i < static_cast<int>(on.size()) && a < 0; ++i) {
+    int nearest = -1;
+    double nearest_mm = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < static_cast<int>(on.size()); ++k) {
+      const double d_mm = (tip(k) - tip(i)).norm() * 1e3;
+      if (k != i && d_mm < nearest_mm) {
+        nearest_mm = d_mm;
+        nearest = k;
+      }
+    }
+    if (nearest_mm < kNearTipsMm &&
+        nearest_mm < 0.5 * cfg_on.joint_distance_weight * joint_distance(i, joints(nearest))) {
+      a = i;
+      b = nearest;
+    }
+  }
+  ASSERT_GE(a, 0) << "no pair of near tips with distant joints in the table";
+  // Target on a's tip, the robot at b's joints.
+  const Eigen::Vector3d target = tip(a);
+  const Joints q_current = joints(b);
+  // Weight off: a, sitting on the target, wins.
+  const TableHit hit_off = off.Query(target, q_current, 2);
+  ASSERT_TRUE(hit_off.found);
+  EXPECT_EQ(hit_off.index, a);
+  EXPECT_EQ(hit_off.task_distance_m, 0.0);
+  // Weight on: b costs only its task distance (joint distance 0), a its joint
+  // term, at least twice that; every other sample is farther from the target
+  // than b. So the sample nearer the current joints wins.
+  const TableHit hit_on = on.Query(target, q_current, 2);
+  ASSERT_TRUE(hit_on.found);
+  EXPECT_EQ(hit_on.index, b);
+  EXPECT_GT(hit_on.task_distance_m, 0.0);
+  EXPECT_EQ(hit_on.q, q_current);
 }
 
 TEST(LookupTable, HitsAreTheSamplesCopyNearestTheCurrentRotations) {

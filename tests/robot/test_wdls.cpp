@@ -75,7 +75,6 @@ TEST(Wdls, PenaltyPushesTubeEndsApart) {
   const CtcrModel model;
   const WdlsConfig cfg;
   Joints q = model.Home();
-  q[4] = -0.0005;  // middle tube 0.5 mm behind the outer's proximal end... but d small
   q[4] = q[5] - 0.002;  // proximal gap middle-outer: 2 mm
   const Joints v1 = PenaltyDescent(model, cfg, q);
   EXPECT_LT(v1[4], 0.0);  // middle retracts, away from the outer's proximal end
