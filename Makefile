@@ -1,4 +1,5 @@
-# Two commands on a fresh Debian 12 machine (as root):
+# Two commands on a fresh Debian 12 machine (as root; a bare one lacks make itself,
+# so run `bash tools/bootstrap.sh` once first):
 #   make run    installs what is missing, builds Release into build/, runs the main job
 #   make test   the same set-up, then the whole default test suite
 # SANITIZE=address,undefined builds into build-san/ with those sanitizers.
@@ -41,8 +42,9 @@ test: build
 test-full: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) $(CTEST_ARGS)
 
+# Every bench_* program; results in $(OUT)/bench/ (tools/run_benchmarks.sh).
 bench: build
-	@bash tools/run_benchmarks.sh $(BUILD)
+	@bash tools/run_benchmarks.sh $(BUILD) $(OUT)/bench
 
 clean:
 	rm -rf build build-san

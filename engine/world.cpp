@@ -70,12 +70,11 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
   config_.fluid.particle_spacing_m = spacing;
   const BleedingConfig& bleed = config.bleeding;
   if (bleed.enabled) {
+    // A plan checked this at load (the config layer runs Check()); a struct built in code
+    // arrives here unchecked.
+    if (const std::string err = bleed.Check(); !err.empty())
+      throw std::invalid_argument("WorldConfig: bleeding: " + err);
     const Eigen::Vector3d d_P(bleed.direction.data());
-    if (d_P.norm() < 1e-9)
-      throw std::invalid_argument("WorldConfig: bleeding.direction is zero; give the flow's direction");
-    if (bleed.stop_s < bleed.start_s)
-      throw std::invalid_argument("WorldConfig: bleeding.stop_s (" + std::to_string(bleed.stop_s) +
-                                  ") is before bleeding.start_s (" + std::to_string(bleed.start_s) + ")");
     p_P_bleeding_ = Eigen::Vector3d(bleed.position_mm.data()) * kMm;
     d_P_bleeding_ = d_P.normalized();
     bleeding_.radius_m = bleed.radius_mm * kMm;

@@ -3,6 +3,7 @@
 // suction, phantom motion, fluid, camera and renderer. Keys speak their units.
 
 #include <array>
+#include <sstream>
 #include <string>
 
 #include "engine/render/paper_camera.h"
@@ -119,6 +120,20 @@ struct BleedingConfig {
     a("start_s", start_s, 0.0, 1e5, "Bleeding starts, simulated s");
     a("stop_s", stop_s, 0.0, 1e5, "Bleeding stops, simulated s");
   }
+  /// Empty when consistent (or off), else a message naming the keys. The ranges above
+  /// already refuse a negative radius, speed or rate.
+  std::string Check() const {
+    if (!enabled) return "";
+    constexpr double kMinNorm = 1e-9;  // a shorter direction has no meaningful normalisation
+    const double norm2 = direction[0] * direction[0] + direction[1] * direction[1] +
+                         direction[2] * direction[2];
+    if (norm2 < kMinNorm * kMinNorm)
+      return "direction is zero; give the flow's direction";
+    if (stop_s < start_s)
+      return "stop_s (" + std::to_string(stop_s) + ") is before start_s (" +
+             std::to_string(start_s) + ")";
+    return "";
+  }
 };
 
 /// Optional wall film on the phantom (fluid/wall_film.h): liquid thinner than a particle
@@ -202,6 +217,18 @@ struct WorldConfig {
     a("camera", camera, "Camera");
     a("render", render, "Renderer");
     a("camera_rate_hz", camera_rate_hz, 1.0, 240.0, "Camera frame rate (sim time), Hz");
+  }
+  /// Empty when consistent, else a message naming the keys. fluid.particle_spacing_m is
+  /// no setting here: the World replaces it with the spacing that `resolution` picks.
+  std::string Check() const {
+    if (fluid.particle_spacing_m != SleepsWhenStill().particle_spacing_m) {
+      std::ostringstream msg;
+      msg << "fluid.particle_spacing_m (" << fluid.particle_spacing_m
+          << ") is replaced by the spacing that resolution picks (scenario | default | paper "
+             "presets, or particle_spacing_mm with resolution: spacing); set those instead";
+      return msg.str();
+    }
+    return "";
   }
 };
 

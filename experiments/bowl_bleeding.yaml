@@ -2,7 +2,7 @@
 # the pool, pouring 0.02 mL/s down the wall for the first 10 s (0.2 mL on top of the
 # 1.5 mL fill). The controller sucks while it bleeds; removed % counts the emitted liquid.
 #   ctcr-suction run experiments/bowl_bleeding.yaml --out out/bowl_bleeding --jobs 2
-name: bowl_bleeding
+# Its trials keep bowl.yaml's name (bowl-p0-s1, ...; the records' plan is bowl).
 include:
   - bowl.yaml
 trial:

@@ -5,7 +5,7 @@
 # (the initial film comes on top of the 1.5 mL fill); the record's film_mL is what the
 # walls still hold at the end.
 #   ctcr-suction run experiments/bowl_film.yaml --out out/bowl_film --jobs 2
-name: bowl_film
+# Its trials keep bowl.yaml's name (bowl-p0-s1, ...; the records' plan is bowl).
 include:
   - bowl.yaml
 trial:

@@ -12,6 +12,8 @@
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include "experiments/child_process.h"
@@ -220,6 +222,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
         req.process_per_trial = hooks.process_per_trial;
         res = RunTrials(trials, hooks.trial, req, display);
       }
+      for (const auto& u : res.unreadable) err << "warning: tables leave out " << u << "\n";
       auto records = LoadRecords(req.out_dir);
       nlohmann::json info = {{"started_utc", started},
                              {"plans", run_sel.plans},
@@ -263,17 +266,30 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
       std::atomic<std::size_t> next{0};
       std::atomic<int> failed{0};
       ChildProcesses children;
+      // A worker never throws: an error of one trial (a folder it cannot create, a child
+      // process that cannot start) fails that trial, and the others go on. An exception
+      // out of a std::thread would end the program.
       auto worker = [&]() {
         for (std::size_t i; (i = next++) < trials.size();) {
           const auto& t = trials[i];
           DatasetRequest r = ds_req;
           r.out_dir = (fs::path(ds_out) / t.spec.trial_id).string();
-          fs::create_directories(r.out_dir);
           display.Start(t.spec.trial_id);
           const ProgressFn progress = [&](const Progress& p) { display.Update(t.spec.trial_id, p); };
-          DatasetResult res = hooks.process_per_trial
-                                  ? DatasetInChild(hooks.dataset, t, r, progress, children)
-                                  : RunDataset(hooks.dataset, t, r, progress);
+          DatasetResult res;
+          try {
+            std::error_code ec;
+            fs::create_directories(r.out_dir, ec);
+            if (ec) throw std::runtime_error("cannot create " + r.out_dir + ": " + ec.message());
+            res = hooks.process_per_trial ? DatasetInChild(hooks.dataset, t, r, progress, children)
+                                          : RunDataset(hooks.dataset, t, r, progress);
+          } catch (const std::exception& e) {
+            res = DatasetResult{};
+            res.reason = e.what();
+          } catch (...) {
+            res = DatasetResult{};
+            res.reason = "unknown exception";
+          }
           if (res.status != "finished") ++failed;
           display.Finish(t.spec.trial_id, res.status + ", " + std::to_string(res.frames) +
                                               " frames" +

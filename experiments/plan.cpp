@@ -32,7 +32,9 @@ struct TrialEntry {
 
 const std::vector<std::string> kLeafKeys = {"name", "scenario", "placements", "seeds", "trials",
                                             "trial"};
-const std::vector<std::string> kIncluderKeys = {"name", "include", "trial"};
+// No `name`: an including plan yields its included plans, each under its own name (the
+// prefix of its trial ids and the `plan` field of its records).
+const std::vector<std::string> kIncluderKeys = {"include", "trial"};
 
 std::string JoinKeys(const std::vector<std::string>& keys) {
   std::string s;
@@ -59,6 +61,11 @@ void LoadRecursive(const fs::path& path, const std::vector<Node>& overrides,
 
   Node include = root.Child("include");
   if (include.valid()) {
+    if (Node name = root.Child("name"); name.valid())
+      config::detail::Fail(name, "name",
+                           "a plan with include: has no name of its own (its trials keep the "
+                           "included plans' names, the prefix of their ids); remove it, or name "
+                           "the leaf plan");
     CheckKeys(root, kIncluderKeys, "plan with include:");
     if (!include.IsSequence() || include.size() == 0)
       config::detail::Fail(include, "include", "expected a non-empty list of plan files");
@@ -131,12 +138,6 @@ void LoadRecursive(const fs::path& path, const std::vector<Node>& overrides,
 }
 
 }  // namespace
-
-const std::vector<std::string>& ScenarioNames() {
-  static const std::vector<std::string> kNames = {"bowl", "two_spheres", "terrain_flat",
-                                                  "terrain_curved"};
-  return kNames;
-}
 
 std::string MakeTrialId(const std::string& plan_name, int placement, std::uint64_t seed) {
   return plan_name + "-p" + std::to_string(placement) + "-s" + std::to_string(seed);

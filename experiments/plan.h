@@ -11,9 +11,11 @@
 //
 // A plan may instead include others (paths relative to the including file):
 //
-//   name: table2
 //   include: [bowl.yaml, two_spheres.yaml]
 //   trial: {...}                  # overrides, applied over each included plan's
+//
+// It has no `name:` (refused): each included plan keeps its own name, so its trial ids
+// and the `plan` field of its records are the same as when it runs alone.
 //
 // Every error throws std::invalid_argument naming the file, line, key, value
 // and allowed range (the config layer's messages).
@@ -25,9 +27,6 @@
 #include "experiments/trial_config.h"
 
 namespace ctcr::experiments {
-
-/// Scenario names a plan may use (one per phantom of the paper).
-const std::vector<std::string>& ScenarioNames();
 
 /// One leaf plan: one scenario, its trials, one trial configuration.
 struct Plan {

@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -220,6 +222,24 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
   return out;
 }
 
+namespace {
+
+std::string ErrnoText() { return std::strerror(errno); }
+
+// fsync of the folder that holds a renamed file, so that the new name survives a crash
+// too. Filesystems without it for folders (EINVAL, ENOTSUP) are left as they are.
+void SyncFolder(const fs::path& folder) {
+  const std::string dir = folder.empty() ? "." : folder.string();
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot open folder " + dir + ": " + ErrnoText());
+  const bool ok = ::fsync(fd) == 0 || errno == EINVAL || errno == ENOTSUP;
+  const std::string why = ok ? "" : ErrnoText();
+  ::close(fd);
+  if (!ok) throw std::runtime_error("cannot sync folder " + dir + ": " + why);
+}
+
+}  // namespace
+
 void WriteFileAtomic(const std::string& path, const std::string& text) {
   static std::atomic<unsigned long> counter{0};
   fs::path target(path);
@@ -228,26 +248,33 @@ void WriteFileAtomic(const std::string& path, const std::string& text) {
   tmp_name << path << ".tmp." << ::getpid() << "." << counter++;
   const std::string tmp = tmp_name.str();
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot write " + tmp);
+  if (fd < 0) throw std::runtime_error("cannot write " + tmp + ": " + ErrnoText());
   std::size_t done = 0;
   while (done < text.size()) {
     ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;  // a signal before anything was written
     if (n < 0) {
+      const std::string why = ErrnoText();
       ::close(fd);
       ::unlink(tmp.c_str());
-      throw std::runtime_error("write failed: " + tmp);
+      throw std::runtime_error("write failed: " + tmp + ": " + why);
     }
     done += static_cast<std::size_t>(n);
   }
   // fsync so that a rename after a crash never points at an empty file.
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  const bool synced = ::fsync(fd) == 0;
+  std::string flush_error = synced ? "" : ErrnoText();
+  if (::close(fd) != 0 && synced) flush_error = ErrnoText();  // closed either way
+  if (!flush_error.empty()) {
     ::unlink(tmp.c_str());
-    throw std::runtime_error("flush failed: " + tmp);
+    throw std::runtime_error("flush failed: " + tmp + ": " + flush_error);
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = ErrnoText();
     ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot rename " + tmp + " to " + path);
+    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + why);
   }
+  SyncFolder(target.parent_path());
 }
 
 std::string ReadFile(const std::string& path) {

@@ -28,7 +28,8 @@ std::string RecordToJson(const TrialRecord& record, const std::string& config_js
 StoredRecord RecordFromJson(const std::string& text, const std::string& source);
 
 /// Writes `text` to `path` atomically: a unique temp file in the same folder,
-/// flushed, then renamed over `path`. A reader sees the old or the new file.
+/// flushed, then renamed over `path`, and the folder flushed so that the rename
+/// lasts. A reader sees the old or the new file.
 /// @throws std::runtime_error on an I/O error.
 void WriteFileAtomic(const std::string& path, const std::string& text);
 

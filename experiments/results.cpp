@@ -199,8 +199,8 @@ std::string TimelinePath(const std::string& run_dir, const std::string& trial_id
   return (fs::path(run_dir) / "trials" / (trial_id + ".timeline.csv")).string();
 }
 
-int RegenerateTables(const std::string& run_dir) {
-  std::vector<StoredRecord> records = LoadRecords(run_dir);
+int RegenerateTables(const std::string& run_dir, std::vector<std::string>* unreadable) {
+  std::vector<StoredRecord> records = LoadRecords(run_dir, unreadable);
   for (const auto& sr : records) {
     std::string p = TimelinePath(run_dir, sr.record.spec.trial_id);
     if (!fs::exists(p)) WriteFileAtomic(p, TimelineCsv(sr.record));

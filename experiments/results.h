@@ -41,8 +41,10 @@ std::string SummaryJson(const std::vector<StoredRecord>& records);
 std::string TimelinePath(const std::string& run_dir, const std::string& trial_id);
 
 /// Rewrites trials.csv, collisions.csv, summary.json (and any missing
-/// timeline CSV) from every record in `run_dir`, each file atomically.
-/// Returns the number of records it used.
-int RegenerateTables(const std::string& run_dir);
+/// timeline CSV) from every readable record in `run_dir`, each file atomically.
+/// Records that cannot be read are left out of the tables and, when `unreadable`
+/// is non-null, listed there (file and why, as LoadRecords gives them) for the
+/// caller to warn about. Returns the number of records it used.
+int RegenerateTables(const std::string& run_dir, std::vector<std::string>* unreadable = nullptr);
 
 }  // namespace ctcr::experiments

@@ -241,7 +241,9 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
     for (auto& th : pool) th.join();
   }
   if (first_error) std::rethrow_exception(first_error);
-  RegenerateTables(request.out_dir);
+  // The tables cover every record of the directory, other runs' too; the caller warns
+  // about those they lack.
+  RegenerateTables(request.out_dir, &result.unreadable);
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

@@ -35,6 +35,8 @@ struct RunResult {
   std::vector<std::string> skipped_ids;  ///< had a record (resume)
   int failed = 0;                        ///< of those that ran
   double wall_s = 0.0;
+  /// Records of the directory that the tables leave out, unreadable ("file: why").
+  std::vector<std::string> unreadable;
 };
 
 /// Runs `trials` (in order, `jobs` at a time). Before anything runs it checks

@@ -3,7 +3,10 @@
 #include <fnmatch.h>
 
 #include <cctype>
+#include <charconv>
+#include <limits>
 #include <stdexcept>
+#include <system_error>
 
 namespace ctcr::experiments {
 
@@ -23,9 +26,16 @@ std::string Trim(const std::string& s) {
   return s.substr(a, b - a + 1);
 }
 
+// Parses `s`, all digits (AllDigits), into `out`; false when it does not fit a T.
+template <class T>
+bool ParseDigits(const std::string& s, T& out) {
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  return ec == std::errc() && end == s.data() + s.size();
+}
+
 std::size_t ParseIndex(const std::string& s, std::size_t n, const std::string& token) {
-  std::size_t i = std::stoull(s);
-  if (i >= n)
+  std::size_t i = 0;
+  if (!ParseDigits(s, i) || i >= n)
     throw std::invalid_argument("--trials: index " + s + " in '" + token + "' is out of range [0, " +
                                 std::to_string(n == 0 ? 0 : n - 1) + "]");
   return i;
@@ -73,8 +83,10 @@ Shard ParseShard(const std::string& text) {
   if (slash == std::string::npos || !AllDigits(text.substr(0, slash)) ||
       !AllDigits(text.substr(slash + 1)))
     throw std::invalid_argument("--shard: expected K/N with 0 <= K < N, got '" + text + "'");
-  s.index = std::stoi(text.substr(0, slash));
-  s.count = std::stoi(text.substr(slash + 1));
+  if (!ParseDigits(text.substr(0, slash), s.index) || !ParseDigits(text.substr(slash + 1), s.count))
+    throw std::invalid_argument("--shard: expected K/N with 0 <= K < N <= " +
+                                std::to_string(std::numeric_limits<int>::max()) + ", got '" +
+                                text + "'");
   if (s.count < 1 || s.index >= s.count)
     throw std::invalid_argument("--shard: expected K/N with 0 <= K < N, got '" + text + "'");
   return s;

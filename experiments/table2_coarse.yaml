@@ -3,7 +3,6 @@
 #   ctcr-suction run experiments/table2_coarse.yaml --out out/table2_coarse --jobs 2
 # Each scenario keeps its own sim-time cap. Settings here override every
 # included plan's `trial:` section.
-name: table2_coarse
 include:
   - table2.yaml
 trial:

@@ -5,7 +5,6 @@
 # The blood target is the centre of a region's lowest pool, as in table2_film.yaml.
 # Measured 2026-12-18 (experiments/README.md): the terrains' trials chase film the tip cannot
 # empty; Terrain Flat 99.36% with 5 of 8 at the cap, Terrain Curved 99.89% with 1.
-name: table2_coarse_film
 include:
   - table2_coarse.yaml
 trial:

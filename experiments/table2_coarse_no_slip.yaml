@@ -2,7 +2,6 @@
 # (FluidParams::wall_friction 1, no slip) instead of letting it slide freely:
 #   ctcr-suction run experiments/table2_coarse_no_slip.yaml --out out/table2_coarse_no_slip --jobs 2
 # Its records are experiments/reference/table2_coarse_1mm/trials_no_slip.csv.
-name: table2_coarse_no_slip
 include:
   - table2_coarse.yaml
 trial:

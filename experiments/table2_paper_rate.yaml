@@ -3,7 +3,6 @@
 # new command, every 0.2 s instead of at the 30 Hz camera rate). It tests
 # whether the rate explains why our trials finish faster than the paper's.
 #   ctcr-suction run experiments/table2_paper_rate.yaml --trials '*-p0-s1' --out out/paper_rate --jobs 2
-name: table2_paper_rate
 include:
   - table2_coarse.yaml
 trial:

@@ -1,7 +1,6 @@
 # Table II at the cheapest setting, for `make run` on a small machine: the
 # coarse fluid of table2_coarse.yaml (1 mm particles) and a 60 s sim-time cap.
 # tools/main_job.sh runs one trial per scenario (placement 0, seed 1).
-name: table2_quick
 include:
   - table2_coarse.yaml
 trial:

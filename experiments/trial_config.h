@@ -38,6 +38,14 @@ struct TrialConfig {
     a("controller", controller, "The vision controller");
     a("table", table, "The IK lookup table");
   }
+  /// Empty when consistent, else a message naming the keys. The sensor noise seed is no
+  /// setting here: each trial replaces it with its own seed (RunLoop, trial.cpp).
+  std::string Check() const {
+    if (world.render.sensor.seed != engine::render::SensorNoiseConfig{}.seed)
+      return "world.render.sensor.seed (" + std::to_string(world.render.sensor.seed) +
+             ") is replaced by each trial's seed; set the plan's seeds: or trials: instead";
+    return "";
+  }
 };
 
 }  // namespace ctcr::experiments

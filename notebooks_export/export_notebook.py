@@ -42,8 +42,12 @@ pd.set_option("display.width", 200)
 
 # The notebook lives in the results directory; nbconvert runs it there.
 RESULTS = Path(os.environ.get("CTCR_RESULTS_DIR", "."))
-STATE_COLOURS = {"Homing": "tab:blue", "Move to Liquid": "tab:orange",
-                 "Suction Liquid": "tab:green", "Finish Suction": "tab:purple"}
+# Keyed by the state names the records hold (controller's ToString(ControlState));
+# the labels are the paper's, for the legend.
+STATE_COLOURS = {"homing": "tab:blue", "move_to_liquid": "tab:orange",
+                 "suction_liquid": "tab:green", "finish_suction": "tab:purple"}
+STATE_LABELS = {"homing": "Homing", "move_to_liquid": "Move to Liquid",
+                "suction_liquid": "Suction Liquid", "finish_suction": "Finish Suction"}
 TUBE_COLOURS = {"inner": "tab:red", "middle": "tab:olive", "outer": "tab:cyan"}
 
 def read_csv(name):
@@ -155,9 +159,11 @@ if timelines:
     ax.set_yticks(range(len(timelines))); ax.set_yticklabels(list(timelines), fontsize=7)
     ax.set_xlabel("sim time (s)")
     ax.legend(handles=[plt.Rectangle((0, 0), 1, 1, color=c) for c in STATE_COLOURS.values()],
-              labels=list(STATE_COLOURS), loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=4, fontsize=8)
+              labels=[STATE_LABELS[s] for s in STATE_COLOURS], loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=4, fontsize=8)
     ax.set_title("controller state over time")
     plt.tight_layout(); plt.show()
+    uncoloured = sorted({s for df in timelines.values() for s in df["state"].unique()} - set(STATE_COLOURS))
+    print("uncoloured states (grey):", ", ".join(map(str, uncoloured)) if uncoloured else "none")
 '''
 
 TIPS = r'''
@@ -243,7 +249,9 @@ def build_notebook(results_dir: Path) -> nbformat.NotebookNode:
 
 
 def execute_to_html(notebook: Path, timeout_s: int) -> int:
-    """Runs Debian's jupyter-nbconvert on `notebook`, writing NAME.html beside it."""
+    """Runs Debian's jupyter-nbconvert on `notebook`, writing NAME.html beside it
+    atomically (nbconvert writes a temporary name that replaces NAME.html only once
+    it succeeded)."""
     env = dict(os.environ)
     # Keep pyenv/venv pythons out of the kernel and the converter.
     env["PATH"] = "/usr/bin:/bin"
@@ -258,11 +266,19 @@ def execute_to_html(notebook: Path, timeout_s: int) -> int:
         env["JUPYTER_CONFIG_DIR"] = os.path.join(tmp, "config")
         env["IPYTHONDIR"] = os.path.join(tmp, "ipython")
         env["MPLCONFIGDIR"] = os.path.join(tmp, "mpl")
+        tmp_stem = f"{notebook.stem}.tmp.{os.getpid()}"
+        tmp_html = notebook.with_name(tmp_stem + ".html")
         cmd = [NBCONVERT, "--to", "html", "--execute",
                f"--ExecutePreprocessor.timeout={timeout_s}",
                "--ExecutePreprocessor.kernel_name=python3",
-               "--output", notebook.stem, str(notebook.resolve())]  # cwd is its folder
-        return subprocess.run(cmd, env=env, cwd=str(notebook.parent)).returncode
+               "--output", tmp_stem, str(notebook.resolve())]  # cwd is its folder
+        try:
+            rc = subprocess.run(cmd, env=env, cwd=str(notebook.parent)).returncode
+            if rc == 0:
+                os.replace(tmp_html, notebook.with_suffix(".html"))
+        finally:
+            tmp_html.unlink(missing_ok=True)
+        return rc
 
 
 def main(argv=None) -> int:

@@ -2,9 +2,11 @@
 # Fails when a library includes a header of a layer it must not depend on.
 # Usage: check_layering.sh [ROOT]   (ROOT defaults to the repository root)
 #
-# Layers (DEVELOPERS.md): robot and fluid depend on nothing of ours; scenes on
-# neither; engine on robot, fluid and scenes; controller on robot only;
-# experiments on everything. Files under <lib>/tools/ and <lib>/bench/ are
+# Layers (ALLOWED below; README.md, "Folder map"): robot and fluid include nothing of
+# ours but themselves; scenes only tools (tools/config); engine robot, fluid, scenes and
+# tools; controller robot and tools. experiments may use everything and tools/ nothing of
+# ours (neither is checked here). BANNED_3P keeps Bullet, FCL, OSMesa and the others out
+# of the libraries that must not see them. Files under <lib>/tools/ and <lib>/bench/ are
 # programs, not the library: they may also use tools/config and third parties.
 set -uo pipefail
 root=${1:-$(cd "$(dirname "$0")/.." && pwd)}

@@ -20,7 +20,8 @@ TrialRecord FakeTrial(const TrialConfig& config, const TrialSpec& spec, const Pr
   r.liquid_particles = 10000 + static_cast<int>(5000 * u(rng));
   r.liquid_mL = r.liquid_particles * 1e-4;
   const double duration_s = std::min(20.0 + 30.0 * u(rng), config.sim_time_cap_s);
-  const char* states[] = {"Homing", "Move to Liquid", "Suction Liquid", "Finish Suction"};
+  // The names real records hold (controller::ToString(ControlState)).
+  const char* states[] = {"homing", "move_to_liquid", "suction_liquid", "finish_suction"};
   constexpr double kDecisionDtS = 0.2;  // 5 Hz decisions
   double removed = 0.0;
   for (double t = 0.0; t <= duration_s; t += kDecisionDtS) {

@@ -114,6 +114,37 @@ TEST(Cli, DatasetCallsTheHookPerTrialWithItsFolder) {
   EXPECT_TRUE(std::filesystem::is_directory(d / "bowl-p1-s1"));
 }
 
+// A folder that cannot be made fails its trial, naming the folder, on a worker thread as
+// on the main one; the other trials go on and the program returns.
+TEST(Cli, DatasetTrialWhoseFolderCannotBeMadeFailsNamingIt) {
+  TempDir d;
+  testing::WriteText(d / "bowl-p1-s1", "a file where the trial's folder goes\n");
+  Cli cli;
+  EXPECT_EQ(cli.Run({"dataset", Plan("bowl.yaml"), "--out", d.path(), "--trials", "0-3",
+                     "--jobs", "2"}),
+            1)
+      << cli.err.str();
+  const std::string err = cli.err.str();
+  EXPECT_NE(err.find("[bowl-p1-s1] failed, 0 frames: cannot create " + (d / "bowl-p1-s1")),
+            std::string::npos)
+      << err;
+  for (const char* id : {"bowl-p0-s1", "bowl-p0-s2", "bowl-p1-s2"})
+    EXPECT_TRUE(std::filesystem::is_directory(d / id)) << id;
+}
+
+TEST(Cli, RunWarnsAboutRecordsTheTablesLeaveOut) {
+  TempDir d;
+  testing::WriteText(d / "trials/other-p0-s1.json", "{ not json");
+  Cli cli;
+  ASSERT_EQ(cli.Run({"run", Plan("bowl.yaml"), "--out", d.path(), "--trials", "0",
+                     "--progress", "quiet"}),
+            0)
+      << cli.err.str();
+  EXPECT_NE(cli.err.str().find("warning: tables leave out " + (d / "trials/other-p0-s1.json")),
+            std::string::npos)
+      << cli.err.str();
+}
+
 // With each trial in a child process, a dataset trial's result comes back whole
 // and one whose process dies is a failed trial with its signal; the others go on.
 TEST(Cli, DatasetTrialsInChildProcessesReportTheirEndAndACrash) {

@@ -34,6 +34,9 @@ def main():
                    "contact events", "two_spheres-p1-s1", "fake failure"):
         if needle not in text:
             fail(f"'{needle}' missing from the HTML")
+    # The fake trial emits the records' state names; each must have a colour.
+    if "uncoloured states (grey): none" not in text:
+        fail("a controller state of the timelines has no colour in STATE_COLOURS")
     for bad in ("Traceback", "output_error"):
         if bad in text:
             fail(f"a cell raised: '{bad}' in the HTML")

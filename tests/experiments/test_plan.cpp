@@ -211,6 +211,58 @@ TEST(Plan, IncludeCycleMissingFileAndMixedKindsAreRejected) {
   EXPECT_NE(ErrorOf(d / "none.yaml").find("no trials"), std::string::npos);
 }
 
+TEST(Plan, AnIncludingPlansNameIsRejected) {
+  // It would be ignored: the trials keep the included plans' names.
+  TempDir d;
+  WriteText(d / "leaf.yaml", "scenario: bowl\nplacements: [0]\nseeds: [1]\n");
+  WriteText(d / "top.yaml", "include: [leaf.yaml]\nname: top\n");
+  std::string e = ErrorOf(d / "top.yaml");
+  EXPECT_NE(e.find(d / "top.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find(":2: key 'name'"), std::string::npos) << e;
+  EXPECT_NE(e.find("no name of its own"), std::string::npos) << e;
+  WriteText(d / "top.yaml", "include: [leaf.yaml]\n");
+  EXPECT_EQ(LoadPlanFile(d / "top.yaml")[0].trials[0].trial_id, "leaf-p0-s1");
+}
+
+TEST(Plan, BadBleedingIsRejectedAtLoadNamingFileAndKey) {
+  TempDir d;
+  WriteText(d / "leaf.yaml", "scenario: bowl\nplacements: [0]\nseeds: [1]\n");
+  const std::string bleeding = "include: [leaf.yaml]\ntrial:\n  world:\n    bleeding:\n"
+                               "      enabled: true\n";
+  WriteText(d / "zero.yaml", bleeding + "      direction: [0, 0, 0]\n");
+  std::string e = ErrorOf(d / "zero.yaml");
+  EXPECT_NE(e.find(d / "zero.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("'trial.world.bleeding'"), std::string::npos) << e;
+  EXPECT_NE(e.find("direction is zero"), std::string::npos) << e;
+  WriteText(d / "stop.yaml", bleeding + "      start_s: 3\n      stop_s: 2\n");
+  e = ErrorOf(d / "stop.yaml");
+  EXPECT_NE(e.find("'trial.world.bleeding'"), std::string::npos) << e;
+  EXPECT_NE(e.find("stop_s (2.000000) is before start_s (3.000000)"), std::string::npos) << e;
+  WriteText(d / "rate.yaml", bleeding + "      rate_mL_per_s: -1\n");
+  EXPECT_NE(ErrorOf(d / "rate.yaml").find("'trial.world.bleeding.rate_mL_per_s'"),
+            std::string::npos);
+  // Off, the settings are not used, and not checked.
+  WriteText(d / "off.yaml", "include: [leaf.yaml]\ntrial:\n  world:\n    bleeding:\n"
+                            "      direction: [0, 0, 0]\n");
+  EXPECT_EQ(ErrorOf(d / "off.yaml"), "");
+}
+
+TEST(Plan, KeysThatATrialOverwritesAreRefusedNamingWhatControlsThem) {
+  TempDir d;
+  WriteText(d / "spacing.yaml", "scenario: bowl\nplacements: [0]\nseeds: [1]\ntrial:\n"
+                                "  world:\n    fluid:\n      particle_spacing_m: 0.001\n");
+  std::string e = ErrorOf(d / "spacing.yaml");
+  EXPECT_NE(e.find(d / "spacing.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("fluid.particle_spacing_m (0.001)"), std::string::npos) << e;
+  EXPECT_NE(e.find("resolution"), std::string::npos) << e;
+  EXPECT_NE(e.find("particle_spacing_mm"), std::string::npos) << e;
+  WriteText(d / "seed.yaml", "scenario: bowl\nplacements: [0]\nseeds: [1]\ntrial:\n"
+                             "  world:\n    render:\n      sensor:\n        seed: 7\n");
+  e = ErrorOf(d / "seed.yaml");
+  EXPECT_NE(e.find("world.render.sensor.seed (7)"), std::string::npos) << e;
+  EXPECT_NE(e.find("seeds: or trials:"), std::string::npos) << e;
+}
+
 TEST(Plan, TheSamePlanTwiceInOneRunIsRejected) {
   EXPECT_THROW(LoadPlans({Plan("bowl.yaml"), Plan("table2.yaml")}), std::invalid_argument);
 }

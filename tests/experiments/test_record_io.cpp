@@ -52,10 +52,10 @@ TEST(RecordIo, RoundTripIsExactIncludingNaN) {
   EXPECT_EQ(back.record.timeline.front().liquid_px, -1);  // the fake trial records none
   EXPECT_EQ(back.wall_s, 1.25);
   ASSERT_EQ(back.record.state_work.size(), r.state_work.size());
-  EXPECT_EQ(back.record.state_work.at("Suction Liquid").fluid_substeps,
-            r.state_work.at("Suction Liquid").fluid_substeps);
-  EXPECT_EQ(back.record.state_work.at("Suction Liquid").fluid_particle_substeps,
-            r.state_work.at("Suction Liquid").fluid_particle_substeps);
+  EXPECT_EQ(back.record.state_work.at("suction_liquid").fluid_substeps,
+            r.state_work.at("suction_liquid").fluid_substeps);
+  EXPECT_EQ(back.record.state_work.at("suction_liquid").fluid_particle_substeps,
+            r.state_work.at("suction_liquid").fluid_particle_substeps);
 }
 
 TEST(RecordIo, StateWorkWithoutParticleStepsStillLoads) {
@@ -65,26 +65,26 @@ TEST(RecordIo, StateWorkWithoutParticleStepsStillLoads) {
   for (auto& [state, work] : j.at("state_work").items()) work.erase("fluid_particle_substeps");
   StoredRecord back = RecordFromJson(j.dump(1), "old.json");
   ASSERT_EQ(back.record.state_work.size(), r.state_work.size());
-  EXPECT_FALSE(back.record.state_work.at("Suction Liquid").fluid_particle_substeps.has_value());
+  EXPECT_FALSE(back.record.state_work.at("suction_liquid").fluid_particle_substeps.has_value());
   // Written back, it stays absent rather than becoming a count of 0.
   EXPECT_FALSE(nlohmann::json::parse(RecordToJson(back.record, ConfigToJson(Defaults()), 1.25))
                    .at("state_work")
-                   .at("Suction Liquid")
+                   .at("suction_liquid")
                    .contains("fluid_particle_substeps"));
-  EXPECT_EQ(back.record.state_work.at("Suction Liquid").solver_iterations,
-            r.state_work.at("Suction Liquid").solver_iterations);
+  EXPECT_EQ(back.record.state_work.at("suction_liquid").solver_iterations,
+            r.state_work.at("suction_liquid").solver_iterations);
 }
 
 TEST(RecordIo, FluidAsleepTimeRoundTripsAndIsWrittenOnlyWhereTheFluidSlept) {
   TrialRecord r = Sample();
-  r.state_work["Homing"].fluid_asleep_s = 1.236;
+  r.state_work["homing"].fluid_asleep_s = 1.236;
   const nlohmann::json j = nlohmann::json::parse(RecordToJson(r, ConfigToJson(Defaults()), 1.25));
-  EXPECT_EQ(j.at("state_work").at("Homing").at("fluid_asleep_s").get<double>(), 1.236);
+  EXPECT_EQ(j.at("state_work").at("homing").at("fluid_asleep_s").get<double>(), 1.236);
   // Where it never slept (every record of a plan without sleep) the key is absent.
-  EXPECT_FALSE(j.at("state_work").at("Suction Liquid").contains("fluid_asleep_s"));
+  EXPECT_FALSE(j.at("state_work").at("suction_liquid").contains("fluid_asleep_s"));
   const StoredRecord back = RecordFromJson(j.dump(1), "r.json");
-  EXPECT_EQ(back.record.state_work.at("Homing").fluid_asleep_s, 1.236);
-  EXPECT_EQ(back.record.state_work.at("Suction Liquid").fluid_asleep_s, 0.0);
+  EXPECT_EQ(back.record.state_work.at("homing").fluid_asleep_s, 1.236);
+  EXPECT_EQ(back.record.state_work.at("suction_liquid").fluid_asleep_s, 0.0);
 }
 
 TEST(RecordIo, RecordsWithoutStateWorkStillLoad) {

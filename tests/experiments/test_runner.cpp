@@ -203,6 +203,7 @@ TEST(Runner, TrialsInChildProcessesWriteTheSameFilesAndReportProgress) {
   auto trials = BowlTrials();
   TrialFn fn = [](const TrialConfig& cfg, const TrialSpec& s, const ProgressFn& p) {
     if (s.trial_id == "bowl-p2-s2") throw std::runtime_error("solver diverged");
+    p({0.0, "a state with spaces", 0.0});  // records' names have none; the pipe must keep it
     return FakeTrial(cfg, s, p, nullptr);
   };
   TempDir own, children;
@@ -218,7 +219,7 @@ TEST(Runner, TrialsInChildProcessesWriteTheSameFilesAndReportProgress) {
         << t.spec.trial_id << "'s progress did not reach the display:\n"
         << lines;
   }
-  EXPECT_NE(lines.find("state=Suction Liquid"), std::string::npos)
+  EXPECT_NE(lines.find("state=a state with spaces removed="), std::string::npos)
       << "a state name with spaces comes through whole:\n"
       << lines;
 }

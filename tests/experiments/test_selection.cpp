@@ -65,5 +65,29 @@ TEST(Selection, ShardSyntaxIsChecked) {
   EXPECT_EQ(ParseShard("2/5").index, 2);
 }
 
+// Numbers too large for their type name the flag and the allowed range (std::stoull and
+// std::stoi once threw out_of_range saying only "stoull" / "stoi").
+TEST(Selection, NumbersTooLargeNameTheFlagAndTheRange) {
+  auto error_of = [](const auto& f) -> std::string {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string huge = "99999999999999999999999";  // over 2^64
+  std::string e = error_of([&] { SelectTrials(Trials(), huge); });
+  EXPECT_NE(e.find("--trials"), std::string::npos) << e;
+  EXPECT_NE(e.find("[0, 15]"), std::string::npos) << e;
+  e = error_of([&] { SelectTrials(Trials(), "0-" + huge); });
+  EXPECT_NE(e.find("[0, 15]"), std::string::npos) << e;
+  e = error_of([] { ParseShard("0/99999999999"); });  // over INT_MAX
+  EXPECT_NE(e.find("--shard"), std::string::npos) << e;
+  EXPECT_NE(e.find("0 <= K < N <= 2147483647"), std::string::npos) << e;
+  e = error_of([] { ParseShard("99999999999/3"); });
+  EXPECT_NE(e.find("--shard"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace ctcr::experiments

@@ -13,8 +13,8 @@
 //     std::string Check() const { return ""; }  // optional cross-field check
 //   };
 //
-// LoadYamlFile<T>(), ToYaml() and Describe<T>() all walk that one list, so the
-// file format and the struct cannot drift apart (Drake's Serialize idea).
+// LoadYamlFile<T>() / LoadYamlString<T>() and Describe<T>() all walk that one list, so
+// the file format and the struct cannot drift apart (Drake's Serialize idea).
 // Supported fields: arithmetic numbers (with [lo, hi]), bool, std::string,
 // choices, nested structs, std::vector / std::array of numbers (each element
 // in [lo, hi]) and std::vector of structs. Keys that speak mm or degrees say so
@@ -239,7 +239,7 @@ struct FieldInfo {
   std::string description;
 };
 
-/// Collects FieldInfo rows; also the basis of the YAML writer.
+/// Collects FieldInfo rows (`ctcr-suction describe` prints them).
 class Describer {
  public:
   explicit Describer(std::string prefix = "") : prefix_(std::move(prefix)) {}
