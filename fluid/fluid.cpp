@@ -128,6 +128,30 @@ FluidModel::FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc>
     dt_capillary_s_ = kCapillaryStepFraction *
                       std::sqrt(params_.rest_density_kg_per_m3 * s * s * s /
                                 (2.0 * std::numbers::pi * params_.surface_tension_n_per_m));
+  // The sub-step is clamped to dt_min_s last (Solver::Run): a stability bound below it
+  // would be overridden and the explicit terms blow up, so refuse such a liquid here.
+  if (dt_viscous_s_ < params_.dt_min_s) {
+    char msg[400];
+    std::snprintf(msg, sizeof msg,
+                  "FluidParams: the viscous step bound %g s (%g particle_spacing_m^2 / nu, "
+                  "dynamic_viscosity_pa_s = %g, rest_density_kg_per_m3 = %g, "
+                  "particle_spacing_m = %g) is below dt_min_s = %g s: lower "
+                  "dynamic_viscosity_pa_s or dt_min_s, or raise particle_spacing_m",
+                  dt_viscous_s_, kViscousStepFraction, params_.dynamic_viscosity_pa_s,
+                  params_.rest_density_kg_per_m3, s, params_.dt_min_s);
+    throw std::invalid_argument(msg);
+  }
+  if (dt_capillary_s_ < params_.dt_min_s) {
+    char msg[400];
+    std::snprintf(msg, sizeof msg,
+                  "FluidParams: the capillary step bound %g s (surface_tension_enabled, "
+                  "surface_tension_n_per_m = %g, rest_density_kg_per_m3 = %g, "
+                  "particle_spacing_m = %g) is below dt_min_s = %g s: lower "
+                  "surface_tension_n_per_m or dt_min_s, or raise particle_spacing_m",
+                  dt_capillary_s_, params_.surface_tension_n_per_m,
+                  params_.rest_density_kg_per_m3, s, params_.dt_min_s);
+    throw std::invalid_argument(msg);
+  }
 
   // Wall tables over d in [-h, h]: psi(d) = integral of W over the half space
   // beyond the plane at distance d; dpsi = -A(|d|) with A(z) the kernel
@@ -509,12 +533,15 @@ int64_t AdvanceToKey(const std::vector<uint64_t>& keys, int64_t from, uint64_t k
   return std::lower_bound(keys.begin() + from, keys.end(), key) - keys.begin();
 }
 
-// Appends a whole particle (no pressure yet) to every per-particle column.
+// Appends a whole particle (no pressure yet, no density: it was not there at the
+// sub-step's start) to every per-particle column.
 void AppendParticle(FluidState& s, const Eigen::Vector3d& p_W, const Eigen::Vector3d& v_W) {
   s.x.push_back(p_W.x()); s.y.push_back(p_W.y()); s.z.push_back(p_W.z());
   s.vx.push_back(v_W.x()); s.vy.push_back(v_W.y()); s.vz.push_back(v_W.z());
   s.pressure_pa.push_back(0.0);
   if (!s.mass_fraction.empty()) s.mass_fraction.push_back(1.0);
+  if (!s.density_kg_per_m3.empty())
+    s.density_kg_per_m3.push_back(std::numeric_limits<double>::quiet_NaN());
 }
 
 // Keeps, in order, the rows of every column that `remove` does not flag.
@@ -608,7 +635,12 @@ class Solver {
   void Contacts(const Poses& poses);
   void DensityAndFactor();
   double MaxSpeed(bool* finite);
-  int PressureSolve(bool divergence, double dt);
+  // One pressure solve's outcome: its iterations, and whether it ended within its tolerance.
+  struct SolveResult {
+    int iterations = 0;
+    bool converged = true;
+  };
+  SolveResult PressureSolve(bool divergence, double dt);
   void NonPressure(double dt, const Poses& poses);
   void SinkDraw();
   void Integrate(double dt, const Poses& end, double step_dt);
@@ -1055,10 +1087,11 @@ double Solver::MaxSpeed(bool* finite) {
 // long-wavelength errors (a tall column) that Jacobi leaves for hundreds of
 // iterations; measured: see fluid/README.md.
 // divergence: drive d(rho)/dt to zero; else drive predicted density to rho0.
-int Solver::PressureSolve(bool divergence, double dt) {
+// Converged: the residual it stopped at is within the tolerance (on whichever iteration).
+Solver::SolveResult Solver::PressureSolve(bool divergence, double dt) {
   Workspace& w = *w_;
   const int64_t n = N();
-  if (n == 0) return 0;
+  if (n == 0) return {};
   auto& q = divergence ? w.qdiv : w.q;
   const int64_t chunks = Chunks();
   const double tol = divergence ? p_.divergence_tolerance : p_.density_tolerance;
@@ -1414,7 +1447,7 @@ int Solver::PressureSolve(bool divergence, double dt) {
       for (int64_t i = i0; i < i1; ++i) s_.pressure_pa[i] = w.cfac[i] * q[i] * w.rho[i] * w.rho[i];
     });
   AddLoads(q, dt, 1.0);
-  return it;
+  return {it, res <= tol};
 }
 
 // Reaction of the wall pressure on the bodies: the liquid got -dt q rho0 grad_psi per unit mass.
@@ -1620,10 +1653,13 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
       const Eigen::Vector3d p0(s_.x[i], s_.y[i], s_.z[i]);
       Eigen::Vector3d p(s_.x[i] + dt * s_.vx[i], s_.y[i] + dt * s_.vy[i], s_.z[i] + dt * s_.vz[i]);
       Eigen::Vector3d v(s_.vx[i], s_.vy[i], s_.vz[i]);
+      // A non-finite prediction (a NaN in the solve) queries nothing: BakedSdf::Cell
+      // would cast NaN to int. It moves on as it is, and the sub-step's end reports it.
+      const bool finite = p.allFinite();
       // Skip the body queries where the distance at the sub-step start, less the
       // body-frame motion times the baked distance's Lipschitz bound, clears the wall:
       // such a query could not project (results identical, a third of the queries).
-      bool near_body = nb > 0;
+      bool near_body = nb > 0 && finite;
       double move_i = 0.0;
       if (near_body) {
         for (int b = 0; b < nb; ++b)
@@ -1633,7 +1669,7 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
       bool moved = false;
       // Two passes settle corners; after a first pass that moved nothing, a second
       // would query the same point and move nothing either.
-      for (int pass = 0; pass < 2 && (pass == 0 || moved); ++pass) {
+      for (int pass = 0; finite && pass < 2 && (pass == 0 || moved); ++pass) {
         auto fix = [&](double d, const Eigen::Vector3d& n, const Eigen::Vector3d& vb, int id) {
           if (d >= clear) return;
           moved = true;
@@ -1661,8 +1697,8 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
       s_.x[i] = p.x(); s_.y[i] = p.y(); s_.z[i] = p.z();
       s_.vx[i] = v.x(); s_.vy[i] = v.y(); s_.vz[i] = v.z();
       if (nb > 0)
-        w.body_lb[i] = (near_body || moved) ? -std::numeric_limits<double>::infinity()
-                                            : w.body_dist[i] - kBakedLipschitz * move_i;
+        w.body_lb[i] = (near_body || moved || !finite) ? -std::numeric_limits<double>::infinity()
+                                                       : w.body_dist[i] - kBakedLipschitz * move_i;
     }
   });
   for (auto& list : J)
@@ -1725,6 +1761,7 @@ int64_t Solver::SinkRemove(double dt) {
   std::vector<std::vector<double>*> cols = {&s_.x, &s_.y, &s_.z, &s_.vx, &s_.vy, &s_.vz,
                                             &s_.pressure_pa};
   if (!frac.empty()) cols.push_back(&frac);
+  if (int64_t(s_.density_kg_per_m3.size()) == n) cols.push_back(&s_.density_kg_per_m3);
   if (int64_t(w_->body_lb.size()) == n) cols.push_back(&w_->body_lb);
   KeepUnflagged(cols, remove);
   // None leaving: back to whole particles everywhere (multiplying by 1 changes nothing).
@@ -1805,15 +1842,14 @@ StepResult Solver::Run() {
     SortAndNeighbours();
     Contacts(start_);
     DensityAndFactor();
-    res.solver_iterations += PressureSolve(true, dt);
+    const SolveResult div = PressureSolve(true, dt);
     NonPressure(dt, start_);
     SinkDraw();
-    const int it = PressureSolve(false, dt);
-    res.solver_iterations += it;
-    if (it >= p_.max_solver_iterations) {
-      ++res.max_solver_iterations_hit;
-      ++s_.warning_count;
-    }
+    const SolveResult den = PressureSolve(false, dt);
+    res.solver_iterations += div.iterations + den.iterations;
+    const int unconverged = int(!div.converged) + int(!den.converged);
+    res.max_solver_iterations_hit += unconverged;
+    s_.warning_count += unconverged;
     Integrate(dt, end_, T);
     res.removed_this_step += SinkRemove(dt);
     res.emitted_this_step += Emit(dt);
@@ -1887,7 +1923,11 @@ void RelaxSeededState(const FluidModel& model, FluidState& state, int steps, dou
   in.bodies = bodies;
   in.gravity_scale = 0.0;
   for (int k = 0; k < steps; ++k) {
-    Step(model, state, in);
+    const StepResult r = Step(model, state, in);
+    if (r.status != FluidStatus::kOk)
+      throw std::runtime_error("RelaxSeededState: step " + std::to_string(k) + " of " +
+                               std::to_string(steps) + " ended " + ToString(r.status) + ": " +
+                               r.message);
     std::fill(state.vx.begin(), state.vx.end(), 0.0);
     std::fill(state.vy.begin(), state.vy.end(), 0.0);
     std::fill(state.vz.begin(), state.vz.end(), 0.0);
@@ -1969,6 +2009,60 @@ void MaybeFallAsleep(const FluidParams& p, FluidState& s, const StepResult& r, b
   std::fill(s.vz.begin(), s.vz.end(), 0.0);
   s.asleep_loads = r.body_loads;
 }
+
+// Throws std::invalid_argument naming the first enabled sink's or source's field outside
+// its range (fluid.h, Step). Disabled ones are not read, so not checked.
+void CheckSinksAndSources(const StepInputs& in) {
+  char msg[300];
+  const auto fail = [&](const char* what, size_t k, const char* field, const char* value,
+                        const char* range) {
+    std::snprintf(msg, sizeof msg, "StepInputs.%s[%zu].%s = %s must be %s", what, k, field,
+                  value, range);
+    throw std::invalid_argument(msg);
+  };
+  const auto vec = [](const Eigen::Vector3d& v) {
+    char b[100];
+    std::snprintf(b, sizeof b, "(%g, %g, %g)", v.x(), v.y(), v.z());
+    return std::string(b);
+  };
+  const auto num = [](double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%g", v);
+    return std::string(b);
+  };
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  const auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  const auto direction = [](const Eigen::Vector3d& v) { return v.allFinite() && !v.isZero(0.0); };
+  for (size_t k = 0; k < in.sinks.size(); ++k) {
+    const Sink& sk = in.sinks[k];
+    if (!sk.enabled) continue;
+    if (!sk.position_W.allFinite())
+      fail("sinks", k, "position_W", vec(sk.position_W).c_str(), "finite (m)");
+    if (!direction(sk.axis_W))
+      fail("sinks", k, "axis_W", vec(sk.axis_W).c_str(), "finite and non-zero");
+    if (!positive(sk.mouth_radius_m))
+      fail("sinks", k, "mouth_radius_m", num(sk.mouth_radius_m).c_str(), "finite and > 0 (m)");
+    if (!positive(sk.capture_radius_m))
+      fail("sinks", k, "capture_radius_m", num(sk.capture_radius_m).c_str(), "finite and > 0 (m)");
+    if (!non_negative(sk.flow_cap_m3_per_s))
+      fail("sinks", k, "flow_cap_m3_per_s", num(sk.flow_cap_m3_per_s).c_str(),
+           "finite and >= 0 (m^3/s)");
+  }
+  for (size_t k = 0; k < in.sources.size(); ++k) {
+    const Source& src = in.sources[k];
+    if (!src.enabled) continue;
+    if (!src.position_W.allFinite())
+      fail("sources", k, "position_W", vec(src.position_W).c_str(), "finite (m)");
+    if (!direction(src.direction_W))
+      fail("sources", k, "direction_W", vec(src.direction_W).c_str(), "finite and non-zero");
+    if (!positive(src.radius_m))
+      fail("sources", k, "radius_m", num(src.radius_m).c_str(), "finite and > 0 (m)");
+    if (!non_negative(src.rate_m3_per_s))
+      fail("sources", k, "rate_m3_per_s", num(src.rate_m3_per_s).c_str(), "finite and >= 0 (m^3/s)");
+    if (!non_negative(src.speed_m_per_s))
+      fail("sources", k, "speed_m_per_s", num(src.speed_m_per_s).c_str(), "finite and >= 0 (m/s)");
+  }
+}
 }  // namespace
 
 StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& inputs) {
@@ -1978,6 +2072,7 @@ StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& in
     throw std::invalid_argument("StepInputs.bodies has " + std::to_string(inputs.bodies.size()) +
                                 " poses, the model has " + std::to_string(model.body_count()) +
                                 " bodies");
+  CheckSinksAndSources(inputs);
   const FluidParams& p = model.params();
   // A stirred pool never sleeps again, so it skips the reach test (a pass over the particles).
   const bool sleeps = p.sleep_speed_m_per_s > 0.0 && !state.stirred;

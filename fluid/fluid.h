@@ -45,7 +45,9 @@ struct WorkspaceHandle {
 /// Fixed data: parameters, kernel constants, baked boundary SDFs.
 class FluidModel {
  public:
-  /// @throws std::invalid_argument on a bad parameter (names the key) or an empty AABB.
+  /// @throws std::invalid_argument on a bad parameter (names the key), an empty AABB, or a
+  /// viscous (or, with surface tension on, capillary) step bound below dt_min_s, which the
+  /// sub-step's clamp would override (names the keys and the bound).
   explicit FluidModel(const FluidParams& params, std::vector<RigidBoundaryDesc> bodies = {});
   ~FluidModel();
   FluidModel(FluidModel&&) noexcept;
@@ -108,14 +110,17 @@ struct FluidState {
   // Mass of each particle / the lattice mass: below 1 while a sink's capture fades it out
   // (FluidParams::sink_fade_substeps). Empty while no particle is leaving.
   std::vector<double> mass_fraction;
-  std::vector<double> density_kg_per_m3;  // kg/m^3, at the start of the last sub-step
+  // kg/m^3, at the start of the last sub-step, one per particle: compacted with the others
+  // when a sink removes particles; NaN for one a source emitted in that sub-step. Empty
+  // before the first sub-step and after ExchangeParticles changed the particles.
+  std::vector<double> density_kg_per_m3;
   double time_s = 0.0;
   int64_t initial_count = 0;       // particles at MakeState
   int64_t emitted_count = 0;       // particles added by sources
   int64_t removed_count = 0;       // particles removed by sinks
   int64_t step_count = 0;          // world steps taken
   int64_t substep_count = 0;       // fluid sub-steps taken
-  int64_t warning_count = 0;       // sub-steps whose solve hit the iteration cap
+  int64_t warning_count = 0;       // solves (divergence or density) that ended unconverged
   double last_dt_s = 0.0;          // s, last sub-step
   std::vector<double> sink_budget; // particles, fractional budget per sink
   std::vector<double> source_budget;
@@ -169,7 +174,10 @@ struct StepResult {
   double max_density_error = 0.0;      // max (rho - rho0) / rho0 over compressed, not leaving particles
   double max_speed_m_per_s = 0.0;
   int solver_iterations = 0;           // density + divergence, summed over sub-steps
-  int max_solver_iterations_hit = 0;   // sub-steps whose solve hit the cap
+  // Solves, divergence and density counted apart, that ended above their tolerance
+  // (at the iteration cap, or on a breakdown); a solve that converges on its last
+  // allowed iteration is not one.
+  int max_solver_iterations_hit = 0;
   std::vector<BodyLoad> body_loads;    // one per model body
   BodyLoad capsule_load;               // summed over all capsules
   bool asleep = false;  // held still, no sub-steps (FluidParams::sleep_speed_m_per_s)
@@ -184,13 +192,19 @@ void ExchangeParticles(FluidState& state, const std::vector<char>& remove,
 /// Relaxes a freshly seeded state without gravity: `steps` sub-steps of dt_s,
 /// velocities zeroed after each, so corner over-density from the lattice is
 /// removed before the trial starts. Time and counters are reset afterwards.
+/// @throws std::runtime_error with the step's message if a step ends in NaN or a blow-up.
 void RelaxSeededState(const FluidModel& model, FluidState& state, int steps = 20,
                       double dt_s = 5.0e-4, const std::vector<BoundaryPose>& bodies = {});
 
 /// Advances the state by inputs.dt_s. Never throws on numerical trouble: a
 /// NaN or a blow-up stops sub-stepping and is reported in the result. A sleeping
 /// state (FluidParams::sleep_speed_m_per_s) only advances its time.
-/// @throws std::invalid_argument if inputs.bodies has the wrong size or dt_s <= 0.
+/// @throws std::invalid_argument if inputs.bodies has the wrong size, dt_s <= 0, or an
+/// enabled sink or source has a field outside its range (the message names it and the
+/// range): a sink's position_W not finite, axis_W zero or not finite, mouth_radius_m or
+/// capture_radius_m not finite and > 0, flow_cap_m3_per_s not finite and >= 0; a source's
+/// position_W not finite, direction_W zero or not finite, radius_m not finite and > 0,
+/// rate_m3_per_s or speed_m_per_s not finite and >= 0. Disabled ones are not read.
 StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& inputs);
 
 }  // namespace ctcr::fluid

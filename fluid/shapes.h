@@ -21,12 +21,17 @@ struct BoxCavitySdf {
 };
 
 /// Hemispherical bowl: sphere of radius r centred at c, solid below c.z outside the sphere.
+/// Exact signed distance everywhere.
 struct BowlSdf {
   Eigen::Vector3d c;  // m, centre of the rim circle
   double r;           // m
   double operator()(const Eigen::Vector3d& p) const {
     const Eigen::Vector3d q = p - c;
-    if (q.z() <= 0.0) return r - q.norm();  // inside the sphere: cavity; outside: solid
+    // Below the top face: the solid is that half space less the ball, so the open space
+    // is the ball together with the half space above; a solid point's depth is its
+    // distance to the nearer of the two, min(|q| - r, -q.z). Inside the ball this is
+    // r - |q| (its nearest solid point is radially out, below the top face too).
+    if (q.z() <= 0.0) return std::max(r - q.norm(), q.z());
     const double rho = std::hypot(q.x(), q.y());
     if (rho >= r) return q.z();              // above the solid top face
     return std::hypot(r - rho, q.z());       // above the opening: distance to the rim

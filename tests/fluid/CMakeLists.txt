@@ -1,5 +1,6 @@
 # Fluid tests: kernels (unit), physics regressions (small, default) and a slow dam break.
 add_project_test(test_kernels SOURCES test_kernels.cpp LIBS ctcr::fluid LABELS unit)
+add_project_test(test_shapes SOURCES test_shapes.cpp LIBS ctcr::fluid LABELS unit)
 add_project_test(test_neighbour_slices SOURCES test_neighbour_slices.cpp LIBS ctcr::fluid LABELS unit)
 add_project_test(test_neighbour_runs SOURCES test_neighbour_runs.cpp LIBS ctcr::fluid LABELS unit)
 add_project_test(test_nearly_sorted SOURCES test_nearly_sorted.cpp LIBS ctcr::fluid LABELS unit)

@@ -51,7 +51,7 @@ TEST(Hydrostatic, ColumnAtRest) {
   for (int64_t i = 0; i < sc.state.size(); ++i) {
     const Eigen::Vector3d x = sc.state.position(i);
     if (x.x() < margin || x.x() > W - margin || x.y() < margin || x.y() > W - margin) continue;
-    // Two support radii below the surface: the top layers are under-dense and unpressurised.
+    // One support radius below the surface: the top layers are under-dense and unpressurised.
     if (x.z() < margin || x.z() > zmax - margin) continue;
     sz += x.z(); sp += sc.state.pressure_pa[i]; szz += x.z() * x.z(); szp += x.z() * sc.state.pressure_pa[i];
     ++cnt;

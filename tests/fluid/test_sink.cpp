@@ -7,6 +7,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "fluid/kernels.h"
 #include "tests/fluid/fluid_test_util.h"
@@ -45,7 +49,9 @@ TEST(Sink, RemovesFlowCapIntegralWhileSubmerged) {
     EXPECT_GE(r.particle_substeps, before + int64_t(sc.state.size()) * (r.substeps - 1));
     // Never more than Q dt per world step (plus the one particle of carried budget).
     EXPECT_LE(r.removed_this_step, std::floor(sink.flow_cap_m3_per_s * in.dt_s / sc.model->particle_volume_m3()) + 1);
+    EXPECT_EQ(int64_t(sc.state.density_kg_per_m3.size()), sc.state.size()) << "step " << k;
   }
+  ASSERT_GT(sc.state.removed_count, 0);
   const double expected = sink.flow_cap_m3_per_s * steps * in.dt_s / sc.model->particle_volume_m3();
   // The budget is whole particles: removal lags the integral by under one particle.
   EXPECT_LE(double(sc.state.removed_count), expected + 1e-9);
@@ -178,6 +184,42 @@ TEST(Sink, ALeavingParticleWeighsItsMassFraction) {
             1);
 }
 
+// The sub-step's densities follow the particles a sink removes: one sub-step from the same
+// pool with and without a sink forms the same densities (in the same sorted order), and
+// the sink's are the others less the removed particles' rows.
+TEST(Sink, DensityColumnStaysAlignedWhenParticlesAreRemoved) {
+  FluidParams p = BloodParams();
+  p.sink_fade_substeps = 1;  // removed in the sub-step that captures them
+  auto a = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 4e-3), Eigen::Vector3d(4e-3, 4e-3, 2e-3));
+  auto b = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 4e-3), Eigen::Vector3d(4e-3, 4e-3, 2e-3));
+  Sink sink;
+  sink.position_W = Eigen::Vector3d(2e-3, 2e-3, 1e-3);
+  sink.flow_cap_m3_per_s = 1e-6;  // 8 particles in the 1 ms sub-step
+  StepInputs in;
+  in.dt_s = 1e-3;  // one sub-step (dt_max_s)
+  const StepResult rb = Step(*b.model, b.state, in);
+  in.sinks = {sink};
+  const StepResult ra = Step(*a.model, a.state, in);
+  ASSERT_EQ(ra.status, FluidStatus::kOk) << ra.message;
+  ASSERT_EQ(rb.status, FluidStatus::kOk) << rb.message;
+  ASSERT_EQ(ra.substeps, 1);
+  ASSERT_GT(ra.removed_this_step, 0);
+  const auto& da = a.state.density_kg_per_m3;
+  const auto& db = b.state.density_kg_per_m3;
+  ASSERT_EQ(int64_t(da.size()), a.state.size());
+  ASSERT_EQ(int64_t(db.size()), b.state.size());
+  // da is db with removed_this_step rows left out, the rest in order.
+  size_t j = 0;
+  int64_t skipped = 0;
+  for (double d : da) {
+    while (j < db.size() && db[j] != d) ++j, ++skipped;
+    ASSERT_LT(j, db.size()) << "a density of the sink's pool is not the other's next one";
+    ++j;
+  }
+  skipped += int64_t(db.size() - j);
+  EXPECT_EQ(skipped, ra.removed_this_step);
+}
+
 // The pool of the tests above, at rest without gravity, its particles converging on
 // the one nearest the floor's centre at 20 mm/s per mm; that one weighs `fraction`.
 // Returns the fastest speed after one sub-step.
@@ -240,6 +282,9 @@ TEST(Source, EmitsItsRateIntoFreeSpaceAndTheCountStaysExact) {
     ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
     EXPECT_LE(double(r.emitted_this_step), std::floor(per_step) + 1.0);
     for (int64_t i = 0; i < sc.state.size(); ++i) ASSERT_GT(sc.box(sc.state.position(i)), 0.0);
+    // One density per particle; NaN for those emitted after the last sub-step's start.
+    ASSERT_EQ(int64_t(sc.state.density_kg_per_m3.size()), sc.state.size()) << "step " << k;
+    EXPECT_TRUE(std::isfinite(sc.state.density_kg_per_m3.front()));
   }
   const double expected = per_step * steps;  // 128 particles
   EXPECT_LE(double(sc.state.emitted_count), expected + 1e-9);
@@ -271,6 +316,63 @@ TEST(Source, WaitsWhileItsMouthIsFull) {
   ASSERT_EQ(sc.state.source_budget.size(), 1u);
   EXPECT_LE(sc.state.source_budget[0], 13.0);
   EXPECT_GE(sc.state.source_budget[0], 13.0);  // saturated: 1e-6 m^3/s is 32 particles a step
+}
+
+// Step refuses an enabled sink or source with a field outside its range, and names it.
+// Disabled ones are not read, and pass as they are.
+TEST(SinkAndSource, StepRefusesFieldsOutsideTheirRangesAndNamesThem) {
+  auto sc = testing::MakeBoxScene(BloodParams(), Eigen::Vector3d(3e-3, 3e-3, 3e-3),
+                                  Eigen::Vector3d(3e-3, 3e-3, 1e-3));
+  auto expect_refused = [&](const StepInputs& in, const std::string& field) {
+    try {
+      Step(*sc.model, sc.state, in);
+      ADD_FAILURE() << field << ": no exception";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  const std::pair<const char*, void (*)(Sink&)> sinks[] = {
+      {"sinks[0].position_W", [](Sink& k) { k.position_W.x() = std::numeric_limits<double>::quiet_NaN(); }},
+      {"sinks[0].axis_W", [](Sink& k) { k.axis_W.setZero(); }},
+      {"sinks[0].axis_W", [](Sink& k) { k.axis_W.z() = std::numeric_limits<double>::infinity(); }},
+      {"sinks[0].mouth_radius_m", [](Sink& k) { k.mouth_radius_m = 0.0; }},
+      {"sinks[0].capture_radius_m", [](Sink& k) { k.capture_radius_m = -1e-3; }},
+      {"sinks[0].flow_cap_m3_per_s", [](Sink& k) { k.flow_cap_m3_per_s = -1e-7; }},
+  };
+  for (const auto& [field, spoil] : sinks) {
+    StepInputs in;
+    in.sinks = {Sink{}};
+    spoil(in.sinks[0]);
+    expect_refused(in, field);
+    in.sinks[0].enabled = false;
+    EXPECT_NO_THROW(Step(*sc.model, sc.state, in)) << field << " of a disabled sink";
+  }
+  const std::pair<const char*, void (*)(Source&)> sources[] = {
+      {"sources[0].position_W", [](Source& s) { s.position_W.y() = std::numeric_limits<double>::infinity(); }},
+      {"sources[0].direction_W", [](Source& s) { s.direction_W.setZero(); }},
+      {"sources[0].direction_W", [](Source& s) { s.direction_W.x() = std::numeric_limits<double>::quiet_NaN(); }},
+      {"sources[0].radius_m", [](Source& s) { s.radius_m = 0.0; }},
+      {"sources[0].rate_m3_per_s", [](Source& s) { s.rate_m3_per_s = -1e-9; }},
+      {"sources[0].speed_m_per_s", [](Source& s) { s.speed_m_per_s = -0.01; }},
+  };
+  for (const auto& [field, spoil] : sources) {
+    StepInputs in;
+    in.sources = {Source{}};
+    in.sources[0].position_W = Eigen::Vector3d(1.5e-3, 1.5e-3, 2.5e-3);
+    spoil(in.sources[0]);
+    expect_refused(in, field);
+    in.sources[0].enabled = false;
+    EXPECT_NO_THROW(Step(*sc.model, sc.state, in)) << field << " of a disabled source";
+  }
+  // The bounds themselves pass: a closed mouth (no flow), a source at rate or speed 0.
+  StepInputs in;
+  in.sinks = {Sink{}};
+  in.sinks[0].flow_cap_m3_per_s = 0.0;
+  in.sources = {Source{}};
+  in.sources[0].position_W = Eigen::Vector3d(1.5e-3, 1.5e-3, 2.5e-3);
+  in.sources[0].rate_m3_per_s = 0.0;
+  in.sources[0].speed_m_per_s = 0.0;
+  EXPECT_NO_THROW(Step(*sc.model, sc.state, in));
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 // The adaptive sub-step's bounds beyond the CFL condition (fluid.cpp: the viscous step).
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+#include <string>
+
 #include "fluid/bench/drop_scene.h"
 
 namespace ctcr::fluid {
@@ -12,7 +15,8 @@ namespace {
 constexpr double kRestSpeedMPerS = 1e-3;
 
 TEST(TimeStep, AHoneyThickDropStaysAtRestAtTheDefaultStep) {
-  for (double viscosity_pa_s : {0.2, 1.0}) {  // the viscous step: 0.66 and 0.13 ms at 0.5 mm
+  // The viscous step (kViscousStepFraction s^2 / nu): 0.13 and 0.027 ms at 0.5 mm.
+  for (double viscosity_pa_s : {0.2, 1.0}) {
     FluidParams p = BloodParams();
     p.dynamic_viscosity_pa_s = viscosity_pa_s;
     ASSERT_DOUBLE_EQ(p.dt_max_s, 1e-3);
@@ -25,6 +29,38 @@ TEST(TimeStep, AHoneyThickDropStaysAtRestAtTheDefaultStep) {
       vmax = std::max(vmax, r.max_speed_m_per_s);
     }
     EXPECT_LT(vmax, kRestSpeedMPerS) << viscosity_pa_s << " Pa s";
+  }
+}
+
+// The sub-step is clamped to dt_min_s after the stability bounds, so a liquid whose
+// viscous bound lies below it would run unstable: the model refuses it and names the keys.
+TEST(TimeStep, ALiquidTooViscousForDtMinIsRefused) {
+  FluidParams p = BloodParams();
+  p.dynamic_viscosity_pa_s = 10.0;  // viscous step 2.7e-6 s at 0.5 mm, under dt_min_s 1e-5 s
+  try {
+    FluidModel m(p);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    for (const char* key : {"dynamic_viscosity_pa_s", "particle_spacing_m", "dt_min_s", "2.65"})
+      EXPECT_NE(msg.find(key), std::string::npos) << key << " in: " << msg;
+  }
+  p.dt_min_s = 1e-6;  // below the bound: accepted
+  EXPECT_NO_THROW(FluidModel{p});
+}
+
+TEST(TimeStep, SurfaceTensionTooStiffForDtMinIsRefused) {
+  FluidParams p = BloodParams();
+  p.surface_tension_enabled = true;
+  p.particle_spacing_m = 2e-5;  // capillary step 4.2e-6 s for blood, under dt_min_s 1e-5 s
+  p.dynamic_viscosity_pa_s = 0.0;
+  try {
+    FluidModel m(p);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    for (const char* key : {"surface_tension_n_per_m", "particle_spacing_m", "dt_min_s"})
+      EXPECT_NE(msg.find(key), std::string::npos) << key << " in: " << msg;
   }
 }
 

@@ -119,8 +119,10 @@ double SphereFilmH(double psi) {
 
 // Inside the bowl the film reads the similarity solution within this over 10 deg bins at
 // psi 40-70 deg, 2 s on (where it is under 0.6 h0: the rim's fan has passed). Measured:
-// 1.001, 1.024, 1.039. Nearer the rim the kernel's one-sided support at the film's top edge (2.5 mm,
-// 11 deg, at 8 parcels per particle) reads it thick.
+// 0.988, 1.009, 0.996 (seeded up to 88 deg; 1.001, 1.024, 1.039 up to the rim before BowlSdf
+// was exact below its top face). Nearer the rim the kernel's one-sided support at the film's
+// top edge (2.5 mm, 11 deg, at 8 parcels per particle) reads it thick. How the film starts
+// at its top edge moves these by up to 0.05 (seeded up to 85 deg: 0.977, 0.962, 0.955).
 constexpr double kSphereTolerance = 0.05;
 
 TEST(WallFilm, ClingsInsideABowlAsTheSpheresSimilaritySolution) {
@@ -134,8 +136,13 @@ TEST(WallFilm, ClingsInsideABowlAsTheSpheresSimilaritySolution) {
   const WallFilmModel film(fluid, 0, fp);
   WallFilmState s;
   const auto psi_of = [&](const Eigen::Vector3d& q) { return std::acos(std::clamp(-q.z() / q.norm(), -1.0, 1.0)); };
+  // On the bowl's sphere (not the top face beyond the rim, rho >= a), from 20 deg up to
+  // 88 deg: 0.45 mm, two baked cells, below the rim's edge, which the bake rounds.
   SeedFilm(film, fluid, s, kH0, Eigen::Vector3d(-14e-3, -14e-3, -14e-3), Eigen::Vector3d(14e-3, 14e-3, 0.0),
-           [&](const Eigen::Vector3d& q) { return q.z() < 0.0 && psi_of(q) > 20.0 * M_PI / 180.0; });
+           [&](const Eigen::Vector3d& q) {
+             return q.z() < 0.0 && std::hypot(q.x(), q.y()) < a && psi_of(q) > 20.0 * M_PI / 180.0 &&
+                    psi_of(q) < 88.0 * M_PI / 180.0;
+           });
   FluidState liquid = MakeState(fluid, {});
   const int64_t parcels0 = s.parcels();
   FilmStepInputs in;
