@@ -122,6 +122,11 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
     if (v.fluid_particle_substeps) w["fluid_particle_substeps"] = *v.fluid_particle_substeps;
     if (v.fluid_asleep_s > 0.0) w["fluid_asleep_s"] = v.fluid_asleep_s;  // only where it slept
   }
+  if (r.warnings)
+    j["warnings"] = {{"world_fk_failures", r.warnings->world_fk_failures},
+                     {"fluid_unconverged_solves", r.warnings->fluid_unconverged_solves},
+                     {"controller_fk_failures", r.warnings->controller_fk_failures},
+                     {"ik_failures", r.warnings->ik_failures}};
   json col = json::array();
   for (const auto& c : r.collisions)
     col.push_back({{"t_start_s", c.t_start_s},
@@ -189,6 +194,15 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
         w.world_step_wall_s = Num(v, "world_step_wall_s");
         if (v.contains("fluid_asleep_s")) w.fluid_asleep_s = Num(v, "fluid_asleep_s");
       }
+    if (j.contains("warnings")) {  // records before them have none
+      const json& v = j.at("warnings");
+      TrialWarnings w;
+      w.world_fk_failures = v.at("world_fk_failures").get<std::int64_t>();
+      w.fluid_unconverged_solves = v.at("fluid_unconverged_solves").get<std::int64_t>();
+      w.controller_fk_failures = v.at("controller_fk_failures").get<int>();
+      w.ik_failures = v.at("ik_failures").get<int>();
+      r.warnings = w;
+    }
     for (const auto& c : j.at("collisions")) {
       CollisionEvent e;
       e.t_start_s = Num(c, "t_start_s");

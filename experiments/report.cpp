@@ -203,6 +203,32 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
         << " records, written before the count, are left out of it)\n";
   }
 
+  // Numerical trouble the trials ran through (TrialWarnings), summed.
+  TrialWarnings warned;
+  int with_warnings = 0, unwarned_records = 0;
+  for (const auto& r : records) {
+    if (!r.record.warnings) {
+      ++unwarned_records;
+      continue;
+    }
+    const TrialWarnings& w = *r.record.warnings;
+    with_warnings += w.any();
+    warned.world_fk_failures += w.world_fk_failures;
+    warned.fluid_unconverged_solves += w.fluid_unconverged_solves;
+    warned.controller_fk_failures += w.controller_fk_failures;
+    warned.ik_failures += w.ik_failures;
+  }
+  if (unwarned_records < int(records.size())) {
+    o << "\nWarnings: " << with_warnings << " of " << records.size() - unwarned_records
+      << " trials ran through numerical trouble; summed: world FK unconverged "
+      << warned.world_fk_failures << " steps, fluid solves unconverged "
+      << warned.fluid_unconverged_solves << ", controller FK unconverged "
+      << warned.controller_fk_failures << " cycles, IK unconverged " << warned.ik_failures
+      << " solves\n";
+    if (unwarned_records > 0)
+      o << "  (" << unwarned_records << " records, written before these counts, are left out)\n";
+  }
+
   std::map<std::string, int> reasons;
   for (const auto& r : records)
     if (r.record.status == "failed") ++reasons[r.record.reason];

@@ -147,6 +147,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   std::vector<std::pair<double, std::string>> state_changes{{0.0, state}};
   double controller_wall_s = 0.0;
   int controller_steps = 0;
+  TrialWarnings warnings;
   std::uint64_t frame_no = 0;
   rec.status = "timeout";
   rec.reason = "sim-time cap of " + std::to_string(config.sim_time_cap_s) + " s reached";
@@ -234,6 +235,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
     }
     const auto s0 = Clock::now();
     const engine::WorldStepInfo& info = world.Step();
+    warnings.fluid_unconverged_solves += info.fluid.max_solver_iterations_hit;
     const StepCount c{{.fluid_substeps = info.fluid.substeps,
                        .fluid_particle_substeps = info.fluid.particle_substeps,
                        .solver_iterations = info.fluid.solver_iterations,
@@ -284,6 +286,10 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   rec.actions = ctrl.memory().actions;
   rec.homing_count = ctrl.memory().homing_count;
   rec.ik_table_fallbacks = ctrl.status().ik_table_fallbacks;
+  warnings.world_fk_failures = world.fk_failures();
+  warnings.controller_fk_failures = ctrl.status().fk_failures;
+  warnings.ik_failures = ctrl.status().ik_failures;
+  rec.warnings = warnings;
   rec.controller_rate_hz = controller_wall_s > 0 ? controller_steps / controller_wall_s : 0.0;
   if (progress) progress({world.time_s(), state, end.removed_fraction()});
   return rec;

@@ -67,6 +67,20 @@ struct StateWork {
   }
 };
 
+/// Numerical trouble a trial ran through, each 0 in a clean one: where what was simulated
+/// or commanded rests on a fallback, not on a converged computation.
+struct TrialWarnings {
+  std::int64_t world_fk_failures = 0;  ///< world steps whose FK did not converge (the tube kept its last pose)
+  std::int64_t fluid_unconverged_solves = 0;  ///< fluid pressure / divergence solves left above tolerance
+  int controller_fk_failures = 0;      ///< controller cycles whose FK of the joint readings did not converge
+  int ik_failures = 0;                 ///< IK solves that did not converge (the closest joints were commanded)
+
+  bool any() const {
+    return world_fk_failures > 0 || fluid_unconverged_solves > 0 || controller_fk_failures > 0 ||
+           ik_failures > 0;
+  }
+};
+
 struct TrialRecord {
   TrialSpec spec;
   std::string status = "failed";  ///< "finished", "timeout" or "failed"
@@ -84,6 +98,7 @@ struct TrialRecord {
   double controller_rate_hz = 0.0;  ///< measured wall-clock rate of one controller cycle
   std::map<std::string, double> state_durations_s;
   std::map<std::string, StateWork> state_work;  ///< per controller state, as state_durations_s
+  std::optional<TrialWarnings> warnings;  ///< empty in records written before them
   std::vector<CollisionEvent> collisions;
   std::vector<TimelineSample> timeline;
 };

@@ -87,6 +87,23 @@ TEST(RecordIo, FluidAsleepTimeRoundTripsAndIsWrittenOnlyWhereTheFluidSlept) {
   EXPECT_EQ(back.record.state_work.at("suction_liquid").fluid_asleep_s, 0.0);
 }
 
+TEST(RecordIo, WarningsRoundTripAndRecordsWithoutThemStillLoad) {
+  TrialRecord r = Sample();
+  r.warnings = TrialWarnings{.world_fk_failures = 3, .fluid_unconverged_solves = 7,
+                             .controller_fk_failures = 1, .ik_failures = 2};
+  const std::string text = RecordToJson(r, ConfigToJson(Defaults()), 1.25);
+  StoredRecord back = RecordFromJson(text, "mem");
+  ASSERT_TRUE(back.record.warnings.has_value());
+  EXPECT_EQ(back.record.warnings->world_fk_failures, 3);
+  EXPECT_EQ(back.record.warnings->fluid_unconverged_solves, 7);
+  EXPECT_EQ(back.record.warnings->controller_fk_failures, 1);
+  EXPECT_EQ(back.record.warnings->ik_failures, 2);
+  EXPECT_EQ(RecordToJson(back.record, back.config_json, back.wall_s), text);
+  nlohmann::json j = nlohmann::json::parse(text);
+  j.erase("warnings");  // a record written before them
+  EXPECT_FALSE(RecordFromJson(j.dump(1), "old.json").record.warnings.has_value());
+}
+
 TEST(RecordIo, RecordsWithoutStateWorkStillLoad) {
   // Records written before the per-state work existed.
   TrialRecord r = Sample();

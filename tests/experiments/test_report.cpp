@@ -31,6 +31,24 @@ TEST(Report, Table2ShowsOursBesideThePapers) {
   EXPECT_EQ(t.find("Two Spheres"), std::string::npos) << "no row without records";
 }
 
+TEST(Report, WarningsAreSummedOverTheTrialsThatCountThem) {
+  StoredRecord a = Rec("bowl", 0, 99.0, 20.0), b = Rec("bowl", 1, 98.0, 30.0);
+  StoredRecord old = Rec("bowl", 2, 97.0, 30.0);  // written before the counts
+  EXPECT_EQ(FormatTable2({a, old}).find("Warnings"), std::string::npos)
+      << "no line without counts";
+  a.record.warnings = TrialWarnings{.world_fk_failures = 2, .fluid_unconverged_solves = 5,
+                                    .controller_fk_failures = 0, .ik_failures = 1};
+  b.record.warnings = TrialWarnings{};  // a clean trial
+  const std::string t = FormatTable2({a, b, old});
+  EXPECT_NE(t.find("Warnings: 1 of 2 trials ran through numerical trouble; summed: world FK "
+                   "unconverged 2 steps, fluid solves unconverged 5, controller FK unconverged "
+                   "0 cycles, IK unconverged 1 solves"),
+            std::string::npos)
+      << t;
+  EXPECT_NE(t.find("(1 records, written before these counts, are left out)"), std::string::npos)
+      << t;
+}
+
 TEST(Report, ComputeSectionSumsTheTrialsWallTimes) {
   StoredRecord a = Rec("bowl", 0, 99.0, 20.0), b = Rec("bowl", 1, 98.0, 30.0);
   StoredRecord c = Rec("two_spheres", 0, 99.0, 20.0);
