@@ -60,6 +60,7 @@ void ResetForHoming(DecisionMemory& m) {
   m.state = ControlState::kHoming;
   ++m.homing_count;
   m.confirm_count = 0;
+  m.depthless_streak = 0;
   StartMove(m);
   m.lost_marker_streak = 0;
   m.have_target = false;
@@ -162,6 +163,7 @@ DecisionOutput Homing(const DecisionConfig& c, const Observation& o, DecisionMem
     }
     m.state = ControlState::kMoveToLiquid;
     m.confirm_count = 0;
+    m.depthless_streak = 0;
     StartMove(m);
     m.have_target = true;
     m.p_B_target = o.p_B_target;
@@ -169,8 +171,17 @@ DecisionOutput Homing(const DecisionConfig& c, const Observation& o, DecisionMem
   }
   if (o.liquid_found) {
     m.confirm_count = 0;
-    return Hold(m, "liquid seen from home but its depth is a hole: waiting for depth");
+    if (++m.depthless_streak >= c.max_depthless_home_frames) {
+      m.state = ControlState::kFinishSuction;
+      return Hold(m, "liquid seen from home but its depth a hole in " +
+                         std::to_string(m.depthless_streak) +
+                         " fresh frames in a row: it cannot be located; suction finished");
+    }
+    return Hold(m, "liquid seen from home but its depth is a hole: waiting for depth (" +
+                       std::to_string(m.depthless_streak) + "/" +
+                       std::to_string(c.max_depthless_home_frames) + ")");
   }
+  m.depthless_streak = 0;
   ++m.confirm_count;
   if (ConfirmsFinish(c, m.confirm_count)) {
     m.state = ControlState::kFinishSuction;
@@ -360,12 +371,14 @@ DecisionOutput Decide(const DecisionConfig& c, const Observation& o, DecisionMem
 }
 
 bool MayFinish(const DecisionConfig& c, const DecisionMemory& m) {
+  const bool depth_may_stay_a_hole = m.depthless_streak + 1 >= c.max_depthless_home_frames;
   const bool next_visit_may_be_the_last =
       c.max_visits_without_progress > 0 && m.home_first_liquid_px >= 0 &&
       m.visits_without_progress + 1 >= c.max_visits_without_progress;
   return m.state == ControlState::kFinishSuction ||
          (m.state == ControlState::kHoming &&
-          (ConfirmsFinish(c, m.confirm_count + 1) || next_visit_may_be_the_last));
+          (ConfirmsFinish(c, m.confirm_count + 1) || next_visit_may_be_the_last ||
+           depth_may_stay_a_hole));
 }
 
 std::string NoteCommandFailure(const DecisionConfig& c, DecisionMemory& m) {

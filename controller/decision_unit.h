@@ -44,6 +44,9 @@ struct DecisionConfig {
   /// max_move_steps cost 15 s a visit (coarse terrains with the wall film, README).
   int max_stuck_move_steps = 20;
   int max_wait_frames = 90;             ///< fresh frames to wait for a motion before acting anyway
+  /// Fresh frames in a row at home that see liquid whose depth is a hole before Finish
+  /// Suction: the liquid cannot be located, and holding for its depth would never end.
+  int max_depthless_home_frames = 90;
   /// Holding in Suction Liquid while the liquid around the tip stops shrinking
   /// for this many frames: the sink cannot reach it from here (tip on the
   /// floor, liquid behind a rim): the region counts as done.
@@ -107,6 +110,8 @@ struct DecisionConfig {
       "Move to Liquid steps in a row without getting closer before the target is given up as unreachable");
     a("max_wait_frames", max_wait_frames, 0, 100000,
       "Fresh frames to wait for the previous motion to finish before acting anyway");
+    a("max_depthless_home_frames", max_depthless_home_frames, 1, 100000,
+      "Fresh frames in a row at home seeing liquid whose depth is a hole before Finish Suction");
     a("max_stalled_hold_frames", max_stalled_hold_frames, 1, 100000,
       "Suction holds without the liquid around the tip shrinking before the region counts as done");
     a("stall_lifts", stall_lifts, 0, 1000,
@@ -159,6 +164,7 @@ struct DecisionMemory {
   bool have_target = false;
   Eigen::Vector3d p_B_target = Eigen::Vector3d::Zero();  ///< current target surface point, m
   int confirm_count = 0;       ///< fresh no-liquid frames at home
+  int depthless_streak = 0;    ///< fresh frames at home seeing liquid without depth
   int missing_streak = 0;
   int bad_streak = 0;
   int lost_marker_streak = 0;
@@ -212,9 +218,10 @@ struct DecisionOutput {
 DecisionOutput Decide(const DecisionConfig& config, const Observation& obs, DecisionMemory& memory);
 
 /// Whether Decide, given this memory, may enter kFinishSuction. Only Homing finishes, at
-/// home on the confirm_frames-th fresh frame without liquid in a row, so before that a
-/// caller may run on while the decision is made (experiments/trial.cpp steps the world
-/// meanwhile).
+/// home: on the confirm_frames-th fresh frame without liquid in a row, after
+/// max_visits_without_progress visits, or on the max_depthless_home_frames-th frame in a
+/// row seeing liquid without depth. Before that a caller may run on while the decision
+/// is made (experiments/trial.cpp steps the world meanwhile).
 bool MayFinish(const DecisionConfig& config, const DecisionMemory& memory);
 
 /// Tells the unit that the command it issued could not be turned into joint

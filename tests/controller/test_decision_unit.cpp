@@ -554,6 +554,36 @@ TEST(DecisionUnit, TheFirstViewFromHomeIsNoVisitWithoutProgress) {
   }
 }
 
+// Liquid seen from home whose depth stays a hole cannot be located: after
+// max_depthless_home_frames such fresh frames in a row the suction ends (it held for
+// ever before); a frame with depth, or one without liquid, starts the count again.
+TEST(DecisionUnit, LiquidWhoseDepthStaysAHoleAtHomeEndsTheSuction) {
+  DecisionConfig c;
+  c.max_depthless_home_frames = 3;
+  Observation depthless = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  depthless.target_has_depth = false;
+  DecisionMemory m = InState(ControlState::kHoming);
+  for (int i = 0; i + 1 < c.max_depthless_home_frames; ++i) {
+    EXPECT_FALSE(MayFinish(c, m)) << i;
+    const DecisionOutput out = Decide(c, depthless, m);
+    ASSERT_EQ(out.state, ControlState::kHoming) << i << ": " << out.reason;
+    EXPECT_EQ(out.command.kind, CommandKind::kHold);
+  }
+  // A frame without liquid breaks the run; so does one with depth (it starts a visit).
+  DecisionMemory broken = m;
+  ASSERT_EQ(Decide(c, AtHome(), broken).state, ControlState::kHoming);
+  ASSERT_EQ(Decide(c, depthless, broken).state, ControlState::kHoming) << "count started again";
+  DecisionMemory visit = m;
+  ASSERT_EQ(Decide(c, WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095)), visit).state,
+            ControlState::kMoveToLiquid);
+  EXPECT_EQ(visit.depthless_streak, 0);
+  EXPECT_TRUE(MayFinish(c, m));
+  const DecisionOutput out = Decide(c, depthless, m);
+  ASSERT_EQ(out.state, ControlState::kFinishSuction) << out.reason;
+  EXPECT_NE(out.reason.find("depth a hole in 3 fresh frames in a row"), std::string::npos)
+      << out.reason;
+}
+
 DecisionConfig GiveUpConfig() {
   DecisionConfig c;
   c.max_stalled_hold_frames = 3;
@@ -907,6 +937,9 @@ TEST(DecisionUnit, MayFinishHoldsBeforeEveryFinishingDecision) {
     m.confirm_count = count;
     memories.push_back(m);
   }
+  DecisionMemory depthless = InState(ControlState::kHoming);  // two frames short of the limit
+  depthless.depthless_streak = c.max_depthless_home_frames - 2;
+  memories.push_back(depthless);
   int checked = 0;
   for (const DecisionMemory& m0 : memories) {
     ASSERT_FALSE(MayFinish(c, m0)) << ToString(m0.state) << " " << m0.confirm_count;
