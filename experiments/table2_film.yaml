@@ -10,8 +10,8 @@
 # three visits in a row that leave the liquid seen from home no smaller end the suction
 # (film patches the tip cannot empty).
 # Measured 2026-12-18 and -22 (experiments/reference/table2_0p5mm/trials_film.csv, README there):
-# Two Spheres 99.82% in 25.5 s; Terrain Flat 97.2% in 109.0 s (94.2% in 119.6 s with
-# `lowest` alone, 87.7% with the centroid); Terrain Curved 98.9% in 113.5 s.
+# Two Spheres 99.82% in 25.5 s; Terrain Flat 97.2% in 107.7 s (94.2% in 119.6 s with
+# `lowest` alone, 87.7% with the centroid); Terrain Curved 98.9% in 115.1 s.
 include:
   - table2.yaml
 trial:
