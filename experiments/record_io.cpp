@@ -128,12 +128,14 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
                      {"controller_fk_failures", r.warnings->controller_fk_failures},
                      {"ik_failures", r.warnings->ik_failures}};
   json col = json::array();
-  for (const auto& c : r.collisions)
+  for (const auto& c : r.collisions) {
     col.push_back({{"t_start_s", c.t_start_s},
                    {"t_end_s", c.t_end_s},
                    {"max_depth_m", c.max_depth_m},
                    {"tube", c.tube},
                    {"controller_state", c.controller_state}});
+    if (c.duration_s) col.back()["duration_s"] = *c.duration_s;
+  }
   j["collisions"] = col;
   json tl = json::array();
   for (const auto& s : r.timeline) {
@@ -210,6 +212,16 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
       e.max_depth_m = Num(c, "max_depth_m");
       e.tube = c.at("tube").get<std::string>();
       e.controller_state = c.at("controller_state").get<std::string>();
+      if (c.contains("duration_s")) {
+        e.duration_s = Num(c, "duration_s");
+      } else if (const json& cfg = j.at("config");
+                 cfg.contains("world") && cfg.at("world").contains("dt_s")) {
+        // Written before the duration: the steps in contact from the step times, as the
+        // engine counts them (ContactEventLog), times the world step.
+        const double dt = cfg.at("world").at("dt_s").get<double>();
+        const int steps = static_cast<int>(std::llround((e.t_end_s - e.t_start_s) / dt)) + 1;
+        e.duration_s = steps * dt;
+      }
       r.collisions.push_back(e);
     }
     for (const auto& t : j.at("timeline")) {

@@ -49,7 +49,7 @@ struct Agg {
   double worst_mm = 0.0;
   void Add(const CollisionEvent& c) {
     ++events;
-    contact_s += c.t_end_s - c.t_start_s;
+    contact_s += ContactSeconds(c);
     worst_mm = std::max(worst_mm, c.max_depth_m * kMmPerM);
   }
 };

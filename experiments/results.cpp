@@ -139,7 +139,7 @@ std::string CollisionsCsv(const std::vector<StoredRecord>& records) {
   for (const auto& sr : records)
     for (const auto& c : sr.record.collisions)
       o << Csv(sr.record.spec.trial_id) << ',' << Csv(sr.record.spec.scenario) << ','
-        << Fmt(c.t_start_s) << ',' << Fmt(c.t_end_s) << ',' << Fmt(c.t_end_s - c.t_start_s) << ','
+        << Fmt(c.t_start_s) << ',' << Fmt(c.t_end_s) << ',' << Fmt(ContactSeconds(c)) << ','
         << Fmt(c.max_depth_m * kMmPerM) << ',' << Csv(c.tube) << ',' << Csv(c.controller_state)
         << '\n';
   return o.str();

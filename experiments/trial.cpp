@@ -273,6 +273,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
     c.t_start_s = e.start_s;
     c.t_end_s = e.end_s;
     c.max_depth_m = e.max_depth_m;
+    c.duration_s = e.duration_s;
     c.tube = TubeName(e.tube);
     c.controller_state = state_at(e.start_s);
     rec.collisions.push_back(c);

@@ -23,12 +23,20 @@ struct TrialSpec {
 
 /// One contact episode between the tube body and the phantom.
 struct CollisionEvent {
-  double t_start_s = 0.0;
-  double t_end_s = 0.0;
+  double t_start_s = 0.0;        ///< s, the first world step in contact
+  double t_end_s = 0.0;          ///< s, the last world step in contact
   double max_depth_m = 0.0;
   std::string tube;              ///< "inner", "middle" or "outer"
   std::string controller_state;  ///< state when the contact started
+  /// s, the steps in contact times the world step (engine::ContactEvent): a one-step touch
+  /// lasts dt, not t_end - t_start = 0. Records before it: from their world dt_s.
+  std::optional<double> duration_s;
 };
+
+/// A contact's duration: duration_s, else (an event built without it) t_end - t_start.
+inline double ContactSeconds(const CollisionEvent& c) {
+  return c.duration_s.value_or(c.t_end_s - c.t_start_s);
+}
 
 /// A sample of the trial's course, at the controller's decision times.
 struct TimelineSample {

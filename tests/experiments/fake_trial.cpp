@@ -52,6 +52,7 @@ TrialRecord FakeTrial(const TrialConfig& config, const TrialSpec& spec, const Pr
     CollisionEvent c;
     c.t_start_s = duration_s * u(rng);
     c.t_end_s = c.t_start_s + 0.5 * u(rng);
+    c.duration_s = c.t_end_s - c.t_start_s + 0.004;  // one world step more, as the engine counts
     c.max_depth_m = 0.0005 * u(rng);
     c.tube = tubes[static_cast<int>(3 * u(rng)) % 3];
     c.controller_state = states[static_cast<int>(4 * u(rng)) % 4];

@@ -104,6 +104,28 @@ TEST(RecordIo, WarningsRoundTripAndRecordsWithoutThemStillLoad) {
   EXPECT_FALSE(RecordFromJson(j.dump(1), "old.json").record.warnings.has_value());
 }
 
+// A contact's duration counts its steps (a one-step touch lasts dt); records written
+// before the field get it from their world step and the step times.
+TEST(RecordIo, ContactDurationsRoundTripAndOldRecordsGetThemFromTheWorldStep) {
+  TrialRecord r = Sample();
+  r.collisions = {{1.000, 1.000, 2e-4, "inner", "homing", 0.004},
+                  {2.000, 2.012, 3e-4, "outer", "suction_liquid", 0.016}};
+  const std::string text = RecordToJson(r, ConfigToJson(Defaults()), 1.25);
+  StoredRecord back = RecordFromJson(text, "mem");
+  ASSERT_EQ(back.record.collisions.size(), 2u);
+  EXPECT_EQ(back.record.collisions[0].duration_s, 0.004);
+  EXPECT_EQ(back.record.collisions[1].duration_s, 0.016);
+  nlohmann::json j = nlohmann::json::parse(text);
+  for (auto& c : j.at("collisions")) c.erase("duration_s");
+  ASSERT_EQ(Defaults().world.dt_s, 0.004);  // the steps below are of 4 ms
+  StoredRecord old = RecordFromJson(j.dump(1), "old.json");
+  EXPECT_EQ(old.record.collisions[0].duration_s, 1 * 0.004);
+  EXPECT_EQ(old.record.collisions[1].duration_s, 4 * 0.004);
+  j["config"] = nlohmann::json::object();  // no world step known: end - start
+  EXPECT_EQ(ContactSeconds(RecordFromJson(j.dump(1), "bare.json").record.collisions[1]),
+            2.012 - 2.000);
+}
+
 TEST(RecordIo, RecordsWithoutStateWorkStillLoad) {
   // Records written before the per-state work existed.
   TrialRecord r = Sample();

@@ -150,19 +150,20 @@ TEST(Report, WallPerParticleStepLeavesOutRecordsWithoutTheCount) {
 
 TEST(Report, CollisionAnalysisAggregatesPerScenarioStateAndTube) {
   StoredRecord a = Rec("bowl", 0, 99, 20);
-  a.record.collisions = {{1.0, 1.5, 0.0002, "outer", "Homing"},
-                         {3.0, 3.25, 0.0007, "middle", "Suction Liquid"},
-                         {4.0, 4.5, 0.0001, "outer", "Homing"}};
+  // Durations count the steps in contact: one 4 ms step more than end - start.
+  a.record.collisions = {{1.0, 1.5, 0.0002, "outer", "Homing", 0.504},
+                         {3.0, 3.25, 0.0007, "middle", "Suction Liquid", 0.254},
+                         {4.0, 4.5, 0.0001, "outer", "Homing", 0.504}};
   for (int i = 0; i < 20; ++i) {
     TimelineSample s;
     s.min_clearance_m = (i - 2) * 0.0005;  // -1.0 .. 8.5 mm in 0.5 mm steps
     a.record.timeline.push_back(s);
   }
   std::string t = FormatCollisionAnalysis({a});
-  // Homing: 2 events, 1.0 s in contact, worst 0.2 mm.
-  EXPECT_NE(t.find("Homing            2       1.000      0.200"), std::string::npos) << t;
-  EXPECT_NE(t.find("outer             2       1.000      0.200"), std::string::npos) << t;
-  EXPECT_NE(t.find("Bowl              3       1.250      0.700"), std::string::npos) << t;
+  // Homing: 2 events, 1.008 s in contact, worst 0.2 mm.
+  EXPECT_NE(t.find("Homing            2       1.008      0.200"), std::string::npos) << t;
+  EXPECT_NE(t.find("outer             2       1.008      0.200"), std::string::npos) << t;
+  EXPECT_NE(t.find("Bowl              3       1.262      0.700"), std::string::npos) << t;
   // 2 of 20 samples penetrate (-1.0, -0.5 mm); one each in [0, 0.5) and [0.5, 1).
   // Linear-interpolated quantiles: p5 = -0.525, p50 = 3.75, p95 = 8.025 mm.
   EXPECT_NE(t.find("Bowl              20       -1.00    -0.52    3.75     8.03     0.100    "

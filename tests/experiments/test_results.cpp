@@ -73,9 +73,13 @@ TEST(Results, TrialsCsvHasTheIssueColumnsAndQuotesReasons) {
 
 TEST(Results, CollisionsCsvGivesDurationAndDepthInMm) {
   StoredRecord r = Rec("bowl", 0, "finished", 99, 20);
-  r.record.collisions.push_back({1.5, 2.0, 0.0003, "outer", "Homing"});
+  r.record.collisions.push_back({1.5, 2.0, 0.0003, "outer", "homing", 0.504});
+  r.record.collisions.push_back({3.0, 3.0, 0.0001, "inner", "homing", 0.004});  // one step
+  r.record.collisions.push_back({4.0, 4.5, 0.0002, "inner", "homing", std::nullopt});  // no duration: end - start
   std::string csv = CollisionsCsv({r});
-  EXPECT_NE(csv.find("bowl-p0,bowl,1.5,2,0.5,0.3,outer,Homing\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("bowl-p0,bowl,1.5,2,0.504,0.3,outer,homing\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("bowl-p0,bowl,3,3,0.004,0.1,inner,homing\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("bowl-p0,bowl,4,4.5,0.5,0.2,inner,homing\n"), std::string::npos) << csv;
 }
 
 TEST(Results, TimelineCsvSpeaksMmAndPercent) {
