@@ -15,7 +15,6 @@ namespace {
 // lies r * sqrt(1 - x^2) ahead of the axis for x uniform in [-1, 1] across the
 // silhouette, whose median is sqrt(3)/2 r.
 constexpr double kSurfaceToAxisFraction = 0.8660254037844386;
-constexpr int kRingDepthSamples = 2000;
 }  // namespace
 
 RingDetection DetectRing(const ImageMask& mask, const Frame& frame, const CameraCalibration& calib,
@@ -42,14 +41,15 @@ RingDetection DetectRing(const ImageMask& mask, const Frame& frame, const Camera
   out.pixel_count = c.area_px;
   out.centroid_px = {c.centroid_px.x + roi.x, c.centroid_px.y + roi.y};
 
-  // Depth median over the blob (labels are ROI-local, the frame is not).
+  // Depth median over the whole blob (labels are ROI-local, the frame is not): a ring is
+  // ~100 px at the paper's camera, so no cap on the samples is needed (the one here leaned
+  // the median to the blob's top rows: it broke out of the inner loop only).
   std::vector<float> d;
   for (int y = c.box.y; y < c.box.y + c.box.height; ++y)
     for (int x = c.box.x; x < c.box.x + c.box.width; ++x) {
       if (labels.at<int>(y, x) != c.label) continue;
       const float z = frame.depth_m[static_cast<std::size_t>(y + roi.y) * frame.width + x + roi.x];
       if (IsValidDepth(z)) d.push_back(z);
-      if (static_cast<int>(d.size()) >= kRingDepthSamples) break;
     }
   if (d.empty()) return out;
   auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
