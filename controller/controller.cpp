@@ -125,9 +125,13 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
 
   // Nominal tip at the measured joints: the base of every step.
   const robot::FkResult fk = robot::SolveFk(model, q_now, &fk_state_, robot::FkOutput::kTipOnly);
+  // An unconverged FK is no pose: the last converged one stands in (as the world keeps the
+  // tube's last good body), and no vision-model offset is measured against it.
+  if (fk.converged || !have_model_tip_) X_B_tip_model_ = fk.X_B_tip;
+  have_model_tip_ = have_model_tip_ || fk.converged;
   if (!fk.converged) ++status_.fk_failures;
-  const Eigen::Vector3d p_B_tip_model = fk.X_B_tip.translation();
-  const Eigen::Vector3d tangent_B = fk.X_B_tip.linear().col(2);
+  const Eigen::Vector3d p_B_tip_model = X_B_tip_model_.translation();
+  const Eigen::Vector3d tangent_B = X_B_tip_model_.linear().col(2);
 
   Detections& det = d.detections;
   det.p_B_tip_model = p_B_tip_model;
@@ -194,8 +198,10 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
   if (fresh && tip.found) {
     det.p_B_tip = tip.p_B_tip;
     det.tip_source = tip.source;
-    offset_B_ = tip.p_B_tip - p_B_tip_model;
-    have_offset_ = true;
+    if (fk.converged) {
+      offset_B_ = tip.p_B_tip - p_B_tip_model;
+      have_offset_ = true;
+    }
   } else if (have_offset_) {
     det.p_B_tip = p_B_tip_model + offset_B_;
     det.tip_source = "model+offset";

@@ -338,6 +338,30 @@ TEST(Controller, DepthlessLiquidAtHomeWaits) {
   EXPECT_FALSE(ctrl.finished()) << "unlifted liquid is still liquid";
 }
 
+// An FK of the joint readings that does not converge is no pose: the controller keeps
+// the last converged tip as the model's, and measures no vision offset against it.
+TEST(Controller, AnUnconvergedFkKeepsTheLastConvergedTip) {
+  robot::FkOptions fk;
+  fk.max_newton_iterations = 1;  // one Newton step: enough only where nothing twists
+  fk.residual_tol_per_m = 1e-15;
+  const robot::CtcrModel model(robot::TubeSet{}, fk);
+  const robot::Joints q_home = model.Home();
+  robot::Joints q_twisted = q_home;
+  q_twisted(0) += 1.5;  // the inner tube turned 1.5 rad against the others
+  ASSERT_TRUE(robot::SolveFk(model, q_home, nullptr).converged);
+  const robot::FkResult twisted = robot::SolveFk(model, q_twisted, nullptr);
+  ASSERT_FALSE(twisted.converged) << "the test needs joints whose FK fails";
+  const SyntheticScene scene;
+  Controller ctrl(TestConfig(), scene.calib, model);
+  const Decision at_home = ctrl.Step(nullptr, q_home);
+  ASSERT_EQ(ctrl.status().fk_failures, 0);
+  ASSERT_GT((twisted.X_B_tip.translation() - at_home.detections.p_B_tip_model).norm(), 1e-6)
+      << "the unconverged pose must differ for the test to tell";
+  const Decision d = ctrl.Step(nullptr, q_twisted);
+  EXPECT_EQ(ctrl.status().fk_failures, 1);
+  EXPECT_EQ(d.detections.p_B_tip_model, at_home.detections.p_B_tip_model);
+}
+
 TEST(Controller, BadConstructionArgumentsThrow) {
   const robot::CtcrModel model;
   CameraCalibration calib = testing::TestCalibration();
