@@ -635,6 +635,7 @@ class Solver {
   void Contacts(const Poses& poses);
   void DensityAndFactor();
   double MaxSpeed(bool* finite);
+  double FarthestParticleM(int b) const;  // m, from body b's origin at the sub-step start
   // One pressure solve's outcome: its iterations, and whether it ended within its tolerance.
   struct SolveResult {
     int iterations = 0;
@@ -1059,6 +1060,14 @@ void Solver::DensityAndFactor() {
   mean_err_ = n > 0 ? SumPartials(chunks) / n : 0.0;
   max_err_ = 0.0;
   for (int64_t c = 0; c < chunks; ++c) max_err_ = std::max(max_err_, w.partial[chunks + c]);
+}
+
+double Solver::FarthestParticleM(int b) const {
+  const Eigen::Vector3d o = start_.X_W_body[b].translation();
+  double r2 = 0.0;  // a maximum: the same in any order
+  for (int64_t i = 0; i < N(); ++i)
+    r2 = std::max(r2, (Eigen::Vector3d(s_.x[i], s_.y[i], s_.z[i]) - o).squaredNorm());
+  return std::sqrt(r2);
 }
 
 double Solver::MaxSpeed(bool* finite) {
@@ -1828,7 +1837,12 @@ StepResult Solver::Run() {
     // rest of the world step evenly.
     double vwall = 0.0;
     SetPoses(t / T, &start_);
-    for (int b = 0; b < nb; ++b) vwall = std::max(vwall, start_.v_W[b].norm());
+    // A turning body's wall moves at v + w x r where the liquid is: bounded by |w| times the
+    // farthest particle from its origin (not measured when nothing turns).
+    for (int b = 0; b < nb; ++b) {
+      const double w = start_.w_W[b].norm();
+      vwall = std::max(vwall, start_.v_W[b].norm() + (w > 0.0 ? w * FarthestParticleM(b) : 0.0));
+    }
     for (const auto& c : start_.capsules) vwall = std::max(vwall, c.v_W.norm());
     const double vref = std::max({vmax, vwall, 1e-9});
     double dt = std::clamp(std::min({p_.cfl_number * p_.particle_spacing_m / vref, m_.dt_viscous_s_,

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "fluid/bench/drop_scene.h"
+#include "tests/fluid/fluid_test_util.h"
 
 namespace ctcr::fluid {
 namespace {
@@ -30,6 +31,34 @@ TEST(TimeStep, AHoneyThickDropStaysAtRestAtTheDefaultStep) {
     }
     EXPECT_LT(vmax, kRestSpeedMPerS) << viscosity_pa_s << " Pa s";
   }
+}
+
+// A turning body's wall moves at |w| r where the liquid is: the sub-step holds the wall's
+// travel to the CFL fraction of a spacing there, as for a translating one. A box holding
+// a still pool, turned at 60 rad/s about its corner, moves its far wall at ~0.5 m/s: the
+// sub-step falls from dt_max to ~0.4 ms (it stayed at dt_max: the body's origin is at rest).
+TEST(TimeStep, ATurningBodysWallsBoundTheSubStep) {
+  FluidParams p = BloodParams();
+  p.gravity_m_per_s2 = {0.0, 0.0, 0.0};
+  auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(8e-3, 4e-3, 6e-3), Eigen::Vector3d(8e-3, 4e-3, 2e-3));
+  double r_max = 0.0;  // m, the farthest particle from the turning axis's point (the origin)
+  for (int64_t i = 0; i < sc.state.size(); ++i)
+    r_max = std::max(r_max, Eigen::Vector3d(sc.state.x[i], sc.state.y[i], sc.state.z[i]).norm());
+  constexpr double kOmega = 60.0;  // rad/s about z
+  const double dt_bound = p.cfl_number * p.particle_spacing_m / (kOmega * r_max);
+  ASSERT_LT(dt_bound, 0.5 * p.dt_max_s) << "the test needs the turning wall to bind";
+  // The first step starts from its own pose (no step before it): the box where the pool
+  // was seeded, turning at kOmega. Its first sub-step, with the liquid still at rest, is
+  // bounded by the wall alone; a world step of dt_max would otherwise be one sub-step
+  // (later ones are bounded by the liquid the wall sets moving).
+  StepInputs in;
+  in.dt_s = p.dt_max_s;
+  BoundaryPose pose;
+  pose.w_W = Eigen::Vector3d(0.0, 0.0, kOmega);
+  in.bodies = {pose};
+  const StepResult r = Step(*sc.model, sc.state, in);
+  ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
+  EXPECT_LE(r.min_dt_s, dt_bound * (1.0 + 1e-12)) << "mean " << r.mean_dt_s;
 }
 
 // The sub-step is clamped to dt_min_s after the stability bounds, so a liquid whose
