@@ -205,6 +205,12 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
       w.ik_failures = v.at("ik_failures").get<int>();
       r.warnings = w;
     }
+    // Records written before the contact duration get it from their world step (0: none
+    // in the config).
+    const json& cfg = j.at("config");
+    const double world_dt_s = cfg.contains("world") && cfg.at("world").contains("dt_s")
+                                  ? cfg.at("world").at("dt_s").get<double>()
+                                  : 0.0;
     for (const auto& c : j.at("collisions")) {
       CollisionEvent e;
       e.t_start_s = Num(c, "t_start_s");
@@ -214,13 +220,12 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
       e.controller_state = c.at("controller_state").get<std::string>();
       if (c.contains("duration_s")) {
         e.duration_s = Num(c, "duration_s");
-      } else if (const json& cfg = j.at("config");
-                 cfg.contains("world") && cfg.at("world").contains("dt_s")) {
-        // Written before the duration: the steps in contact from the step times, as the
-        // engine counts them (ContactEventLog), times the world step.
-        const double dt = cfg.at("world").at("dt_s").get<double>();
-        const int steps = static_cast<int>(std::llround((e.t_end_s - e.t_start_s) / dt)) + 1;
-        e.duration_s = steps * dt;
+      } else if (world_dt_s > 0.0) {
+        // The steps in contact from the step times, as the engine counts them
+        // (ContactEventLog), times the world step.
+        const int steps =
+            static_cast<int>(std::llround((e.t_end_s - e.t_start_s) / world_dt_s)) + 1;
+        e.duration_s = steps * world_dt_s;
       }
       r.collisions.push_back(e);
     }

@@ -211,12 +211,8 @@ std::string FormatTable2(const std::vector<StoredRecord>& records) {
       ++unwarned_records;
       continue;
     }
-    const TrialWarnings& w = *r.record.warnings;
-    with_warnings += w.any();
-    warned.world_fk_failures += w.world_fk_failures;
-    warned.fluid_unconverged_solves += w.fluid_unconverged_solves;
-    warned.controller_fk_failures += w.controller_fk_failures;
-    warned.ik_failures += w.ik_failures;
+    with_warnings += r.record.warnings->any();
+    warned += *r.record.warnings;
   }
   if (unwarned_records < int(records.size())) {
     o << "\nWarnings: " << with_warnings << " of " << records.size() - unwarned_records

@@ -87,6 +87,13 @@ struct TrialWarnings {
     return world_fk_failures > 0 || fluid_unconverged_solves > 0 || controller_fk_failures > 0 ||
            ik_failures > 0;
   }
+  TrialWarnings& operator+=(const TrialWarnings& o) {
+    world_fk_failures += o.world_fk_failures;
+    fluid_unconverged_solves += o.fluid_unconverged_solves;
+    controller_fk_failures += o.controller_fk_failures;
+    ik_failures += o.ik_failures;
+    return *this;
+  }
 };
 
 struct TrialRecord {

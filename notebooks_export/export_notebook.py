@@ -42,12 +42,12 @@ pd.set_option("display.width", 200)
 
 # The notebook lives in the results directory; nbconvert runs it there.
 RESULTS = Path(os.environ.get("CTCR_RESULTS_DIR", "."))
-# Keyed by the state names the records hold (controller's ToString(ControlState));
-# the labels are the paper's, for the legend.
-STATE_COLOURS = {"homing": "tab:blue", "move_to_liquid": "tab:orange",
-                 "suction_liquid": "tab:green", "finish_suction": "tab:purple"}
-STATE_LABELS = {"homing": "Homing", "move_to_liquid": "Move to Liquid",
-                "suction_liquid": "Suction Liquid", "finish_suction": "Finish Suction"}
+# Keyed by the state names the records hold (controller's ToString(ControlState)):
+# the paper's label, for the legend, and a colour.
+STATES = {"homing": ("Homing", "tab:blue"), "move_to_liquid": ("Move to Liquid", "tab:orange"),
+          "suction_liquid": ("Suction Liquid", "tab:green"),
+          "finish_suction": ("Finish Suction", "tab:purple")}
+STATE_COLOURS = {s: colour for s, (_, colour) in STATES.items()}
 TUBE_COLOURS = {"inner": "tab:red", "middle": "tab:olive", "outer": "tab:cyan"}
 
 def read_csv(name):
@@ -159,7 +159,7 @@ if timelines:
     ax.set_yticks(range(len(timelines))); ax.set_yticklabels(list(timelines), fontsize=7)
     ax.set_xlabel("sim time (s)")
     ax.legend(handles=[plt.Rectangle((0, 0), 1, 1, color=c) for c in STATE_COLOURS.values()],
-              labels=[STATE_LABELS[s] for s in STATE_COLOURS], loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=4, fontsize=8)
+              labels=[label for label, _ in STATES.values()], loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=4, fontsize=8)
     ax.set_title("controller state over time")
     plt.tight_layout(); plt.show()
     uncoloured = sorted({s for df in timelines.values() for s in df["state"].unique()} - set(STATE_COLOURS))
