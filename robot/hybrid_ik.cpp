@@ -39,18 +39,28 @@ IkResult HybridIk::Solve(const IkRequest& req, FkState* state) const {
   int since_progress = 0;
   int table_jumps = 0;
   std::vector<int> used_samples;  // sorted
+  // The best untried sample depends only on used_samples (target and q_start
+  // are fixed), so a lookup that did not jump is kept for the next try.
+  TableHit untried;
+  bool have_untried = false;
   out.q = q;
 
   // Replaces q by the table's best sample not tried before when that is
-  // closer than the current tip; at most max_table_jumps per solve.
+  // closer than the current tip; at most max_table_jumps jumps per solve
+  // (lookups that find nothing closer do not count).
   auto try_table = [&](double r_now) {
-    ++table_jumps;
-    // Joint distance to where the robot is, not to where the iteration got
-    // stuck: a sample near a stuck iterate tends to get stuck the same way.
-    TableHit hit = table_->Query(req.p_B_target, q_start, config_.table_window_cells, used_samples);
-    if (!hit.found && used_samples.empty()) hit = table_->QueryWidening(req.p_B_target, q_start);
+    if (!have_untried) {
+      // Joint distance to where the robot is, not to where the iteration got
+      // stuck: a sample near a stuck iterate tends to get stuck the same way.
+      untried = table_->Query(req.p_B_target, q_start, config_.table_window_cells, used_samples);
+      if (!untried.found && used_samples.empty()) untried = table_->QueryWidening(req.p_B_target, q_start);
+      have_untried = true;
+    }
+    const TableHit& hit = untried;
     if (!hit.found || !(hit.task_distance_m < r_now)) return false;
+    ++table_jumps;
     used_samples.insert(std::lower_bound(used_samples.begin(), used_samples.end(), hit.index), hit.index);
+    have_untried = false;
     q = hit.q;
     out.used_table = true;
     st->has_warm_start = false;  // the sample is unrelated to the last solve

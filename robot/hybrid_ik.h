@@ -21,7 +21,7 @@ struct IkConfig {
   double cosine_threshold = 0.8;      // below: fall back to the table (paper, Alg. 1)
   int stall_iterations = 10;          // no 0.1% progress for this many iterations: give up/fall back
   int table_window_cells = -1;        // -1: the table's own window
-  int max_table_jumps = 8;            // table fallbacks per solve, each to a new sample
+  int max_table_jumps = 8;            // table jumps per solve, each to a new sample
   // v1 is scaled by min(1, |error| / penalty_fade_mm): the tube-end penalty
   // shapes the approach, but a fixed point of J^T W0 e + W1 v1 = 0 would
   // otherwise leave the tip ~0.1-1 mm off the target near the limits.
@@ -38,7 +38,7 @@ struct IkConfig {
     a("stall_iterations", stall_iterations, 1, 100000,
       "Iterations without 0.1% progress before falling back to the table or stopping");
     a("table_window_cells", table_window_cells, -1, 1000, "Table query window, -1 = table default");
-    a("max_table_jumps", max_table_jumps, 0, 1000, "Table fallbacks per solve (each tries a new sample)");
+    a("max_table_jumps", max_table_jumps, 0, 1000, "Table jumps per solve, each to a new sample (a lookup finding none closer is no jump)");
     a("penalty_fade_mm", penalty_fade_mm, 1e-6, 1e6,
       "Tip error below which the tube-end penalty fades out linearly, mm");
   }

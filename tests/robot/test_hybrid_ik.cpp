@@ -16,11 +16,11 @@ namespace {
 
 constexpr double kReachTolM = 0.1e-3;     // issue 3: reached within 0.1 mm
 constexpr double kRequiredSuccess = 0.99; // issue 3: at least 99% of targets
-// The small default run (400 targets, 40000-sample table) reaches 98.75%;
-// it guards a 98% floor, the full-size run (99.05%) holds the issue's 99%.
-// Misses are targets whose solution lies near the inner/middle distal-end
-// coincidence (a kink of the tip in beta).
-constexpr double kCurrentFloor = 0.98;
+// The small default run (400 targets, 40000-sample table) reaches 100%; it
+// guards one miss at most (99.75%). The full-size run (99.80%) holds the
+// issue's 99%. Misses are targets whose solution lies near the inner/middle
+// distal-end coincidence (a kink of the tip in beta).
+constexpr double kCurrentFloor = 0.9975;
 
 std::shared_ptr<const LookupTable> Table(const CtcrModel& model, int n_samples = 40000) {
   LookupTableConfig cfg;
@@ -30,9 +30,9 @@ std::shared_ptr<const LookupTable> Table(const CtcrModel& model, int n_samples =
 }
 
 // Targets are tips of random valid joints (so they are reachable), solved from home.
-void RunReachability(int n_targets, double required, int table_samples) {
+void RunReachability(int n_targets, double required, int table_samples, IkConfig config = {}) {
   const CtcrModel model;
-  const HybridIk ik(model, IkConfig{}, Table(model, table_samples));
+  const HybridIk ik(model, config, Table(model, table_samples));
   JointSampler sampler(model);
   std::mt19937_64 rng(2024);
   int reached = 0, used_table = 0;
@@ -61,6 +61,15 @@ void RunReachability(int n_targets, double required, int table_samples) {
 // 400 targets (~1 s) in test_hybrid_ik; the full 2000 (issue 3) run as the
 // CTest test_hybrid_ik_2000, which selects HybridIkSlow below.
 TEST(HybridIk, ReachesRandomReachableTargetsFromHome) { RunReachability(400, kCurrentFloor, 40000); }
+
+// A lookup that finds no sample closer than the tip is no jump: it must not spend
+// the budget. With 3 jumps the 400 targets are all reached (100%); when failed
+// lookups counted, 5 were missed (98.75%), and 2 with the default 8.
+TEST(HybridIk, ALookupThatDoesNotJumpLeavesTheBudget) {
+  IkConfig config;
+  config.max_table_jumps = 3;
+  RunReachability(400, kCurrentFloor, 40000, config);
+}
 
 // Full size: 2000 targets with the default (100000-sample) table.
 TEST(HybridIkSlow, Reaches99PercentOf2000Targets) { RunReachability(2000, kRequiredSuccess, 100000); }
