@@ -572,6 +572,11 @@ void EndWorldStep(int body_count, FluidState& s, const StepInputs& in) {
   s.has_prev = true;
 }
 
+}  // namespace
+
+// In detail, not in the anonymous namespace: FluidModel befriends it by name.
+namespace detail {
+
 class Solver {
  public:
   Solver(const FluidModel& m, FluidState& s, const StepInputs& in)
@@ -1901,7 +1906,7 @@ StepResult Solver::Run() {
   return res;
 }
 
-}  // namespace
+}  // namespace detail
 
 void ExchangeParticles(FluidState& s, const std::vector<char>& remove,
                        const std::vector<Eigen::Vector3d>& add_W) {
@@ -2095,7 +2100,7 @@ StepResult Step(const FluidModel& model, FluidState& state, const StepInputs& in
   if (disturbed && state.has_prev && inputs.gravity_scale == 1.0) state.stirred = true;
   if (sleeps && state.asleep && !disturbed) return HoldStill(model, state, inputs);
   state.asleep = false;
-  Solver solver(model, state, inputs);
+  detail::Solver solver(model, state, inputs);
   StepResult r = solver.Run();
   if (sleeps) MaybeFallAsleep(p, state, r, disturbed, inputs.dt_s);
   return r;

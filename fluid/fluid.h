@@ -30,6 +30,7 @@ namespace ctcr::fluid {
 namespace detail {
 struct BakedSdf;   // grid of distance and normal in a body frame
 struct Workspace;  // scratch arrays and the worker pool
+class Solver;      // one world step's sub-steps (fluid.cpp)
 /// Copies as empty: a copied state builds its own scratch space lazily.
 struct WorkspaceHandle {
   std::unique_ptr<Workspace> ptr;
@@ -63,6 +64,16 @@ class FluidModel {
   /// Baked signed distance (m) of body i at a body-frame point, normal (unit, out of the solid).
   double BodyDistance(int i, const Eigen::Vector3d& p_B, Eigen::Vector3d* n_B = nullptr) const;
 
+  /// psi(d), the kernel's integral over the half space beyond a plane at signed distance
+  /// d (m) from the particle, unfitted, sampled at d0_m + k step_m: for tests and tools.
+  struct VolumeFractionTable {
+    const std::vector<double>& psi;
+    double d0_m, step_m;
+  };
+  VolumeFractionTable wall_volume_table() const { return {wall_volume_table_, table_d0_, table_step_}; }
+
+ private:
+  friend class detail::Solver;
   // Implementation data (read by the solver).
   double h_ = 0.0;        // m, support radius
   double mass_kg_ = 0.0;  // kg per particle (rest density on the lattice)

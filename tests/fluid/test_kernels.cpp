@@ -92,7 +92,8 @@ TEST(CubicKernel, LatticeGradientMomentIsTheQuotedConsistency) {
 TEST(WallTables, VolumeFractionMatchesTheHalfSpaceIntegral) {
   constexpr double kPsiTol = 2e-3;
   const FluidModel m(BloodParams());
-  const auto& t = m.wall_volume_table_;
+  const FluidModel::VolumeFractionTable table = m.wall_volume_table();
+  const std::vector<double>& t = table.psi;
   const double h = m.support_radius_m();
   const CubicKernel k(h);
   const int n = 100;
@@ -109,7 +110,7 @@ TEST(WallTables, VolumeFractionMatchesTheHalfSpaceIntegral) {
       }
   for (int c = 0; c < 4; ++c) {
     const double d = cuts[c] * dx;
-    const double u = (d - m.table_d0_) / m.table_step_;
+    const double u = (d - table.d0_m) / table.step_m;
     const size_t at = static_cast<size_t>(std::lround(u));
     ASSERT_NEAR(u, double(at), 1e-6) << "d = " << d << " lies on a table sample";
     EXPECT_NEAR(t[at], psi[c], kPsiTol) << "d = " << d;

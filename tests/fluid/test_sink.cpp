@@ -152,7 +152,7 @@ TEST(Sink, ALeavingParticleWeighsItsMassFraction) {
   a.state.mass_fraction.assign(n, 1.0);
   a.state.mass_fraction[light] = kFraction;
   const CubicKernel kernel(a.model->support_radius_m());
-  const double m = a.model->mass_kg_;
+  const double m = a.model->particle_mass_kg();
   double expected_sum = 0.0;  // over the start positions
   int64_t within = 0;         // the light particle and its neighbours
   for (int64_t i = 0; i < n; ++i) {
