@@ -214,7 +214,7 @@ const WorldStepInfo& World::Step() {
   in.dt_s = dt;
   fluid::BoundaryPose pose;
   pose.X_W_body = X_W_P;
-  pose.v_W = p.bullet->v_W();
+  pose.v_W = p.bullet->v_W();  // w_W stays 0: the scripted motion only translates (PhantomMotionConfig)
   in.bodies = {pose};
   in.capsules = FluidCapsules(body_, &prev_body_, dt);
   if (config_.suction.enabled && body_.p_W.size() >= 2) {

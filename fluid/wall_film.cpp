@@ -262,12 +262,14 @@ void SeedFilm(const WallFilmModel& film, const FluidModel& fluid, WallFilmState&
   // Nodes of a cubic lattice of step b within b/2 of a surface are 1 / b^2 per unit area
   // on average: the band's volume b A over b^3 per node.
   const double b = std::sqrt(film.parcel_volume_m3() / thickness_m);
-  const Eigen::Vector3i n = ((hi_B - lo_B) / b).array().floor().cast<int>();
-  if (double(n.x() + 1) * (n.y() + 1) * (n.z() + 1) > 1e8)
+  // Nodes at lo + b (i + 1/2) up to hi: each node's cell centre inside the box.
+  const Eigen::Array3d nodes = (((hi_B - lo_B) / b).array() + 0.5).floor().max(0.0);
+  if (nodes.prod() > 1e8)
     throw std::invalid_argument("SeedFilm: the box over the parcel spacing gives over 1e8 lattice points");
-  for (int k = 0; k <= n.z(); ++k)
-    for (int j = 0; j <= n.y(); ++j)
-      for (int i = 0; i <= n.x(); ++i) {
+  const Eigen::Vector3i n = nodes.cast<int>();
+  for (int k = 0; k < n.z(); ++k)
+    for (int j = 0; j < n.y(); ++j)
+      for (int i = 0; i < n.x(); ++i) {
         Eigen::Vector3d p = lo_B + b * Eigen::Vector3d(i + 0.5, j + 0.5, k + 0.5);
         if (std::abs(fluid.BodyDistance(film.body(), p)) >= 0.5 * b) continue;
         Project(fluid, film.body(), p);

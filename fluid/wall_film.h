@@ -68,7 +68,10 @@ struct WallFilmState {
 double FilmVolumeM3(const WallFilmModel& film, const WallFilmState& state);
 
 /// Parcels of a uniform film of thickness_m on the body's surface where region(p_B) holds,
-/// within the body-frame box [lo_B, hi_B]. @throws std::invalid_argument on thickness <= 0.
+/// from the nodes of a cubic lattice inside the body-frame box [lo_B, hi_B] that lie within
+/// half a node step of the surface, each projected onto it (so along the surface's normal
+/// a parcel may lie up to half a step outside the box). @throws std::invalid_argument on
+/// thickness <= 0.
 void SeedFilm(const WallFilmModel& film, const FluidModel& fluid, WallFilmState& state,
               double thickness_m, const Eigen::Vector3d& lo_B, const Eigen::Vector3d& hi_B,
               const std::function<bool(const Eigen::Vector3d& p_B)>& region = {});

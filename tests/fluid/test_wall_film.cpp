@@ -62,8 +62,9 @@ double MeanRatio(const WallFilmState& s, const std::function<bool(const Eigen::V
 constexpr double kSeedTolerance = 0.03;
 // Jeffreys' profile, read over 2 mm bins of the similarity zone (x 3-12 mm at 0.5 s, the
 // fan reaching 14.9 mm): the kernel smooths the sqrt's curvature over R = 1 mm.
-// Measured: 1.029 at x 4-6 mm, 1.010 at 10-12 mm.
-constexpr double kJeffreysTolerance = 0.06;
+// Measured: 1.000, 1.005, 1.001, 0.998 over x 4-12 mm (1.029 ... 1.010 when the seeding
+// ran half a parcel step past the film's top edge, which moves x's origin).
+constexpr double kJeffreysTolerance = 0.03;
 
 TEST(WallFilm, SeededFilmReadsItsThickness) {
   WallScene w = MakeWallScene();
@@ -74,6 +75,28 @@ TEST(WallFilm, SeededFilmReadsItsThickness) {
   EXPECT_GT(count, 500);
   EXPECT_NEAR(r, 1.0, kSeedTolerance);
   for (const auto& p : w.state.p_B) EXPECT_NEAR(p.x(), 0.0, 1e-9);
+}
+
+// Along the wall (y, z) projection moves nothing, so every parcel lies in the seeding
+// box there: a lattice run past its box's end put a last row up to half a step beyond
+// it (above kTop, where the wall is meant to be dry). The nodes fill the box: its
+// edges are no more than a step from the outermost parcels.
+TEST(WallFilm, SeedsOnlyInsideItsBoxAlongTheWall) {
+  const WallScene w = MakeWallScene();
+  ASSERT_GT(w.state.parcels(), 0);
+  Eigen::Vector3d lo = w.state.p_B.front(), hi = lo;
+  for (const auto& p : w.state.p_B) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double step = std::sqrt(w.film->parcel_volume_m3() / kH0);
+  EXPECT_GE(lo.y(), -kHalfWidth);
+  EXPECT_LE(hi.y(), kHalfWidth);
+  EXPECT_GE(lo.z(), kTop - kLength);
+  EXPECT_LE(hi.z(), kTop);
+  EXPECT_LT(hi.y() - lo.y(), 2 * kHalfWidth);
+  EXPECT_GT(hi.y() - lo.y(), 2 * kHalfWidth - 2 * step);
+  EXPECT_GT(hi.z() - lo.z(), kLength - 2 * step);
 }
 
 TEST(WallFilm, DrainsDownAWallAsJeffreys) {
@@ -192,9 +215,9 @@ PoolScene MakePoolScene(int threads = FluidParams{}.thread_count) {
 }
 
 // Above the pool the film is Jeffreys' (the pool's line downstream changes nothing
-// upstream): read over 2-6 mm from its top, mid-wall. Measured 1.051: near its top edge
-// the kernel reads the film thick, as on the bare wall (1.057 at 3-5 mm there).
-constexpr double kFilmAbovePoolTolerance = 0.08;
+// upstream): read over 2-6 mm from its top, mid-wall. Measured 1.014 (1.051 when the
+// seeding ran half a parcel step above its top edge).
+constexpr double kFilmAbovePoolTolerance = 0.04;
 
 TEST(WallFilm, DrainsIntoThePoolWhichTakesItBackAsParticles) {
   PoolScene w = MakePoolScene();
@@ -218,7 +241,7 @@ TEST(WallFilm, DrainsIntoThePoolWhichTakesItBackAsParticles) {
     const double x = kFilmTop - q.z();
     return std::abs(q.y() - 3e-3) < 1e-3 && x >= 2e-3 && x < 6e-3; },
     [&](const Eigen::Vector3d& q) { return std::sqrt(nu * (kFilmTop - q.z()) / (kG * t)); }, &count);
-  EXPECT_GT(count, 50);
+  EXPECT_GT(count, 40);  // 49 parcels: a mean, not a few
   EXPECT_NEAR(r, 1.0, kFilmAbovePoolTolerance);
   const double v = FilmVolumeM3(*w.film, w.state);
   EXPECT_LT(v, 0.7 * v0);  // Jeffreys over the whole film: 0.51 v0; its side margins drain slower
