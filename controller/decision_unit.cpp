@@ -61,6 +61,7 @@ void ResetForHoming(DecisionMemory& m) {
   ++m.homing_count;
   m.confirm_count = 0;
   m.depthless_streak = 0;
+  m.homing_timeouts = 0;
   StartMove(m);
   m.lost_marker_streak = 0;
   m.have_target = false;
@@ -358,6 +359,12 @@ DecisionOutput Decide(const DecisionConfig& c, const Observation& o, DecisionMem
     if (++m.wait_streak <= c.max_wait_frames)
       return Hold(m, "waiting for the previous motion to finish");
     ++m.motion_timeouts;  // counted warning: the plant did not reach the target
+    if (m.state == ControlState::kHoming && !o.at_home &&
+        ++m.homing_timeouts >= c.max_homing_timeouts) {
+      m.state = ControlState::kFinishSuction;
+      return Hold(m, "home not reached: " + std::to_string(m.homing_timeouts) +
+                         " motions timed out while homing; suction finished");
+    }
   }
   m.wait_streak = 0;
 
@@ -375,10 +382,11 @@ bool MayFinish(const DecisionConfig& c, const DecisionMemory& m) {
   const bool next_visit_may_be_the_last =
       c.max_visits_without_progress > 0 && m.home_first_liquid_px >= 0 &&
       m.visits_without_progress + 1 >= c.max_visits_without_progress;
+  const bool home_may_stay_out_of_reach = m.homing_timeouts + 1 >= c.max_homing_timeouts;
   return m.state == ControlState::kFinishSuction ||
          (m.state == ControlState::kHoming &&
           (ConfirmsFinish(c, m.confirm_count + 1) || next_visit_may_be_the_last ||
-           depth_may_stay_a_hole));
+           depth_may_stay_a_hole || home_may_stay_out_of_reach));
 }
 
 std::string NoteCommandFailure(const DecisionConfig& c, DecisionMemory& m) {

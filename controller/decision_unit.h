@@ -8,7 +8,8 @@
 //            only yellow visible: at depth, hold and suck;
 //            yellow not visible: too deep, move up;
 //            too few liquid pixels around the tip: region done -> Homing.
-//   Homing --(at home, no liquid in N fresh frames)--> Finish Suction (final).
+//   Homing --(at home, no liquid in N fresh frames)--> Finish Suction (final);
+//   also when what is left cannot be sucked or located, or home is never reached.
 
 #include <limits>
 #include <string>
@@ -44,6 +45,10 @@ struct DecisionConfig {
   /// max_move_steps cost 15 s a visit (coarse terrains with the wall film, README).
   int max_stuck_move_steps = 20;
   int max_wait_frames = 90;             ///< fresh frames to wait for a motion before acting anyway
+  /// Motions in Homing that time out (max_wait_frames) away from home before Finish
+  /// Suction: a plant that cannot get home (a joint stuck, readings off by more than the
+  /// home tolerance) would otherwise be sent home until the time cap.
+  int max_homing_timeouts = 3;
   /// Fresh frames in a row at home that see liquid whose depth is a hole before Finish
   /// Suction: the liquid cannot be located, and holding for its depth would never end.
   int max_depthless_home_frames = 90;
@@ -110,6 +115,8 @@ struct DecisionConfig {
       "Move to Liquid steps in a row without getting closer before the target is given up as unreachable");
     a("max_wait_frames", max_wait_frames, 0, 100000,
       "Fresh frames to wait for the previous motion to finish before acting anyway");
+    a("max_homing_timeouts", max_homing_timeouts, 1, 100000,
+      "Motions that time out while homing, away from home, before Finish Suction (home not reached)");
     a("max_depthless_home_frames", max_depthless_home_frames, 1, 100000,
       "Fresh frames in a row at home seeing liquid whose depth is a hole before Finish Suction");
     a("max_stalled_hold_frames", max_stalled_hold_frames, 1, 100000,
@@ -165,6 +172,7 @@ struct DecisionMemory {
   Eigen::Vector3d p_B_target = Eigen::Vector3d::Zero();  ///< current target surface point, m
   int confirm_count = 0;       ///< fresh no-liquid frames at home
   int depthless_streak = 0;    ///< fresh frames at home seeing liquid without depth
+  int homing_timeouts = 0;     ///< this Homing's motions that timed out away from home
   int missing_streak = 0;
   int bad_streak = 0;
   int lost_marker_streak = 0;
@@ -217,10 +225,11 @@ struct DecisionOutput {
 /// always give the same output and memory.
 DecisionOutput Decide(const DecisionConfig& config, const Observation& obs, DecisionMemory& memory);
 
-/// Whether Decide, given this memory, may enter kFinishSuction. Only Homing finishes, at
-/// home: on the confirm_frames-th fresh frame without liquid in a row, after
+/// Whether Decide, given this memory, may enter kFinishSuction. Only Homing finishes: at
+/// home on the confirm_frames-th fresh frame without liquid in a row, after
 /// max_visits_without_progress visits, or on the max_depthless_home_frames-th frame in a
-/// row seeing liquid without depth. Before that a caller may run on while the decision
+/// row seeing liquid without depth; away from home on its max_homing_timeouts-th motion
+/// timeout. Before that a caller may run on while the decision
 /// is made (experiments/trial.cpp steps the world meanwhile).
 bool MayFinish(const DecisionConfig& config, const DecisionMemory& memory);
 

@@ -815,6 +815,54 @@ TEST(DecisionUnit, WaitsForMotionThenActsAnyway) {
   EXPECT_EQ(m.motion_timeouts, 1);
 }
 
+// A plant that never gets home: each go-home motion times out after max_wait_frames, and
+// the max_homing_timeouts-th ends the suction with its reason, MayFinish saying so first.
+TEST(DecisionUnit, AHomeNeverReachedFinishesAfterItsMotionTimeouts) {
+  DecisionConfig c;
+  c.max_wait_frames = 2;
+  c.max_homing_timeouts = 3;
+  DecisionMemory m = InState(ControlState::kHoming);
+  Observation o = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  o.at_home = false;
+  o.motion_done = false;
+  const int frames = (c.max_wait_frames + 1) * c.max_homing_timeouts;
+  for (int i = 1; i < frames; ++i) {
+    const DecisionOutput out = Decide(c, o, m);
+    ASSERT_EQ(out.state, ControlState::kHoming) << i << ": " << out.reason;
+  }
+  EXPECT_EQ(m.homing_timeouts, c.max_homing_timeouts - 1);
+  EXPECT_TRUE(MayFinish(c, m));
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.state, ControlState::kFinishSuction);
+  EXPECT_EQ(out.command.kind, CommandKind::kHold);
+  EXPECT_NE(out.reason.find("home not reached"), std::string::npos) << out.reason;
+  EXPECT_EQ(m.motion_timeouts, c.max_homing_timeouts);
+}
+
+// Timeouts short of the limit, then home: the suction goes on, and the next Homing
+// counts afresh.
+TEST(DecisionUnit, AHomeReachedLateGoesOnAndTheNextHomingCountsAfresh) {
+  DecisionConfig c;
+  c.max_wait_frames = 2;
+  c.max_homing_timeouts = 3;
+  DecisionMemory m = InState(ControlState::kHoming);
+  Observation away = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  away.at_home = false;
+  away.motion_done = false;
+  for (int i = 0; i < (c.max_wait_frames + 1) * (c.max_homing_timeouts - 1); ++i)
+    ASSERT_EQ(Decide(c, away, m).state, ControlState::kHoming) << i;
+  EXPECT_EQ(m.homing_timeouts, c.max_homing_timeouts - 1);
+  const Observation home = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  EXPECT_EQ(Decide(c, home, m).state, ControlState::kMoveToLiquid);
+  // A region done sends it home again: a fresh count.
+  DecisionMemory next = InState(ControlState::kSuctionLiquid);
+  next.homing_timeouts = c.max_homing_timeouts - 1;
+  next.visit_reached_liquid = true;
+  ASSERT_EQ(Decide(c, InLiquid(true, true, 0), next).state, ControlState::kHoming);
+  EXPECT_EQ(next.homing_timeouts, 0);
+  EXPECT_FALSE(MayFinish(c, next));
+}
+
 TEST(DecisionUnit, MissingFramesHoldThenHomeAwayFromHome) {
   DecisionConfig c;
   c.max_missing_frames = 3;
@@ -940,6 +988,10 @@ TEST(DecisionUnit, MayFinishHoldsBeforeEveryFinishingDecision) {
   DecisionMemory depthless = InState(ControlState::kHoming);  // two frames short of the limit
   depthless.depthless_streak = c.max_depthless_home_frames - 2;
   memories.push_back(depthless);
+  DecisionMemory unreached = InState(ControlState::kHoming);  // two timeouts short, one due
+  unreached.homing_timeouts = c.max_homing_timeouts - 2;
+  unreached.wait_streak = c.max_wait_frames;
+  memories.push_back(unreached);
   int checked = 0;
   for (const DecisionMemory& m0 : memories) {
     ASSERT_FALSE(MayFinish(c, m0)) << ToString(m0.state) << " " << m0.confirm_count;
