@@ -11,7 +11,7 @@
 # (film patches the tip cannot empty).
 # Measured 2026-12-18 and -22 (experiments/reference/table2_0p5mm/trials_film.csv, README there):
 # Two Spheres 99.82% in 25.5 s; Terrain Flat 97.2% in 107.7 s (94.2% in 119.6 s with
-# `lowest` alone, 87.7% with the centroid); Terrain Curved 98.9% in 115.1 s.
+# `lowest` alone, 87.7% with the centroid); Terrain Curved 98.9% in 114.3 s.
 include:
   - table2.yaml
 trial:
