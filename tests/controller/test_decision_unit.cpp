@@ -815,16 +815,27 @@ TEST(DecisionUnit, WaitsForMotionThenActsAnyway) {
   EXPECT_EQ(m.motion_timeouts, 1);
 }
 
-// A plant that never gets home: each go-home motion times out after max_wait_frames, and
-// the max_homing_timeouts-th ends the suction with its reason, MayFinish saying so first.
-TEST(DecisionUnit, AHomeNeverReachedFinishesAfterItsMotionTimeouts) {
+// Short waits and three homing timeouts, and a frame away from home whose motion has
+// not finished (liquid in view: no other rule may end Homing meanwhile).
+DecisionConfig ShortHomingWaits() {
   DecisionConfig c;
   c.max_wait_frames = 2;
   c.max_homing_timeouts = 3;
-  DecisionMemory m = InState(ControlState::kHoming);
+  return c;
+}
+Observation StillOnTheWayHome() {
   Observation o = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
   o.at_home = false;
   o.motion_done = false;
+  return o;
+}
+
+// A plant that never gets home: each go-home motion times out after max_wait_frames, and
+// the max_homing_timeouts-th ends the suction with its reason, MayFinish saying so first.
+TEST(DecisionUnit, AHomeNeverReachedFinishesAfterItsMotionTimeouts) {
+  const DecisionConfig c = ShortHomingWaits();
+  DecisionMemory m = InState(ControlState::kHoming);
+  const Observation o = StillOnTheWayHome();
   const int frames = (c.max_wait_frames + 1) * c.max_homing_timeouts;
   for (int i = 1; i < frames; ++i) {
     const DecisionOutput out = Decide(c, o, m);
@@ -842,13 +853,9 @@ TEST(DecisionUnit, AHomeNeverReachedFinishesAfterItsMotionTimeouts) {
 // Timeouts short of the limit, then home: the suction goes on, and the next Homing
 // counts afresh.
 TEST(DecisionUnit, AHomeReachedLateGoesOnAndTheNextHomingCountsAfresh) {
-  DecisionConfig c;
-  c.max_wait_frames = 2;
-  c.max_homing_timeouts = 3;
+  const DecisionConfig c = ShortHomingWaits();
   DecisionMemory m = InState(ControlState::kHoming);
-  Observation away = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
-  away.at_home = false;
-  away.motion_done = false;
+  const Observation away = StillOnTheWayHome();
   for (int i = 0; i < (c.max_wait_frames + 1) * (c.max_homing_timeouts - 1); ++i)
     ASSERT_EQ(Decide(c, away, m).state, ControlState::kHoming) << i;
   EXPECT_EQ(m.homing_timeouts, c.max_homing_timeouts - 1);
