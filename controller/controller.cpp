@@ -127,11 +127,11 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
   const robot::FkResult fk = robot::SolveFk(model, q_now, &fk_state_, robot::FkOutput::kTipOnly);
   // An unconverged FK is no pose: the last converged one stands in (as the world keeps the
   // tube's last good body), and no vision-model offset is measured against it.
-  if (fk.converged || !have_model_tip_) X_B_tip_model_ = fk.X_B_tip;
-  have_model_tip_ = have_model_tip_ || fk.converged;
+  if (fk.converged) X_B_tip_converged_ = fk.X_B_tip;
   if (!fk.converged) ++status_.fk_failures;
-  const Eigen::Vector3d p_B_tip_model = X_B_tip_model_.translation();
-  const Eigen::Vector3d tangent_B = X_B_tip_model_.linear().col(2);
+  const Eigen::Isometry3d X_B_tip_model = X_B_tip_converged_.value_or(fk.X_B_tip);
+  const Eigen::Vector3d p_B_tip_model = X_B_tip_model.translation();
+  const Eigen::Vector3d tangent_B = X_B_tip_model.linear().col(2);
 
   Detections& det = d.detections;
   det.p_B_tip_model = p_B_tip_model;

@@ -5,6 +5,7 @@
 // per missed frame), on simulated, recorded or live input alike.
 
 #include <memory>
+#include <optional>
 
 #include "controller/controller_config.h"
 #include "controller/decision.h"
@@ -76,8 +77,8 @@ class Controller {
   robot::Joints q_target_ = robot::Joints::Zero();
   bool have_offset_ = false;
   Eigen::Vector3d offset_B_ = Eigen::Vector3d::Zero();  ///< vision tip - model tip, m
-  bool have_model_tip_ = false;  ///< an FK of the joint readings has converged
-  Eigen::Isometry3d X_B_tip_model_ = Eigen::Isometry3d::Identity();  ///< the last converged one
+  /// The tip of the last FK of the joint readings that converged; empty before one has.
+  std::optional<Eigen::Isometry3d> X_B_tip_converged_;
 };
 
 }  // namespace ctcr::controller

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <vector>
 #include <stdexcept>
 
@@ -41,27 +42,26 @@ IkResult HybridIk::Solve(const IkRequest& req, FkState* state) const {
   std::vector<int> used_samples;  // sorted
   // The best untried sample depends only on used_samples (target and q_start
   // are fixed), so a lookup that did not jump is kept for the next try.
-  TableHit untried;
-  bool have_untried = false;
+  std::optional<TableHit> untried;
   out.q = q;
 
   // Replaces q by the table's best sample not tried before when that is
   // closer than the current tip; at most max_table_jumps jumps per solve
   // (lookups that find nothing closer do not count).
   auto try_table = [&](double r_now) {
-    if (!have_untried) {
+    if (!table_ok || table_jumps >= config_.max_table_jumps) return false;
+    if (!untried) {
       // Joint distance to where the robot is, not to where the iteration got
       // stuck: a sample near a stuck iterate tends to get stuck the same way.
       untried = table_->Query(req.p_B_target, q_start, config_.table_window_cells, used_samples);
-      if (!untried.found && used_samples.empty()) untried = table_->QueryWidening(req.p_B_target, q_start);
-      have_untried = true;
+      if (!untried->found && used_samples.empty()) untried = table_->QueryWidening(req.p_B_target, q_start);
     }
-    const TableHit& hit = untried;
-    if (!hit.found || !(hit.task_distance_m < r_now)) return false;
+    if (!untried->found || !(untried->task_distance_m < r_now)) return false;
     ++table_jumps;
-    used_samples.insert(std::lower_bound(used_samples.begin(), used_samples.end(), hit.index), hit.index);
-    have_untried = false;
-    q = hit.q;
+    const int index = untried->index;
+    used_samples.insert(std::lower_bound(used_samples.begin(), used_samples.end(), index), index);
+    q = untried->q;
+    untried.reset();
     out.used_table = true;
     st->has_warm_start = false;  // the sample is unrelated to the last solve
     since_progress = 0;
@@ -74,7 +74,7 @@ IkResult HybridIk::Solve(const IkRequest& req, FkState* state) const {
     const JacobianResult jr = ComputeTipJacobian(model_, q, st);
     if (!jr.converged) {
       // FK failed here: go back to the best q so far, or stop.
-      if (table_ok && table_jumps < config_.max_table_jumps && try_table(std::numeric_limits<double>::infinity())) continue;
+      if (try_table(std::numeric_limits<double>::infinity())) continue;
       break;
     }
     const Eigen::Vector3d p_tip = jr.X_B_tip.translation();
@@ -95,7 +95,7 @@ IkResult HybridIk::Solve(const IkRequest& req, FkState* state) const {
       ref_r = r;
       since_progress = 0;
     } else if (++since_progress >= config_.stall_iterations) {
-      if (table_ok && table_jumps < config_.max_table_jumps && try_table(std::numeric_limits<double>::infinity())) continue;
+      if (try_table(std::numeric_limits<double>::infinity())) continue;
       break;
     }
     Eigen::Matrix<double, 6, 1> v0 = Eigen::Matrix<double, 6, 1>::Zero();
@@ -108,7 +108,7 @@ IkResult HybridIk::Solve(const IkRequest& req, FkState* state) const {
     const Eigen::Vector3d predicted = jr.J_B.topRows<3>() * (q_next - q);
     const double denom = predicted.norm() * v0.head<3>().norm();
     const double cosine = denom > 0.0 ? predicted.dot(v0.head<3>()) / denom : -1.0;
-    if (cosine < config_.cosine_threshold && table_ok && table_jumps < config_.max_table_jumps && try_table(r)) continue;
+    if (cosine < config_.cosine_threshold && try_table(r)) continue;
     q = q_next;
   }
   out.iterations = it;
