@@ -27,9 +27,12 @@ Observation WithLiquid(Observation o, Eigen::Vector3d p_B_target) {
   return o;
 }
 
+/// At home, the liquid at the target InState's memories hold.
+Observation LiquidSeenFromHome() { return WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095)); }
+
 /// Tip in the liquid with `around` liquid pixels and the given ring visibility.
 Observation InLiquid(bool green, bool yellow, int around = 200) {
-  Observation o = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  Observation o = LiquidSeenFromHome();
   o.at_home = false;
   o.p_B_tip = Eigen::Vector3d(0.0162, 0.0, 0.095);
   o.green_visible = green;
@@ -497,7 +500,7 @@ TEST(DecisionUnit, VisitsThatLeaveTheLiquidSeenFromHomeNoSmallerFinish) {
   DecisionConfig c;
   c.max_visits_without_progress = 3;
   c.min_progress_fraction = 0.05;
-  Observation home = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  Observation home = LiquidSeenFromHome();
   // px seen at home before each visit, progress being 5% of the first view (50 px):
   // 980 is none; 900 and 400 are; 375, 360 and 355 are not (over 5% of the fewest
   // for the first, but less than 50 px below 400), and the third ends it.
@@ -535,7 +538,7 @@ TEST(DecisionUnit, VisitsThatLeaveTheLiquidSeenFromHomeNoSmallerFinish) {
 // suction ends after max_visits_without_progress visits, not one fewer; with 1, after
 // the first visit (and MayFinish says so only then).
 TEST(DecisionUnit, TheFirstViewFromHomeIsNoVisitWithoutProgress) {
-  const Observation home = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  const Observation home = LiquidSeenFromHome();
   for (int k : {1, 3}) {
     DecisionConfig c;
     c.max_visits_without_progress = k;
@@ -560,7 +563,7 @@ TEST(DecisionUnit, TheFirstViewFromHomeIsNoVisitWithoutProgress) {
 TEST(DecisionUnit, LiquidWhoseDepthStaysAHoleAtHomeEndsTheSuction) {
   DecisionConfig c;
   c.max_depthless_home_frames = 3;
-  Observation depthless = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  Observation depthless = LiquidSeenFromHome();
   depthless.target_has_depth = false;
   DecisionMemory m = InState(ControlState::kHoming);
   for (int i = 0; i + 1 < c.max_depthless_home_frames; ++i) {
@@ -574,7 +577,7 @@ TEST(DecisionUnit, LiquidWhoseDepthStaysAHoleAtHomeEndsTheSuction) {
   ASSERT_EQ(Decide(c, AtHome(), broken).state, ControlState::kHoming);
   ASSERT_EQ(Decide(c, depthless, broken).state, ControlState::kHoming) << "count started again";
   DecisionMemory visit = m;
-  ASSERT_EQ(Decide(c, WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095)), visit).state,
+  ASSERT_EQ(Decide(c, LiquidSeenFromHome(), visit).state,
             ControlState::kMoveToLiquid);
   EXPECT_EQ(visit.depthless_streak, 0);
   EXPECT_TRUE(MayFinish(c, m));
@@ -824,7 +827,7 @@ DecisionConfig ShortHomingWaits() {
   return c;
 }
 Observation StillOnTheWayHome() {
-  Observation o = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  Observation o = LiquidSeenFromHome();
   o.at_home = false;
   o.motion_done = false;
   return o;
@@ -859,7 +862,7 @@ TEST(DecisionUnit, AHomeReachedLateGoesOnAndTheNextHomingCountsAfresh) {
   for (int i = 0; i < (c.max_wait_frames + 1) * (c.max_homing_timeouts - 1); ++i)
     ASSERT_EQ(Decide(c, away, m).state, ControlState::kHoming) << i;
   EXPECT_EQ(m.homing_timeouts, c.max_homing_timeouts - 1);
-  const Observation home = WithLiquid(AtHome(), Eigen::Vector3d(0.016, 0.0, 0.095));
+  const Observation home = LiquidSeenFromHome();
   EXPECT_EQ(Decide(c, home, m).state, ControlState::kMoveToLiquid);
   // A region done sends it home again: a fresh count.
   DecisionMemory next = InState(ControlState::kSuctionLiquid);
