@@ -649,7 +649,7 @@ class Solver {
   SolveResult PressureSolve(bool divergence, double dt);
   void NonPressure(double dt, const Poses& poses);
   void SinkDraw();
-  void Integrate(double dt, const Poses& end, double step_dt);
+  int64_t Integrate(double dt, const Poses& end, double step_dt);  // returns the projected count
   int64_t SinkRemove(double dt);
   int64_t Emit(double dt);
   void AddLoads(const std::vector<double>& qv, double dt, double scale);
@@ -1652,13 +1652,14 @@ void Solver::SinkDraw() {
   }
 }
 
-void Solver::Integrate(double dt, const Poses& end, double step_dt) {
+int64_t Solver::Integrate(double dt, const Poses& end, double step_dt) {
   const int nb = m_.body_count();
   const double clear = p_.wall_clearance_factor * p_.particle_spacing_m;
   const int64_t chunks = Chunks();
   // Per-chunk projection impulses, summed in chunk order (determinism).
   struct Hit { int id; Eigen::Vector3d J, p; };
   std::vector<std::vector<Hit>> J(chunks);
+  std::vector<int64_t> projected(chunks, 0);
   Workspace& w = *w_;
   w.body_lb.resize(N());
   const CapsuleCull cull(end.capsules, clear);  // a capsule projects only for d < clear
@@ -1708,6 +1709,7 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
           fix(d, n_W, end.capsules[k].v_W, nb + static_cast<int>(k));
         }
       }
+      projected[c] += moved;
       s_.x[i] = p.x(); s_.y[i] = p.y(); s_.z[i] = p.z();
       s_.vx[i] = v.x(); s_.vy[i] = v.y(); s_.vz[i] = v.z();
       if (nb > 0)
@@ -1718,6 +1720,9 @@ void Solver::Integrate(double dt, const Poses& end, double step_dt) {
   for (auto& list : J)
     for (const Hit& hit : list) AddImpulse(hit.id, hit.J, hit.p);
   (void)step_dt;
+  int64_t total = 0;
+  for (const int64_t k : projected) total += k;
+  return total;
 }
 
 int64_t Solver::SinkRemove(double dt) {
@@ -1869,7 +1874,7 @@ StepResult Solver::Run() {
     const int unconverged = int(!div.converged) + int(!den.converged);
     res.max_solver_iterations_hit += unconverged;
     s_.warning_count += unconverged;
-    Integrate(dt, end_, T);
+    res.wall_projections += Integrate(dt, end_, T);
     res.removed_this_step += SinkRemove(dt);
     res.emitted_this_step += Emit(dt);
     t += dt;

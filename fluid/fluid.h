@@ -189,6 +189,11 @@ struct StepResult {
   // (at the iteration cap, or on a breakdown); a solve that converges on its last
   // allowed iteration is not one.
   int max_solver_iterations_hit = 0;
+  // Particle-sub-steps in which the wall clearance (FluidParams::wall_clearance_factor)
+  // moved a particle: the liquid that rests on the projection rather than on the wall
+  // pressure. The solve does not see that move, so its share bounds the sub-step
+  // (fluid/README.md, Known defects).
+  int64_t wall_projections = 0;
   std::vector<BodyLoad> body_loads;    // one per model body
   BodyLoad capsule_load;               // summed over all capsules
   bool asleep = false;  // held still, no sub-steps (FluidParams::sleep_speed_m_per_s)

@@ -107,9 +107,9 @@ int main(int argc, char** argv) {
   std::printf("scene %s particles %lld dt_max %.2f ms cfl %.2f threads %d\n", scene.c_str(),
               static_cast<long long>(sc.state.size()), dt_max_ms, cfl, threads);
   StepClock clock;
-  double psteps = 0, dt_sum = 0, worst = 0;
+  double psteps = 0, dt_sum = 0, worst = 0, proj = 0;  // proj: wall projections (StepResult)
   int64_t subs = 0, iters = 0;
-  double blk_max = 0, blk_mean = 0, blk_v = 0;
+  double blk_max = 0, blk_mean = 0, blk_v = 0, blk_proj = 0;
   int blk_iters = 0, blk_subs = 0;
   for (int k = 0; k < steps; ++k) {
     if (slosh) {  // rock the bowl +-10 degrees about x at 2 Hz
@@ -127,6 +127,8 @@ int main(int argc, char** argv) {
     psteps += double(r.particle_substeps);
     subs += r.substeps;
     iters += r.solver_iterations;
+    proj += double(r.wall_projections);
+    blk_proj += double(r.wall_projections);
     dt_sum += r.mean_dt_s * r.substeps;
     blk_max = std::max(blk_max, r.max_density_error);
     blk_mean = std::max(blk_mean, r.mean_density_error);
@@ -152,14 +154,17 @@ int main(int argc, char** argv) {
       const int64_t iv = argmax(speed2);
       std::printf(
           "t %.3f s  max_err %.4f  mean_err %.5f  vmax %.3f m/s  subs %d  iters/sub %.1f  "
+          "projected/sub %.1f  "
           "densest at (%.2f %.2f %.2f) mm  fastest %.3f m/s at (%.2f %.2f %.2f) mm "
           "v (%.3f %.3f %.3f)\n",
           (k + 1) * in.dt_s, blk_max, blk_mean, blk_v, blk_subs, double(blk_iters) / blk_subs,
+          blk_proj / blk_subs,
           1e3 * sc.state.x[im], 1e3 * sc.state.y[im], 1e3 * sc.state.z[im],
           std::sqrt(speed2(iv)), 1e3 * sc.state.x[iv], 1e3 * sc.state.y[iv],
           1e3 * sc.state.z[iv], sc.state.vx[iv], sc.state.vy[iv], sc.state.vz[iv]);
       blk_max = blk_mean = blk_v = 0;
       blk_iters = blk_subs = 0;
+      blk_proj = 0;
     }
   }
   std::printf("state digest %016llx (%lld particles)\n", static_cast<unsigned long long>(StateDigest(sc.state)),
@@ -168,11 +173,12 @@ int main(int argc, char** argv) {
   LoadAverage(load);
   const double sim = steps * in.dt_s;
   std::printf(
-      "RESULT scene %s dt_max %.2f ms: mean dt %.3f ms, iters/sub %.2f, worst max_err after "
-      "0.1 s %.4f\n  us/particle-step: main-thread CPU %.3f, process CPU %.3f (sum of threads), "
+      "RESULT scene %s dt_max %.2f ms: mean dt %.3f ms, iters/sub %.2f, projected/sub %.1f, "
+      "worst max_err after 0.1 s %.4f\n  us/particle-step: main-thread CPU %.3f, process CPU %.3f (sum of threads), "
       "wall %.3f\n  s per sim s: main-thread CPU %.2f, process CPU %.2f, wall %.2f  "
       "(load average %.2f %.2f %.2f)\n",
-      scene.c_str(), dt_max_ms, 1e3 * dt_sum / double(subs), double(iters) / double(subs), worst,
+      scene.c_str(), dt_max_ms, 1e3 * dt_sum / double(subs), double(iters) / double(subs),
+      proj / double(subs), worst,
       1e6 * clock.cpu_main_s / psteps, 1e6 * clock.cpu_all_s / psteps,
       1e6 * clock.wall_s / psteps, clock.cpu_main_s / sim, clock.cpu_all_s / sim,
       clock.wall_s / sim, load[0], load[1], load[2]);

@@ -1,0 +1,83 @@
+// The wall clearance: a particle the step would leave nearer a wall than
+// wall_clearance_factor spacings is put back at that distance, and
+// StepResult::wall_projections counts it.
+#include <gtest/gtest.h>
+
+#include "tests/fluid/fluid_test_util.h"
+
+namespace ctcr::fluid {
+namespace {
+
+// m: the baked box distance is trilinear in float nodes; a flat floor reads exact
+// to their rounding (1e-7 of a few mm).
+constexpr double kBakedDistanceTolM = 1e-8;
+
+// A still particle 0.03 mm above the floor of a 6 mm box, and one at its centre: no
+// gravity, no adhesion, and too few neighbours for any pressure, so only the
+// clearance moves anything.
+struct Pair {
+  testing::BoxScene scene;
+  double clear_m = 0.0;
+};
+Pair MakePair(double clearance_factor) {
+  FluidParams p = WaterParams();
+  p.particle_spacing_m = 5e-4;
+  p.gravity_m_per_s2 = {0.0, 0.0, 0.0};
+  p.adhesion = 0.0;
+  p.wall_clearance_factor = clearance_factor;
+  Pair s{testing::MakeBoxScene(p, Eigen::Vector3d::Constant(6e-3), Eigen::Vector3d::Constant(1e-3)),
+         clearance_factor * p.particle_spacing_m};
+  // In place of the seeded block.
+  s.scene.state = MakeState(*s.scene.model, {Eigen::Vector3d(3e-3, 3e-3, 3e-5),
+                                             Eigen::Vector3d(3e-3, 3e-3, 3e-3)});
+  return s;
+}
+
+TEST(WallClearance, PutsAParticleBackAtTheClearanceAndCountsIt) {
+  Pair s = MakePair(0.15);
+  StepInputs in;
+  in.dt_s = 1e-3;
+  const StepResult r = Step(*s.scene.model, s.scene.state, in);
+  ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
+  ASSERT_EQ(r.substeps, 1);
+  ASSERT_EQ(s.scene.state.size(), 2);
+  EXPECT_EQ(r.wall_projections, 1);
+  // Particles are sorted by grid cell: find them by height.
+  const int64_t low = s.scene.state.z[0] < s.scene.state.z[1] ? 0 : 1;
+  EXPECT_NEAR(s.scene.state.z[low], s.clear_m, kBakedDistanceTolM);
+  EXPECT_EQ(s.scene.state.z[1 - low], 3e-3);
+}
+
+TEST(WallClearance, WithoutAClearanceNothingIsMovedOrCounted) {
+  Pair s = MakePair(0.0);
+  StepInputs in;
+  in.dt_s = 1e-3;
+  const StepResult r = Step(*s.scene.model, s.scene.state, in);
+  ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
+  EXPECT_EQ(r.wall_projections, 0);
+  ASSERT_EQ(s.scene.state.size(), 2);
+  const int64_t low = s.scene.state.z[0] < s.scene.state.z[1] ? 0 : 1;
+  EXPECT_EQ(s.scene.state.z[low], 3e-5);
+}
+
+TEST(WallClearance, CountsEverySubStepOfAStep) {
+  // The settled lattice of the hydrostatic tests rests partly on the clearance: the
+  // count over a step is the sum over its sub-steps, at most one per particle each.
+  FluidParams p = WaterParams();
+  p.particle_spacing_m = 5e-4;
+  auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 8e-3), Eigen::Vector3d(4e-3, 4e-3, 3e-3));
+  RelaxSeededState(*sc.model, sc.state);
+  StepInputs in;
+  in.dt_s = 4e-3;
+  int64_t total = 0;
+  for (int k = 0; k < 10; ++k) {
+    const StepResult r = Step(*sc.model, sc.state, in);
+    ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
+    EXPECT_LE(r.wall_projections, r.particle_substeps) << "step " << k;
+    total += r.wall_projections;
+  }
+  EXPECT_GT(total, 0);  // gravity presses the floor layer onto the clearance
+}
+
+}  // namespace
+}  // namespace ctcr::fluid
