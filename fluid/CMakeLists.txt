@@ -17,3 +17,6 @@ add_executable(fluid_probe bench/fluid_probe.cpp)
 target_link_libraries(fluid_probe PRIVATE ctcr::fluid)
 add_executable(drop_probe bench/drop_probe.cpp)
 target_link_libraries(drop_probe PRIVATE ctcr::fluid)
+# The wall volume at flat walls and edges against a fine quadrature (README, Known defects).
+add_executable(wall_volume_probe bench/wall_volume_probe.cpp)
+target_link_libraries(wall_volume_probe PRIVATE ctcr::fluid)

@@ -318,6 +318,27 @@ double FluidModel::WallPsi(double d) const {
   return wall_scale_ * ((1 - fr) * wall_volume_table_[t] + fr * wall_volume_table_[t + 1]);
 }
 
+double FluidModel::WallTable(const std::vector<double>& t, double ds) const {
+  const double u = (ds - table_d0_) / table_step_;
+  if (u <= 0.0) return t.front();
+  if (u >= kTableSize - 1) return t.back();
+  const int i = static_cast<int>(u);
+  const double f = u - i;
+  return (1 - f) * t[i] + f * t[i + 1];
+}
+
+double FluidModel::WallVolume(int i, const Eigen::Vector3d& p_B, Eigen::Vector3d* grad_B) const {
+  const detail::BakedSdf& body = *bodies_.at(i);
+  if (grad_B) grad_B->setZero();
+  if (body.Distance(p_B, nullptr) + wall_shift_ >= h_) return 0.0;  // as Solver::Contacts
+  Eigen::Vector3d gv_B;
+  const double dv = body.VolumeDistance(p_B, &gv_B);
+  if (dv + wall_shift_ >= h_) return 0.0;
+  const double ds = dv + wall_shift_;
+  if (grad_B) *grad_B = wall_scale_ * WallTable(wall_volume_slope_, ds) * gv_B;
+  return wall_scale_ * WallTable(wall_volume_table_, ds);
+}
+
 double FluidModel::HydroTable(const std::vector<double>& table, double ds) const {
   double u = (ds + h_) / hydro_step_;
   u = std::clamp(u, 0.0, double(kHydroTableSize - 1) - 1e-9);
@@ -626,14 +647,7 @@ class Solver {
     for (int64_t c = 0; c < chunks; ++c) acc = std::max(acc, w_->partial[c]);
     return acc;
   }
-  double Table(const std::vector<double>& t, double d) const {
-    double u = (d - m_.table_d0_) / m_.table_step_;
-    if (u <= 0.0) return t.front();
-    if (u >= kTableSize - 1) return t.back();
-    const int i = static_cast<int>(u);
-    const double f = u - i;
-    return (1 - f) * t[i] + f * t[i + 1];
-  }
+  double Table(const std::vector<double>& t, double d) const { return m_.WallTable(t, d); }
 
   void SetPoses(double frac, Poses* out);
   void SortAndNeighbours();

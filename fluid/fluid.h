@@ -72,6 +72,15 @@ class FluidModel {
   };
   VolumeFractionTable wall_volume_table() const { return {wall_volume_table_, table_d0_, table_step_}; }
 
+  /// The wall volume fraction psi of body i at a body-frame point (the wall adds rho0 psi
+  /// to a particle's density there) and its gradient (1/m, body frame), as the solver's
+  /// contacts take them: the fitted flat-wall table at the baked volume distance. Zero,
+  /// and a zero gradient, out of the support's reach.
+  double WallVolume(int i, const Eigen::Vector3d& p_B, Eigen::Vector3d* grad_B = nullptr) const;
+  /// The flat-wall fit (FluidModel constructor): psi_eff(d) = scale psi(d + shift).
+  double wall_shift_m() const { return wall_shift_; }
+  double wall_scale() const { return wall_scale_; }
+
  private:
   friend class detail::Solver;
   // Implementation data (read by the solver).
@@ -99,6 +108,8 @@ class FluidModel {
   double dt_viscous_s_ = std::numeric_limits<double>::infinity();
   double dt_capillary_s_ = std::numeric_limits<double>::infinity();
   double WallPsi(double d) const;
+  /// A wall table (volume, slope or cohesion) at shifted distance ds, linear, clamped.
+  double WallTable(const std::vector<double>& table, double ds) const;
 
   FluidParams params_;
   std::vector<std::unique_ptr<detail::BakedSdf>> bodies_;
