@@ -334,9 +334,10 @@ double FluidModel::WallVolume(int i, const Eigen::Vector3d& p_B, Eigen::Vector3d
   Eigen::Vector3d gv_B;
   const double dv = body.VolumeDistance(p_B, &gv_B);
   if (dv + wall_shift_ >= h_) return 0.0;
-  const double ds = dv + wall_shift_;
-  if (grad_B) *grad_B = wall_scale_ * WallTable(wall_volume_slope_, ds) * gv_B;
-  return wall_scale_ * WallTable(wall_volume_table_, ds);
+  Eigen::Vector3d g_B;
+  const double psi = WallVolumeAt(dv + wall_shift_, gv_B, &g_B);
+  if (grad_B) *grad_B = g_B;
+  return psi;
 }
 
 double FluidModel::HydroTable(const std::vector<double>& table, double ds) const {
@@ -942,11 +943,10 @@ void Solver::Contacts(const Poses& poses) {
         if (std::min(d, dv) + m_.wall_shift_ >= h_ || nc >= kMaxContacts) return;
         Contact& c = w.contacts[i * kMaxContacts + nc++];
         const double ds = dv + m_.wall_shift_;
-        c.grad_psi = m_.wall_scale_ * Table(m_.wall_volume_slope_, ds) * gv_W;
+        c.psi = m_.WallVolumeAt(ds, gv_W, &c.grad_psi);
         c.v_b = v_b;
         c.n = n_W;
         if (cohesion) c.cohesion = Table(m_.wall_cohesion_table_, d);
-        c.psi = m_.wall_scale_ * Table(m_.wall_volume_table_, ds);
         // No nearer than the first lattice layer: a particle the clearance holds closer
         // still misses only that layer's share of its neighbourhood. With the raw
         // distance the wall ring was over-supported (hydrostatic slope 0.95 rho g and a

@@ -110,6 +110,11 @@ class FluidModel {
   double WallPsi(double d) const;
   /// A wall table (volume, slope or cohesion) at shifted distance ds, linear, clamped.
   double WallTable(const std::vector<double>& table, double ds) const;
+  /// psi and its gradient at shifted volume distance ds, whose gradient is gv.
+  double WallVolumeAt(double ds, const Eigen::Vector3d& gv, Eigen::Vector3d* grad) const {
+    *grad = wall_scale_ * WallTable(wall_volume_slope_, ds) * gv;
+    return wall_scale_ * WallTable(wall_volume_table_, ds);
+  }
 
   FluidParams params_;
   std::vector<std::unique_ptr<detail::BakedSdf>> bodies_;

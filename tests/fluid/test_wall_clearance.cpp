@@ -3,6 +3,8 @@
 // StepResult::wall_projections counts it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "tests/fluid/fluid_test_util.h"
 
 namespace ctcr::fluid {
@@ -33,31 +35,40 @@ Pair MakePair(double clearance_factor) {
   return s;
 }
 
-TEST(WallClearance, PutsAParticleBackAtTheClearanceAndCountsIt) {
-  Pair s = MakePair(0.15);
+// One 1 ms step of the pair: its one sub-step's result, and the heights (m) of the low
+// and the high particle after it (particles are sorted by grid cell: told apart by height).
+struct Stepped {
+  StepResult r;
+  double z_low = 0.0, z_high = 0.0;
+};
+Stepped StepPair(Pair& s) {
   StepInputs in;
   in.dt_s = 1e-3;
-  const StepResult r = Step(*s.scene.model, s.scene.state, in);
-  ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
-  ASSERT_EQ(r.substeps, 1);
-  ASSERT_EQ(s.scene.state.size(), 2);
-  EXPECT_EQ(r.wall_projections, 1);
-  // Particles are sorted by grid cell: find them by height.
-  const int64_t low = s.scene.state.z[0] < s.scene.state.z[1] ? 0 : 1;
-  EXPECT_NEAR(s.scene.state.z[low], s.clear_m, kBakedDistanceTolM);
-  EXPECT_EQ(s.scene.state.z[1 - low], 3e-3);
+  Stepped out{Step(*s.scene.model, s.scene.state, in)};
+  EXPECT_EQ(out.r.status, FluidStatus::kOk) << out.r.message;
+  EXPECT_EQ(out.r.substeps, 1);
+  EXPECT_EQ(s.scene.state.size(), 2);
+  if (s.scene.state.size() == 2) {
+    out.z_low = std::min(s.scene.state.z[0], s.scene.state.z[1]);
+    out.z_high = std::max(s.scene.state.z[0], s.scene.state.z[1]);
+  }
+  return out;
+}
+
+TEST(WallClearance, PutsAParticleBackAtTheClearanceAndCountsIt) {
+  Pair s = MakePair(0.15);
+  const Stepped st = StepPair(s);
+  EXPECT_EQ(st.r.wall_projections, 1);
+  EXPECT_NEAR(st.z_low, s.clear_m, kBakedDistanceTolM);
+  EXPECT_EQ(st.z_high, 3e-3);
 }
 
 TEST(WallClearance, WithoutAClearanceNothingIsMovedOrCounted) {
   Pair s = MakePair(0.0);
-  StepInputs in;
-  in.dt_s = 1e-3;
-  const StepResult r = Step(*s.scene.model, s.scene.state, in);
-  ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
-  EXPECT_EQ(r.wall_projections, 0);
-  ASSERT_EQ(s.scene.state.size(), 2);
-  const int64_t low = s.scene.state.z[0] < s.scene.state.z[1] ? 0 : 1;
-  EXPECT_EQ(s.scene.state.z[low], 3e-5);
+  const Stepped st = StepPair(s);
+  EXPECT_EQ(st.r.wall_projections, 0);
+  EXPECT_EQ(st.z_low, 3e-5);
+  EXPECT_EQ(st.z_high, 3e-3);
 }
 
 TEST(WallClearance, CountsEverySubStepOfAStep) {
