@@ -42,6 +42,9 @@ constexpr int64_t kPrefetchAhead = 4;  // particles between a wall query's prefe
 constexpr int kTableSize = 1025;      // samples of the wall tables over [-h, h]
 constexpr int kMinNeighboursDivergence = 15;  // free-surface particles skip the divergence solve
 constexpr int kGmresRestart = 24;     // Krylov vectors kept before a restart
+// FluidParams::wall_barrier fades out at this many wall clearances: at 2, a barrier of
+// 0.03 left the settled 6 mm box of tests/fluid/test_sleep bouncing above its sleep speed.
+constexpr double kBarrierReachClearances = 1.5;
 // Trilinear interpolation of a 1-Lipschitz SDF has partial derivatives <= 1 (so gradient
 // <= sqrt 3), plus 1 for the distance outside the baked box: 3 bounds both.
 constexpr double kBakedLipschitz = 3.0;
@@ -327,15 +330,28 @@ double FluidModel::WallTable(const std::vector<double>& t, double ds) const {
   return (1 - f) * t[i] + f * t[i + 1];
 }
 
+void FluidModel::AddWallBarrier(double d, const Eigen::Vector3d& n, double* psi,
+                                Eigen::Vector3d* grad) const {
+  const double r = kBarrierReachClearances * params_.wall_clearance_factor * params_.particle_spacing_m;
+  if (params_.wall_barrier > 0.0 && d < r) {
+    const double u = (r - d) / r;
+    *psi += params_.wall_barrier * u * u;
+    *grad += (-2.0 * params_.wall_barrier * u / r) * n;
+  }
+}
+
 double FluidModel::WallVolume(int i, const Eigen::Vector3d& p_B, Eigen::Vector3d* grad_B) const {
   const detail::BakedSdf& body = *bodies_.at(i);
   if (grad_B) grad_B->setZero();
-  if (body.Distance(p_B, nullptr) + wall_shift_ >= h_) return 0.0;  // as Solver::Contacts
+  Eigen::Vector3d n_B;
+  const double d = body.Distance(p_B, &n_B);
+  if (d + wall_shift_ >= h_) return 0.0;  // as Solver::Contacts
   Eigen::Vector3d gv_B;
   const double dv = body.VolumeDistance(p_B, &gv_B);
   if (dv + wall_shift_ >= h_) return 0.0;
   Eigen::Vector3d g_B;
-  const double psi = WallVolumeAt(dv + wall_shift_, gv_B, &g_B);
+  double psi = WallVolumeAt(dv + wall_shift_, gv_B, &g_B);
+  AddWallBarrier(d, n_B, &psi, &g_B);
   if (grad_B) *grad_B = g_B;
   return psi;
 }
@@ -947,6 +963,7 @@ void Solver::Contacts(const Poses& poses) {
         c.v_b = v_b;
         c.n = n_W;
         if (cohesion) c.cohesion = Table(m_.wall_cohesion_table_, d);
+        m_.AddWallBarrier(d, n_W, &c.psi, &c.grad_psi);
         // No nearer than the first lattice layer: a particle the clearance holds closer
         // still misses only that layer's share of its neighbourhood. With the raw
         // distance the wall ring was over-supported (hydrostatic slope 0.95 rho g and a

@@ -115,6 +115,8 @@ class FluidModel {
     *grad = wall_scale_ * WallTable(wall_volume_slope_, ds) * gv;
     return wall_scale_ * WallTable(wall_volume_table_, ds);
   }
+  /// Adds FluidParams::wall_barrier's volume and gradient at wall distance d, normal n.
+  void AddWallBarrier(double d, const Eigen::Vector3d& n, double* psi, Eigen::Vector3d* grad) const;
 
   FluidParams params_;
   std::vector<std::unique_ptr<detail::BakedSdf>> bodies_;

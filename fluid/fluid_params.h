@@ -62,6 +62,12 @@ struct FluidParams {
   // Wall volume slope at the first lattice layer / its missing density gradient;
   // 0 = value-only fit (README).
   double wall_slope_ratio = 0.0;
+  // A soft barrier in the wall volume: psi += wall_barrier u^2 with u = (r - d) / r below
+  // r = 1.5 clearances of the wall distance d, so that the density solve, not the
+  // clearance projection, holds the wall layer off the wall. 0 = off (the reference
+  // tables'). 0.03 passes every fluid physics test and cuts the wall projections 3-11x;
+  // 0.05 and up leave a pool at rest bouncing on it (fluid/MEASUREMENTS.md, 2026-12-22 07:15).
+  double wall_barrier = 0.0;
   // Sub-steps over which a particle the sink captures leaves: its mass falls by 1 / this
   // per sub-step, so the liquid closes over the mouth gradually. Removing it whole leaves
   // a hole the head fills with a jolt (README: the suction probe needs 14.4 density +
@@ -103,6 +109,7 @@ struct FluidParams {
     a("blowup_speed_m_per_s", blowup_speed_m_per_s, 1.0e-3, 1.0e6, "Speed that flags a blow-up");
     a("wall_clearance_factor", wall_clearance_factor, 0.0, 1.0, "Minimum wall distance / spacing");
     a("wall_slope_ratio", wall_slope_ratio, 0.0, 4.0, "Wall volume slope at the first layer / its missing density gradient (0 = off)");
+    a("wall_barrier", wall_barrier, 0.0, 1.0, "Wall volume a barrier adds at the wall, fading out at 1.5 clearances (0 = off)");
     a("wall_friction", wall_friction, 0.0, 1.0, "Wall viscosity / no slip (0 = free slip, 1 = no slip)");
     a("wall_pressure_factor", wall_pressure_factor, 0.0, 4.0, "Wall pressure / Akinci 2012 (2 = mirrored)");
     a("sink_fade_substeps", sink_fade_substeps, 1, 1000,

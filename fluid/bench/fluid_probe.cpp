@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   int sink_fade = -1;
   double sigma = -1, adhesion = -1;  // surface tension (N/m) on where >= 0
   double wall_friction = -1;          // 1 = no-slip walls (the default is free slip, 0)
+  double wall_barrier = -1;           // FluidParams::wall_barrier where >= 0
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--scene") scene = v;
@@ -67,6 +68,7 @@ int main(int argc, char** argv) {
     else if (k == "--surface_tension_n_per_m") sigma = std::atof(v.c_str());
     else if (k == "--adhesion") adhesion = std::atof(v.c_str());
     else if (k == "--wall_friction") wall_friction = std::atof(v.c_str());
+    else if (k == "--wall_barrier") wall_barrier = std::atof(v.c_str());
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -89,6 +91,7 @@ int main(int argc, char** argv) {
   }
   if (adhesion >= 0) p.adhesion = adhesion;
   if (wall_friction >= 0) p.wall_friction = wall_friction;
+  if (wall_barrier >= 0) p.wall_barrier = wall_barrier;
   Scene sc = MakeScene(scene, p);
   RelaxSeededState(*sc.model, sc.state, 10);
   const bool slosh = scene == "slosh";

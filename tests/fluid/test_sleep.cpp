@@ -48,6 +48,15 @@ StepInputs WorldStep() {
 
 double TopZ(const FluidState& s) { return *std::max_element(s.z.begin(), s.z.end()); }
 
+TEST(Sleep, APoolOnTheWallBarrierSleepsToo) {
+  // The barrier (FluidParams::wall_barrier) is elastic where the projection it replaces
+  // is not: at 0.05 this pool bounced on it above the sleep speed for the whole 0.5 s.
+  FluidParams p = SleepyParams();
+  p.wall_barrier = 0.03;
+  auto sc = MakePool(p);
+  EXPECT_GT(StepUntilAsleep(sc, WorldStep()), 0) << "the pool never slept in " << kMaxStepsToSleep << " steps";
+}
+
 TEST(Sleep, AStillPoolSleepsAndThenOnlyItsTimeAdvances) {
   auto sc = MakePool(SleepyParams());
   StepInputs in = WorldStep();

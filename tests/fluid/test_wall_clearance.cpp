@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 
 #include "tests/fluid/fluid_test_util.h"
 
@@ -13,6 +14,9 @@ namespace {
 // m: the baked box distance is trilinear in float nodes; a flat floor reads exact
 // to their rounding (1e-7 of a few mm).
 constexpr double kBakedDistanceTolM = 1e-8;
+// The wall barrier at 0.03 cut the wall projections of fluid_probe's 8 mm column 11x and of
+// the Bowl 4x (fluid/MEASUREMENTS.md, 2026-12-22 07:15), this 4 mm column's 4.3x: at least 3x.
+constexpr int64_t kBarrierProjectionCut = 3;
 
 // A still particle 0.03 mm above the floor of a 6 mm box, and one at its centre: no
 // gravity, no adhesion, and too few neighbours for any pressure, so only the
@@ -69,6 +73,32 @@ TEST(WallClearance, WithoutAClearanceNothingIsMovedOrCounted) {
   EXPECT_EQ(st.r.wall_projections, 0);
   EXPECT_EQ(st.z_low, 3e-5);
   EXPECT_EQ(st.z_high, 3e-3);
+}
+
+// The 4 x 4 x 8 mm column, 3 mm deep: its wall projections over world steps 25-34, once
+// the relaxed lattice has settled under gravity (0.1 s).
+int64_t ProjectionsOfASettledColumn(double wall_barrier) {
+  FluidParams p = BloodParams();
+  p.particle_spacing_m = 5e-4;
+  p.wall_barrier = wall_barrier;
+  auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 8e-3), Eigen::Vector3d(4e-3, 4e-3, 3e-3));
+  RelaxSeededState(*sc.model, sc.state);
+  StepInputs in;
+  in.dt_s = 4e-3;
+  int64_t total = 0;
+  for (int k = 0; k < 35; ++k) {
+    const StepResult r = Step(*sc.model, sc.state, in);
+    EXPECT_EQ(r.status, FluidStatus::kOk) << r.message;
+    if (k >= 25) total += r.wall_projections;
+  }
+  return total;
+}
+
+TEST(WallClearance, TheWallBarrierHoldsTheWallLayerInsteadOfIt) {
+  const int64_t plain = ProjectionsOfASettledColumn(0.0), barrier = ProjectionsOfASettledColumn(0.03);
+  std::printf("wall projections over 10 settled steps: %lld without the barrier, %lld with\n",
+              static_cast<long long>(plain), static_cast<long long>(barrier));
+  EXPECT_LT(barrier * kBarrierProjectionCut, plain);
 }
 
 TEST(WallClearance, CountsEverySubStepOfAStep) {

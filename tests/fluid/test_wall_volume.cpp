@@ -2,6 +2,7 @@
 // take, at a flat wall, against the flat-wall table it is fitted from.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tests/fluid/fluid_test_util.h"
@@ -14,6 +15,10 @@ namespace {
 constexpr double kPsiTol = 5e-4;
 // Its gradient is a central difference over two grid steps of the same floats: 0.5%.
 constexpr double kGradRelTol = 5e-3;
+// The barrier reads the baked floor distance (floats: 1e-7 relative of z, so u is off by
+// 1e-7 at most and its b u^2 by 1e-8) and adds its slope (~500 1/m) to the same sum.
+constexpr double kBarrierPsiTol = 1e-8;
+constexpr double kBarrierGradTol = 1e-3;  // 1/m
 
 // The fitted flat-wall psi at distance d (m), from the public table.
 double FlatPsi(const FluidModel& m, double d) {
@@ -44,6 +49,27 @@ TEST(WallVolume, AtAFlatFloorIsTheFittedFlatWallTable) {
   Eigen::Vector3d g;
   EXPECT_EQ(m.WallVolume(0, Eigen::Vector3d(4e-3, 4e-3, h), &g), 0.0);
   EXPECT_EQ(g, Eigen::Vector3d::Zero());
+}
+
+TEST(WallVolume, TheBarrierAddsItsVolumeBelowItsReach) {
+  // FluidParams::wall_barrier b adds b u^2, u = (r - d) / r, below r = 1.5 clearances, and
+  // its gradient -2 b u / r along the wall's normal.
+  FluidParams p = BloodParams();
+  p.particle_spacing_m = 5e-4;
+  const Eigen::Vector3d size(8e-3, 8e-3, 8e-3), fill(8e-3, 8e-3, 3e-3);
+  auto plain = testing::MakeBoxScene(p, size, fill);
+  p.wall_barrier = 0.03;
+  auto barrier = testing::MakeBoxScene(p, size, fill);
+  const double r = 1.5 * p.wall_clearance_factor * p.particle_spacing_m;
+  for (const double z : {0.02e-3, 0.075e-3, 0.1e-3, 0.2e-3}) {
+    const Eigen::Vector3d x(4.1e-3, 3.9e-3, z);
+    Eigen::Vector3d g0, g1;
+    const double psi0 = plain.model->WallVolume(0, x, &g0), psi1 = barrier.model->WallVolume(0, x, &g1);
+    const double u = std::max(r - z, 0.0) / r;
+    EXPECT_NEAR(psi1 - psi0, 0.03 * u * u, kBarrierPsiTol) << "z = " << z;
+    EXPECT_NEAR(g1.z() - g0.z(), -2.0 * 0.03 * u / r, kBarrierGradTol) << "z = " << z;
+    EXPECT_NEAR(g1.x() - g0.x(), 0.0, kBarrierGradTol) << "z = " << z;
+  }
 }
 
 }  // namespace
