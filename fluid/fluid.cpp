@@ -314,11 +314,7 @@ FluidModel::FluidModel(FluidModel&&) noexcept = default;
 FluidModel& FluidModel::operator=(FluidModel&&) noexcept = default;
 
 double FluidModel::WallPsi(double d) const {
-  double u = (d + wall_shift_ - table_d0_) / table_step_;
-  u = std::clamp(u, 0.0, double(kTableSize - 1) - 1e-9);
-  const int t = static_cast<int>(u);
-  const double fr = u - t;
-  return wall_scale_ * ((1 - fr) * wall_volume_table_[t] + fr * wall_volume_table_[t + 1]);
+  return wall_scale_ * WallTable(wall_volume_table_, d + wall_shift_);
 }
 
 double FluidModel::WallTable(const std::vector<double>& t, double ds) const {
@@ -332,8 +328,9 @@ double FluidModel::WallTable(const std::vector<double>& t, double ds) const {
 
 void FluidModel::AddWallBarrier(double d, const Eigen::Vector3d& n, double* psi,
                                 Eigen::Vector3d* grad) const {
+  if (!(params_.wall_barrier > 0.0)) return;  // off: nothing more per contact
   const double r = kBarrierReachClearances * params_.wall_clearance_factor * params_.particle_spacing_m;
-  if (params_.wall_barrier > 0.0 && d < r) {
+  if (d < r) {
     const double u = (r - d) / r;
     *psi += params_.wall_barrier * u * u;
     *grad += (-2.0 * params_.wall_barrier * u / r) * n;

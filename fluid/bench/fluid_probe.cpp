@@ -110,10 +110,11 @@ int main(int argc, char** argv) {
   std::printf("scene %s particles %lld dt_max %.2f ms cfl %.2f threads %d\n", scene.c_str(),
               static_cast<long long>(sc.state.size()), dt_max_ms, cfl, threads);
   StepClock clock;
-  double psteps = 0, dt_sum = 0, worst = 0, proj = 0;  // proj: wall projections (StepResult)
-  int64_t subs = 0, iters = 0;
-  double blk_max = 0, blk_mean = 0, blk_v = 0, blk_proj = 0;
+  double psteps = 0, dt_sum = 0, worst = 0;
+  int64_t subs = 0, iters = 0, proj = 0;  // proj: wall projections (StepResult)
+  double blk_max = 0, blk_mean = 0, blk_v = 0;
   int blk_iters = 0, blk_subs = 0;
+  int64_t blk_proj = 0;
   for (int k = 0; k < steps; ++k) {
     if (slosh) {  // rock the bowl +-10 degrees about x at 2 Hz
       const double t = (k + 1) * in.dt_s, a = 0.1745 * std::sin(2 * std::numbers::pi * 2.0 * t);
@@ -130,8 +131,8 @@ int main(int argc, char** argv) {
     psteps += double(r.particle_substeps);
     subs += r.substeps;
     iters += r.solver_iterations;
-    proj += double(r.wall_projections);
-    blk_proj += double(r.wall_projections);
+    proj += r.wall_projections;
+    blk_proj += r.wall_projections;
     dt_sum += r.mean_dt_s * r.substeps;
     blk_max = std::max(blk_max, r.max_density_error);
     blk_mean = std::max(blk_mean, r.mean_density_error);
@@ -161,7 +162,7 @@ int main(int argc, char** argv) {
           "densest at (%.2f %.2f %.2f) mm  fastest %.3f m/s at (%.2f %.2f %.2f) mm "
           "v (%.3f %.3f %.3f)\n",
           (k + 1) * in.dt_s, blk_max, blk_mean, blk_v, blk_subs, double(blk_iters) / blk_subs,
-          blk_proj / blk_subs,
+          double(blk_proj) / blk_subs,
           1e3 * sc.state.x[im], 1e3 * sc.state.y[im], 1e3 * sc.state.z[im],
           std::sqrt(speed2(iv)), 1e3 * sc.state.x[iv], 1e3 * sc.state.y[iv],
           1e3 * sc.state.z[iv], sc.state.vx[iv], sc.state.vy[iv], sc.state.vz[iv]);
@@ -181,7 +182,7 @@ int main(int argc, char** argv) {
       "wall %.3f\n  s per sim s: main-thread CPU %.2f, process CPU %.2f, wall %.2f  "
       "(load average %.2f %.2f %.2f)\n",
       scene.c_str(), dt_max_ms, 1e3 * dt_sum / double(subs), double(iters) / double(subs),
-      proj / double(subs), worst,
+      double(proj) / double(subs), worst,
       1e6 * clock.cpu_main_s / psteps, 1e6 * clock.cpu_all_s / psteps,
       1e6 * clock.wall_s / psteps, clock.cpu_main_s / sim, clock.cpu_all_s / sim,
       clock.wall_s / sim, load[0], load[1], load[2]);

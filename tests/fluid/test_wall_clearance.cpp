@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <vector>
 
 #include "tests/fluid/fluid_test_util.h"
 
@@ -75,22 +76,29 @@ TEST(WallClearance, WithoutAClearanceNothingIsMovedOrCounted) {
   EXPECT_EQ(st.z_high, 3e-3);
 }
 
-// The 4 x 4 x 8 mm column, 3 mm deep: its wall projections over world steps 25-34, once
-// the relaxed lattice has settled under gravity (0.1 s).
-int64_t ProjectionsOfASettledColumn(double wall_barrier) {
-  FluidParams p = BloodParams();
+// The 4 x 4 x 8 mm column, 3 mm deep, relaxed from its lattice (0.5 mm spacing), over
+// `steps` 4 ms world steps: each step's result.
+std::vector<StepResult> StepColumn(FluidParams p, int steps) {
   p.particle_spacing_m = 5e-4;
-  p.wall_barrier = wall_barrier;
   auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 8e-3), Eigen::Vector3d(4e-3, 4e-3, 3e-3));
   RelaxSeededState(*sc.model, sc.state);
   StepInputs in;
   in.dt_s = 4e-3;
-  int64_t total = 0;
-  for (int k = 0; k < 35; ++k) {
-    const StepResult r = Step(*sc.model, sc.state, in);
-    EXPECT_EQ(r.status, FluidStatus::kOk) << r.message;
-    if (k >= 25) total += r.wall_projections;
+  std::vector<StepResult> out;
+  for (int k = 0; k < steps; ++k) {
+    out.push_back(Step(*sc.model, sc.state, in));
+    EXPECT_EQ(out.back().status, FluidStatus::kOk) << out.back().message;
   }
+  return out;
+}
+
+// Its wall projections over world steps 25-34, once it has settled under gravity (0.1 s).
+int64_t ProjectionsOfASettledColumn(double wall_barrier) {
+  FluidParams p = BloodParams();
+  p.wall_barrier = wall_barrier;
+  const std::vector<StepResult> steps = StepColumn(p, 35);
+  int64_t total = 0;
+  for (size_t k = 25; k < steps.size(); ++k) total += steps[k].wall_projections;
   return total;
 }
 
@@ -104,15 +112,10 @@ TEST(WallClearance, TheWallBarrierHoldsTheWallLayerInsteadOfIt) {
 TEST(WallClearance, CountsEverySubStepOfAStep) {
   // The settled lattice of the hydrostatic tests rests partly on the clearance: the
   // count over a step is the sum over its sub-steps, at most one per particle each.
-  FluidParams p = WaterParams();
-  p.particle_spacing_m = 5e-4;
-  auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(4e-3, 4e-3, 8e-3), Eigen::Vector3d(4e-3, 4e-3, 3e-3));
-  RelaxSeededState(*sc.model, sc.state);
-  StepInputs in;
-  in.dt_s = 4e-3;
+  const std::vector<StepResult> steps = StepColumn(WaterParams(), 10);
   int64_t total = 0;
-  for (int k = 0; k < 10; ++k) {
-    const StepResult r = Step(*sc.model, sc.state, in);
+  for (size_t k = 0; k < steps.size(); ++k) {
+    const StepResult& r = steps[k];
     ASSERT_EQ(r.status, FluidStatus::kOk) << r.message;
     EXPECT_LE(r.wall_projections, r.particle_substeps) << "step " << k;
     total += r.wall_projections;
