@@ -14,9 +14,9 @@ target_compile_options(ctcr_fluid PRIVATE -fno-math-errno -fopenmp-simd)
 add_project_bench(bench_fluid SOURCES bench/bench_fluid.cpp LIBS ctcr::fluid)
 # Stability / cost probe (plain program): chooses dt_max by measurement (README).
 add_executable(fluid_probe bench/fluid_probe.cpp)
-target_link_libraries(fluid_probe PRIVATE ctcr::fluid)
+target_link_libraries(fluid_probe PRIVATE ctcr::fluid CLI11::CLI11)
 add_executable(drop_probe bench/drop_probe.cpp)
-target_link_libraries(drop_probe PRIVATE ctcr::fluid)
+target_link_libraries(drop_probe PRIVATE ctcr::fluid CLI11::CLI11)
 # The wall volume at flat walls and edges against a fine quadrature (README, Known defects).
 add_executable(wall_volume_probe bench/wall_volume_probe.cpp)
-target_link_libraries(wall_volume_probe PRIVATE ctcr::fluid)
+target_link_libraries(wall_volume_probe PRIVATE ctcr::fluid CLI11::CLI11)

@@ -8,6 +8,7 @@
 //              and the decay rate (against Lamb's 5 nu / R^2).
 //   sessile:   the drop rests on a floor (--adhesion); its contact angle as a spherical cap.
 //   ./build/fluid/drop_probe --mode oscillate --radius_mm 3 --sigma_n_per_m 0.056
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -30,30 +31,36 @@ struct Options {
   double adhesion = 1.0;  // FluidParams::adhesion (sessile mode; the free drop meets no wall)
 };
 
+// The options, or exits: 0 after --help, 2 with the flag and its allowed values.
 Options Parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--mode") o.mode = v;
-    else if (k == "--radius_mm") o.radius_m = 1e-3 * std::atof(v.c_str());
-    else if (k == "--sigma_n_per_m") o.sigma = std::atof(v.c_str());
-    else if (k == "--spacing_mm") o.spacing_m = 1e-3 * std::atof(v.c_str());
-    else if (k == "--seconds") o.seconds = std::atof(v.c_str());
-    else if (k == "--viscosity_pa_s") o.viscosity_pa_s = std::atof(v.c_str());
-    else if (k == "--amplitude") o.amplitude = std::atof(v.c_str());
-    else if (k == "--every") o.every = std::atoi(v.c_str());
-    else if (k == "--dt_max_ms") o.dt_max_s = 1e-3 * std::atof(v.c_str());
-    else if (k == "--dump") o.dump = v == "1";
-    else if (k == "--adhesion") o.adhesion = std::atof(v.c_str());
-    else {
-      std::fprintf(stderr, "unknown flag %s\n", k.c_str());
-      std::exit(2);
-    }
+  CLI::App app{"Surface tension probe: a drop of blood without gravity (fluid/MEASUREMENTS.md)"};
+  double radius_mm = 1e3 * o.radius_m, spacing_mm = 1e3 * o.spacing_m, dt_max_ms = 1e3 * o.dt_max_s;
+  int dump = 0;
+  app.add_option("--mode", o.mode, "What to measure")
+      ->check(CLI::IsMember({"static", "oscillate", "sessile"}))->capture_default_str();
+  CLI::Option* radius = app.add_option("--radius_mm", radius_mm, "Drop radius (mm)")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--sigma_n_per_m", o.sigma, "Surface tension (N/m)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  CLI::Option* spacing = app.add_option("--spacing_mm", spacing_mm, "Particle spacing (mm)")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--seconds", o.seconds, "Simulated time (s)")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--viscosity_pa_s", o.viscosity_pa_s, "Dynamic viscosity (Pa s); blood's if absent")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--amplitude", o.amplitude, "The l = 2 mode's swing / mean square radius")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--every", o.every, "World steps (1 ms) per printed line")->check(CLI::Range(1, 1000000))->capture_default_str();
+  CLI::Option* dt_max = app.add_option("--dt_max_ms", dt_max_ms, "Sub-step cap (ms)")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--dump", dump, "1: print the quadrupole series")->check(CLI::Range(0, 1))->capture_default_str();
+  app.add_option("--adhesion", o.adhesion, "FluidParams::adhesion (sessile mode)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::exit(app.exit(e));
   }
-  if (o.mode != "static" && o.mode != "oscillate" && o.mode != "sessile") {
-    std::fprintf(stderr, "--mode: static, oscillate or sessile, not %s\n", o.mode.c_str());
-    std::exit(2);
-  }
+  // Converted only where given: the defaults stay the SI values above, bit for bit.
+  if (radius->count() > 0) o.radius_m = 1e-3 * radius_mm;
+  if (spacing->count() > 0) o.spacing_m = 1e-3 * spacing_mm;
+  if (dt_max->count() > 0) o.dt_max_s = 1e-3 * dt_max_ms;
+  o.dump = dump == 1;
   return o;
 }
 

@@ -9,6 +9,7 @@
 // tube (the bowl with bench_fluid's dipped tube), suction (the same with the trial's sink
 // at the tube's tip).
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -36,62 +37,45 @@ Scene MakeScene(const std::string& name, FluidParams p) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app{"Fluid stability and cost probe: one bench scene, per-block errors and speed"};
   std::string scene = "bowl";
   double dt_max_ms = 0.5, cfl = 0.4, world_ms = 4.0;
   int steps = 100, threads = 2, every = 25, settle = 0;
-  double clearance = -1.0;
-  int min_iters = -1;
-  double wall_factor = -1.0;
-  double slope_fit = -1;
-  double density_tol = -1, divergence_tol = -1;
-  int sink_fade = -1;
-  double sigma = -1, adhesion = -1;  // surface tension (N/m) on where >= 0
-  double wall_friction = -1;          // 1 = no-slip walls (the default is free slip, 0)
-  double wall_barrier = -1;           // FluidParams::wall_barrier where >= 0
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--scene") scene = v;
-    else if (k == "--dt_max_ms") dt_max_ms = std::atof(v.c_str());
-    else if (k == "--cfl") cfl = std::atof(v.c_str());
-    else if (k == "--world_ms") world_ms = std::atof(v.c_str());
-    else if (k == "--steps") steps = std::atoi(v.c_str());
-    else if (k == "--threads") threads = std::atoi(v.c_str());
-    else if (k == "--every") every = std::atoi(v.c_str());
-    else if (k == "--settle_steps") settle = std::atoi(v.c_str());
-    else if (k == "--clearance") clearance = std::atof(v.c_str());
-    else if (k == "--min_iters") min_iters = std::atoi(v.c_str());
-    else if (k == "--wall_factor") wall_factor = std::atof(v.c_str());
-    else if (k == "--slope_fit") slope_fit = std::atof(v.c_str());
-    else if (k == "--density_tol") density_tol = std::atof(v.c_str());
-    else if (k == "--divergence_tol") divergence_tol = std::atof(v.c_str());
-    else if (k == "--sink_fade_substeps") sink_fade = std::atoi(v.c_str());
-    else if (k == "--surface_tension_n_per_m") sigma = std::atof(v.c_str());
-    else if (k == "--adhesion") adhesion = std::atof(v.c_str());
-    else if (k == "--wall_friction") wall_friction = std::atof(v.c_str());
-    else if (k == "--wall_barrier") wall_barrier = std::atof(v.c_str());
-    else {
-      std::fprintf(stderr, "unknown option %s\n", k.c_str());
-      return 2;
-    }
-  }
+  app.add_option("--scene", scene, "Bench scene")
+      ->check(CLI::IsMember({"box05", "box025", "bowl", "slosh", "column", "tube", "suction"}))
+      ->capture_default_str();
+  app.add_option("--dt_max_ms", dt_max_ms, "Sub-step cap (ms)")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--cfl", cfl, "CFL number")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--world_ms", world_ms, "World step (ms)")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--steps", steps, "World steps measured")->check(CLI::Range(1, 10000000))->capture_default_str();
+  app.add_option("--threads", threads, "Fluid threads")->check(CLI::Range(1, 256))->capture_default_str();
+  app.add_option("--every", every, "World steps per printed block")->check(CLI::Range(1, 10000000))->capture_default_str();
+  app.add_option("--settle_steps", settle, "World steps at a 0.5 ms cap before measuring")
+      ->check(CLI::Range(0, 10000000))->capture_default_str();
+  // FluidParams overrides: each applies only where given (its range is FluidParams').
   FluidParams p = BloodParams();
+  auto param = [&](const char* flag, auto& field, const char* what) {
+    return app.add_option(flag, field, what);
+  };
+  param("--clearance", p.wall_clearance_factor, "FluidParams::wall_clearance_factor")->check(CLI::NonNegativeNumber);
+  param("--min_iters", p.min_solver_iterations, "FluidParams::min_solver_iterations")->check(CLI::Range(1, 100));
+  param("--wall_factor", p.wall_pressure_factor, "FluidParams::wall_pressure_factor")->check(CLI::NonNegativeNumber);
+  param("--slope_fit", p.wall_slope_ratio, "FluidParams::wall_slope_ratio")->check(CLI::NonNegativeNumber);
+  param("--density_tol", p.density_tolerance, "FluidParams::density_tolerance")->check(CLI::PositiveNumber);
+  param("--divergence_tol", p.divergence_tolerance, "FluidParams::divergence_tolerance")->check(CLI::PositiveNumber);
+  param("--sink_fade_substeps", p.sink_fade_substeps, "FluidParams::sink_fade_substeps")->check(CLI::Range(1, 1000));
+  CLI::Option* sigma = param("--surface_tension_n_per_m", p.surface_tension_n_per_m,
+                             "Surface tension (N/m); given, it turns surface tension on")
+                           ->check(CLI::NonNegativeNumber);
+  param("--adhesion", p.adhesion, "FluidParams::adhesion")->check(CLI::NonNegativeNumber);
+  param("--wall_friction", p.wall_friction, "FluidParams::wall_friction (1 = no slip)")->check(CLI::NonNegativeNumber);
+  param("--wall_barrier", p.wall_barrier, "FluidParams::wall_barrier")->check(CLI::NonNegativeNumber);
+  CLI11_PARSE(app, argc, argv);
+  if (sigma->count() > 0) p.surface_tension_enabled = true;
   p.thread_count = threads;
   p.cfl_number = cfl;
   p.dt_max_s = dt_max_ms * 1e-3;
-  if (clearance >= 0.0) p.wall_clearance_factor = clearance;
-  if (min_iters >= 1) p.min_solver_iterations = min_iters;
-  if (wall_factor >= 0.0) p.wall_pressure_factor = wall_factor;
-  if (slope_fit >= 0) p.wall_slope_ratio = slope_fit;
-  if (density_tol > 0) p.density_tolerance = density_tol;
-  if (divergence_tol > 0) p.divergence_tolerance = divergence_tol;
-  if (sink_fade >= 1) p.sink_fade_substeps = sink_fade;
-  if (sigma >= 0) {
-    p.surface_tension_enabled = true;
-    p.surface_tension_n_per_m = sigma;
-  }
-  if (adhesion >= 0) p.adhesion = adhesion;
-  if (wall_friction >= 0) p.wall_friction = wall_friction;
-  if (wall_barrier >= 0) p.wall_barrier = wall_barrier;
+  try {
   Scene sc = MakeScene(scene, p);
   RelaxSeededState(*sc.model, sc.state, 10);
   const bool slosh = scene == "slosh";
@@ -187,4 +171,8 @@ int main(int argc, char** argv) {
       1e6 * clock.wall_s / psteps, clock.cpu_main_s / sim, clock.cpu_all_s / sim,
       clock.wall_s / sim, load[0], load[1], load[2]);
   return 0;
+  } catch (const std::exception& e) {  // a FluidParams out of its range names its key
+    std::fprintf(stderr, "fluid_probe: %s\n", e.what());
+    return 2;
+  }
 }

@@ -7,6 +7,7 @@
 // baked volume distance's own error.
 //
 //   wall_volume_probe [--n 200]    (quadrature points per support diameter)
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -33,18 +34,9 @@ double DistanceToCavity(const Eigen::Vector3d& y) {
 
 int main(int argc, char** argv) {
   int n = 200;
-  for (int a = 1; a + 1 < argc; a += 2) {
-    const std::string k = argv[a], v = argv[a + 1];
-    if (k == "--n") n = std::atoi(v.c_str());
-    else {
-      std::fprintf(stderr, "wall_volume_probe: unknown flag %s (allowed: --n)\n", k.c_str());
-      return 2;
-    }
-  }
-  if (n < 10 || n > 1000) {
-    std::fprintf(stderr, "wall_volume_probe: --n %d out of [10, 1000]\n", n);
-    return 2;
-  }
+  CLI::App app{"Wall volume probe: psi and its gradient as the solver takes them, against a quadrature"};
+  app.add_option("--n", n, "Quadrature points per support diameter")->check(CLI::Range(10, 1000))->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
   FluidParams p;  // blood
   p.particle_spacing_m = 5e-4;
   const Scene sc = MakeBox(p, kBoxSize_m, 1e-9);
