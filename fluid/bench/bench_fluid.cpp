@@ -11,7 +11,7 @@
 // cpu_all_us_per_particle_step (process CPU, all threads, getrusage), mean_dt_ms,
 // wall_s_per_sim_s, cpu_main_s_per_sim_s, particles, iters_per_substep, load_avg_1min.
 // On a shared machine the wall figures follow the load; CPU per thread does less.
-//   ./build-fluid/fluid/bench_fluid   (iterations fixed per case)
+//   ./build/fluid/bench_fluid   (iterations fixed per case)
 
 #include <benchmark/benchmark.h>
 

@@ -2,7 +2,7 @@
 // for a number of 4 ms world steps with a chosen dt_max / CFL and prints, per step
 // block, density errors, sub-steps, iterations and speed, then CPU time per thread.
 // Used to choose the default dt_max (fluid/README.md, "Benchmark").
-//   ./build-fluid/fluid/fluid_probe --scene bowl --dt_max_ms 2 --steps 250
+//   ./build/fluid/fluid_probe --scene bowl --dt_max_ms 1 --steps 250   (--help: every option)
 // Scenes: box05 (3 cm box, 1.41 mL, 0.5 mm), box025 (same, 0.25 mm), bowl (r 1.3 cm,
 // 1.5 mL, 0.5 mm), slosh (the bowl tilted and shaken: a moving-boundary case), column
 // (8 x 8 mm box filled 6.7 mm deep: the Bowl's hydrostatic head on flat walls),
