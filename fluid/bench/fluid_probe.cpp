@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
     blk_v = std::max(blk_v, r.max_speed_m_per_s);
     blk_iters += r.solver_iterations;
     blk_subs += r.substeps;
-    if (k >= 25) worst = std::max(worst, r.max_density_error);
+    if ((k + 1) * in.dt_s > 0.1 + 1e-9) worst = std::max(worst, r.max_density_error);  // after 0.1 s, any world step
     if ((k + 1) % every == 0) {
       // The particle with the largest key(i), first on ties.
       auto argmax = [&](auto key) {
