@@ -871,6 +871,9 @@ void Solver::SortAndNeighbours() {
         w.nb.slot_of[lanes[r]] = w.nb.first_slot[sl] + r;
       }
       const int32_t width = SlotIndices(cand.data(), row_off, count, rows, lanes, slot);
+      // A slice whose particles have no neighbours has no slots: nothing to write, and
+      // its first slot may be one past the end of empty lists (UBSan: a null memcpy).
+      if (width == 0) return;
       const int64_t S = int64_t(kLanes) * width;
       if (int64_t(pair_buf.size()) < 7 * S) pair_buf.resize(7 * S);
       double* __restrict out_w = pair_buf.data();
