@@ -8,6 +8,8 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <mutex>
+#include <shared_mutex>
 #include <stdexcept>
 
 namespace ctcr::experiments {
@@ -50,19 +52,27 @@ std::string ChildEnd::Describe() const {
   return "exited with status " + std::to_string(exit_status);
 }
 
-ChildEnd ChildProcesses::Run(const std::function<int(const SendLine&)>& body,
+ChildEnd ChildProcesses::Run(Busy& busy, const std::function<int(const SendLine&)>& body,
                              const SendLine& on_line) {
   int fds[2];
   pid_t pid = 0;
+  busy.lock_.unlock();  // waits for the other working threads to wait
   {
-    std::lock_guard<std::mutex> lock(fork_mu_);
-    if (::pipe2(fds, O_CLOEXEC) != 0) throw SysError("pipe");
+    std::unique_lock<std::shared_mutex> alone(gate_);
+    if (::pipe2(fds, O_CLOEXEC) != 0) {
+      alone.unlock();
+      busy.lock_.lock();
+      throw SysError("pipe");
+    }
     const pid_t parent = ::getpid();
     pid = ::fork();
     if (pid < 0) {
+      const std::runtime_error error = SysError("fork");
       ::close(fds[0]);
       ::close(fds[1]);
-      throw SysError("fork");
+      alone.unlock();
+      busy.lock_.lock();
+      throw error;
     }
     if (pid == 0) {
       ::close(fds[0]);
@@ -70,10 +80,13 @@ ChildEnd ChildProcesses::Run(const std::function<int(const SendLine&)>& body,
     }
     ::close(fds[1]);
   }
+  busy.lock_.lock();
   std::string pending;
   char buf[4096];
   for (;;) {
+    busy.lock_.unlock();  // a wait: another thread may fork meanwhile
     ssize_t n = ::read(fds[0], buf, sizeof buf);
+    busy.lock_.lock();
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;
     pending.append(buf, static_cast<std::size_t>(n));
@@ -85,8 +98,16 @@ ChildEnd ChildProcesses::Run(const std::function<int(const SendLine&)>& body,
   }
   ::close(fds[0]);
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) throw SysError("waitpid");
+  busy.lock_.unlock();
+  pid_t waited;
+  while ((waited = ::waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
+  }
+  const int wait_errno = errno;
+  busy.lock_.lock();
+  if (waited < 0) {
+    errno = wait_errno;
+    throw SysError("waitpid");
+  }
   ChildEnd end;
   if (WIFSIGNALED(status)) end.signal = WTERMSIG(status);
   if (WIFEXITED(status)) end.exit_status = WEXITSTATUS(status);
