@@ -35,22 +35,22 @@ struct Options {
 Options Parse(int argc, char** argv) {
   Options o;
   CLI::App app{"Surface tension probe: a drop of blood without gravity (fluid/MEASUREMENTS.md)"};
+  app.option_defaults()->always_capture_default();
   double radius_mm = 1e3 * o.radius_m, spacing_mm = 1e3 * o.spacing_m, dt_max_ms = 1e3 * o.dt_max_s;
-  int dump = 0;
   app.add_option("--mode", o.mode, "What to measure")
-      ->check(CLI::IsMember({"static", "oscillate", "sessile"}))->capture_default_str();
-  CLI::Option* radius = app.add_option("--radius_mm", radius_mm, "Drop radius (mm)")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--sigma_n_per_m", o.sigma, "Surface tension (N/m)")->check(CLI::NonNegativeNumber)->capture_default_str();
-  CLI::Option* spacing = app.add_option("--spacing_mm", spacing_mm, "Particle spacing (mm)")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--seconds", o.seconds, "Simulated time (s)")->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::IsMember({"static", "oscillate", "sessile"}));
+  CLI::Option* radius = app.add_option("--radius_mm", radius_mm, "Drop radius (mm)")->check(CLI::PositiveNumber);
+  app.add_option("--sigma_n_per_m", o.sigma, "Surface tension (N/m)")->check(CLI::NonNegativeNumber);
+  CLI::Option* spacing = app.add_option("--spacing_mm", spacing_mm, "Particle spacing (mm)")->check(CLI::PositiveNumber);
+  app.add_option("--seconds", o.seconds, "Simulated time (s)")->check(CLI::PositiveNumber);
   app.add_option("--viscosity_pa_s", o.viscosity_pa_s, "Dynamic viscosity (Pa s); blood's if absent")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--amplitude", o.amplitude, "The l = 2 mode's swing / mean square radius")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  app.add_option("--every", o.every, "World steps (1 ms) per printed line")->check(CLI::Range(1, 1000000))->capture_default_str();
-  CLI::Option* dt_max = app.add_option("--dt_max_ms", dt_max_ms, "Sub-step cap (ms)")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--dump", dump, "1: print the quadrupole series")->check(CLI::Range(0, 1))->capture_default_str();
-  app.add_option("--adhesion", o.adhesion, "FluidParams::adhesion (sessile mode)")->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--every", o.every, "World steps (1 ms) per printed line")->check(CLI::Range(1, 1000000));
+  CLI::Option* dt_max = app.add_option("--dt_max_ms", dt_max_ms, "Sub-step cap (ms)")->check(CLI::PositiveNumber);
+  app.add_option("--dump", o.dump, "1: print the quadrupole series")->check(CLI::Range(0, 1));
+  app.add_option("--adhesion", o.adhesion, "FluidParams::adhesion (sessile mode)")->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -60,7 +60,6 @@ Options Parse(int argc, char** argv) {
   if (radius->count() > 0) o.radius_m = 1e-3 * radius_mm;
   if (spacing->count() > 0) o.spacing_m = 1e-3 * spacing_mm;
   if (dt_max->count() > 0) o.dt_max_s = 1e-3 * dt_max_ms;
-  o.dump = dump == 1;
   return o;
 }
 

@@ -36,46 +36,43 @@ Scene MakeScene(const std::string& name, FluidParams p) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"Fluid stability and cost probe: one bench scene, per-block errors and speed"};
+  app.option_defaults()->always_capture_default();
   std::string scene = "bowl";
   double dt_max_ms = 0.5, cfl = 0.4, world_ms = 4.0;
   int steps = 100, threads = 2, every = 25, settle = 0;
   app.add_option("--scene", scene, "Bench scene")
       ->check(CLI::IsMember({"box05", "box025", "bowl", "slosh", "column", "tube", "suction"}))
-      ->capture_default_str();
-  app.add_option("--dt_max_ms", dt_max_ms, "Sub-step cap (ms)")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--cfl", cfl, "CFL number")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--world_ms", world_ms, "World step (ms)")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--steps", steps, "World steps measured")->check(CLI::Range(1, 10000000))->capture_default_str();
-  app.add_option("--threads", threads, "Fluid threads")->check(CLI::Range(1, 256))->capture_default_str();
-  app.add_option("--every", every, "World steps per printed block")->check(CLI::Range(1, 10000000))->capture_default_str();
+      ;
+  app.add_option("--dt_max_ms", dt_max_ms, "Sub-step cap (ms)")->check(CLI::PositiveNumber);
+  app.add_option("--cfl", cfl, "CFL number")->check(CLI::PositiveNumber);
+  app.add_option("--world_ms", world_ms, "World step (ms)")->check(CLI::PositiveNumber);
+  app.add_option("--steps", steps, "World steps measured")->check(CLI::Range(1, 10000000));
+  app.add_option("--threads", threads, "Fluid threads")->check(CLI::Range(1, 256));
+  app.add_option("--every", every, "World steps per printed block")->check(CLI::Range(1, 10000000));
   app.add_option("--settle_steps", settle, "World steps at a 0.5 ms cap before measuring")
-      ->check(CLI::Range(0, 10000000))->capture_default_str();
+      ->check(CLI::Range(0, 10000000));
   // FluidParams overrides: each applies only where given (its range is FluidParams').
   FluidParams p = BloodParams();
-  auto param = [&](const char* flag, auto& field, const char* what) {
-    return app.add_option(flag, field, what);
-  };
-  param("--clearance", p.wall_clearance_factor, "FluidParams::wall_clearance_factor")->check(CLI::NonNegativeNumber);
-  param("--min_iters", p.min_solver_iterations, "FluidParams::min_solver_iterations")->check(CLI::Range(1, 100));
-  param("--wall_factor", p.wall_pressure_factor, "FluidParams::wall_pressure_factor")->check(CLI::NonNegativeNumber);
-  param("--slope_fit", p.wall_slope_ratio, "FluidParams::wall_slope_ratio")->check(CLI::NonNegativeNumber);
-  param("--density_tol", p.density_tolerance, "FluidParams::density_tolerance")->check(CLI::PositiveNumber);
-  param("--divergence_tol", p.divergence_tolerance, "FluidParams::divergence_tolerance")->check(CLI::PositiveNumber);
-  param("--sink_fade_substeps", p.sink_fade_substeps, "FluidParams::sink_fade_substeps")->check(CLI::Range(1, 1000));
-  CLI::Option* sigma = param("--surface_tension_n_per_m", p.surface_tension_n_per_m,
-                             "Surface tension (N/m); given, it turns surface tension on")
+  app.add_option("--clearance", p.wall_clearance_factor, "FluidParams::wall_clearance_factor")->check(CLI::NonNegativeNumber);
+  app.add_option("--min_iters", p.min_solver_iterations, "FluidParams::min_solver_iterations")->check(CLI::Range(1, 100));
+  app.add_option("--wall_factor", p.wall_pressure_factor, "FluidParams::wall_pressure_factor")->check(CLI::NonNegativeNumber);
+  app.add_option("--slope_fit", p.wall_slope_ratio, "FluidParams::wall_slope_ratio")->check(CLI::NonNegativeNumber);
+  app.add_option("--density_tol", p.density_tolerance, "FluidParams::density_tolerance")->check(CLI::PositiveNumber);
+  app.add_option("--divergence_tol", p.divergence_tolerance, "FluidParams::divergence_tolerance")->check(CLI::PositiveNumber);
+  app.add_option("--sink_fade_substeps", p.sink_fade_substeps, "FluidParams::sink_fade_substeps")->check(CLI::Range(1, 1000));
+  CLI::Option* sigma = app.add_option("--surface_tension_n_per_m", p.surface_tension_n_per_m,
+                                      "Surface tension (N/m); given, it turns surface tension on")
                            ->check(CLI::NonNegativeNumber);
-  param("--adhesion", p.adhesion, "FluidParams::adhesion")->check(CLI::NonNegativeNumber);
-  param("--wall_friction", p.wall_friction, "FluidParams::wall_friction (1 = no slip)")->check(CLI::NonNegativeNumber);
-  param("--wall_barrier", p.wall_barrier, "FluidParams::wall_barrier")->check(CLI::NonNegativeNumber);
+  app.add_option("--adhesion", p.adhesion, "FluidParams::adhesion")->check(CLI::NonNegativeNumber);
+  app.add_option("--wall_friction", p.wall_friction, "FluidParams::wall_friction (1 = no slip)")->check(CLI::NonNegativeNumber);
+  app.add_option("--wall_barrier", p.wall_barrier, "FluidParams::wall_barrier")->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   if (sigma->count() > 0) p.surface_tension_enabled = true;
   p.thread_count = threads;
   p.cfl_number = cfl;
   p.dt_max_s = dt_max_ms * 1e-3;
-  try {
   Scene sc = MakeScene(scene, p);
   RelaxSeededState(*sc.model, sc.state, 10);
   const bool slosh = scene == "slosh";
@@ -171,8 +168,7 @@ int main(int argc, char** argv) {
       1e6 * clock.wall_s / psteps, clock.cpu_main_s / sim, clock.cpu_all_s / sim,
       clock.wall_s / sim, load[0], load[1], load[2]);
   return 0;
-  } catch (const std::exception& e) {  // a FluidParams out of its range names its key
-    std::fprintf(stderr, "fluid_probe: %s\n", e.what());
-    return 2;
-  }
+} catch (const std::exception& e) {  // a FluidParams out of its range names its key
+  std::fprintf(stderr, "fluid_probe: %s\n", e.what());
+  return 2;
 }
