@@ -37,6 +37,21 @@ void WriteAll(int fd, const std::string& text) {
   ::_exit(code);
 }
 
+// A Worker's wait (for the gate, its child's pipe or exit): it gives up its claim to
+// be working for the scope, so that another Worker may fork meanwhile.
+class Waiting {
+ public:
+  explicit Waiting(std::shared_lock<std::shared_mutex>& working) : working_(working) {
+    working_.unlock();
+  }
+  ~Waiting() { working_.lock(); }
+  Waiting(const Waiting&) = delete;
+  Waiting& operator=(const Waiting&) = delete;
+
+ private:
+  std::shared_lock<std::shared_mutex>& working_;
+};
+
 std::runtime_error SysError(const char* what) {
   return std::runtime_error(std::string(what) + ": " + std::strerror(errno));
 }
@@ -52,26 +67,20 @@ std::string ChildEnd::Describe() const {
   return "exited with status " + std::to_string(exit_status);
 }
 
-ChildEnd ChildProcesses::Run(Busy& busy, const std::function<int(const SendLine&)>& body,
-                             const SendLine& on_line) {
+ChildEnd ChildProcesses::Worker::Run(const std::function<int(const SendLine&)>& body,
+                                     const SendLine& on_line) {
   int fds[2];
   pid_t pid = 0;
-  busy.lock_.unlock();  // waits for the other working threads to wait
   {
-    std::unique_lock<std::shared_mutex> alone(gate_);
-    if (::pipe2(fds, O_CLOEXEC) != 0) {
-      alone.unlock();
-      busy.lock_.lock();
-      throw SysError("pipe");
-    }
+    Waiting waiting(working_);
+    std::unique_lock<std::shared_mutex> alone(owner_.gate_);  // every other Worker waits
+    if (::pipe2(fds, O_CLOEXEC) != 0) throw SysError("pipe");
     const pid_t parent = ::getpid();
     pid = ::fork();
     if (pid < 0) {
       const std::runtime_error error = SysError("fork");
       ::close(fds[0]);
       ::close(fds[1]);
-      alone.unlock();
-      busy.lock_.lock();
       throw error;
     }
     if (pid == 0) {
@@ -80,14 +89,17 @@ ChildEnd ChildProcesses::Run(Busy& busy, const std::function<int(const SendLine&
     }
     ::close(fds[1]);
   }
-  busy.lock_.lock();
   std::string pending;
   char buf[4096];
   for (;;) {
-    busy.lock_.unlock();  // a wait: another thread may fork meanwhile
-    ssize_t n = ::read(fds[0], buf, sizeof buf);
-    busy.lock_.lock();
-    if (n < 0 && errno == EINTR) continue;
+    ssize_t n;
+    int read_errno;
+    {
+      Waiting waiting(working_);
+      n = ::read(fds[0], buf, sizeof buf);
+      read_errno = errno;
+    }
+    if (n < 0 && read_errno == EINTR) continue;
     if (n <= 0) break;
     pending.append(buf, static_cast<std::size_t>(n));
     for (std::size_t eol; (eol = pending.find('\n')) != std::string::npos;) {
@@ -98,15 +110,10 @@ ChildEnd ChildProcesses::Run(Busy& busy, const std::function<int(const SendLine&
   }
   ::close(fds[0]);
   int status = 0;
-  busy.lock_.unlock();
-  pid_t waited;
-  while ((waited = ::waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
-  }
-  const int wait_errno = errno;
-  busy.lock_.lock();
-  if (waited < 0) {
-    errno = wait_errno;
-    throw SysError("waitpid");
+  {
+    Waiting waiting(working_);
+    while (::waitpid(pid, &status, 0) < 0)
+      if (errno != EINTR) throw SysError("waitpid");
   }
   ChildEnd end;
   if (WIFSIGNALED(status)) end.signal = WTERMSIG(status);

@@ -26,36 +26,35 @@ using SendLine = std::function<void(const std::string&)>;
 /// fork, held by threads that do not exist in it: a lock another thread held then is
 /// held for ever there. glibc's malloc takes its locks across fork; ASan's allocator
 /// (GCC 12) does not, and a trial child hung in it for good (`make test
-/// SANITIZE=address,undefined`, test_closed_loop_determinism, 2 jobs). So every thread
-/// that calls Run holds a Busy while it works, and Run forks only while no other Busy
-/// holder is working: the others are then waiting inside Run (on their child's pipe or
-/// exit), where they hold nothing.
+/// SANITIZE=address,undefined`, test_closed_loop_determinism, 2 jobs). So each thread
+/// forks through its own Worker, and a Worker forks only while every other one is
+/// waiting on its child (pipe or exit), where it holds nothing.
 class ChildProcesses {
  public:
-  /// The calling thread's claim to be working (not waiting): held for as long as the
-  /// thread may call Run, released by Run itself while it waits. One per thread.
-  class Busy {
+  /// A thread's claim to be working: made when the thread starts its work (one per
+  /// thread), given up only while Run waits.
+  class Worker {
    public:
-    explicit Busy(ChildProcesses& c) : lock_(c.gate_) {}
+    explicit Worker(ChildProcesses& c) : owner_(c), working_(c.gate_) {}
+
+    /// Runs `body` in a forked child; its return value is the child's exit status.
+    /// The lines it sends reach `on_line`, in order, on the calling thread, which
+    /// returns once the child has ended. An exception the body lets out ends the
+    /// child with status 1. A child whose parent dies is killed (SIGKILL), so a
+    /// killed batch leaves no trial running.
+    /// @throws std::runtime_error if the child cannot be made or waited for.
+    ChildEnd Run(const std::function<int(const SendLine&)>& body, const SendLine& on_line);
 
    private:
-    friend class ChildProcesses;
-    std::shared_lock<std::shared_mutex> lock_;
+    ChildProcesses& owner_;
+    std::shared_lock<std::shared_mutex> working_;
   };
 
-  /// Runs `body` in a forked child; its return value is the child's exit status.
-  /// The lines it sends reach `on_line`, in order, on the calling thread, which
-  /// returns once the child has ended. An exception the body lets out ends the
-  /// child with status 1. A child whose parent dies is killed (SIGKILL), so a
-  /// killed batch leaves no trial running. `busy`: the calling thread's, of this object.
-  /// @throws std::runtime_error if the child cannot be made or waited for.
-  ChildEnd Run(Busy& busy, const std::function<int(const SendLine&)>& body, const SendLine& on_line);
-
  private:
-  // Shared by the working threads (Busy), exclusive from a pipe's making until the
-  // parent has closed its write end: a child forked by another thread in between
-  // would also inherit that end, and this caller would see no end of its pipe until
-  // that other child ended.
+  // Shared by the working Workers, exclusive from a pipe's making until the parent has
+  // closed its write end: a child forked by another thread in between would also
+  // inherit that end, and this caller would see no end of its pipe until that other
+  // child ended.
   std::shared_mutex gate_;
 };
 

@@ -110,12 +110,10 @@ DatasetResult RunDataset(const DatasetFn& fn, const PlannedTrial& t, const Datas
 // RunDataset in a child process (child_process.h); the child sends its progress
 // (ProgressLine) and then "R <frames> <status> <reason>".
 DatasetResult DatasetInChild(const DatasetFn& fn, const PlannedTrial& t, const DatasetRequest& r,
-                             const ProgressFn& progress, ChildProcesses& children,
-                             ChildProcesses::Busy& busy) {
+                             const ProgressFn& progress, ChildProcesses::Worker& forker) {
   DatasetResult res;
   bool reported = false;
-  const ChildEnd end = children.Run(
-      busy,
+  const ChildEnd end = forker.Run(
       [&](const SendLine& send) {
         const DatasetResult mine =
             RunDataset(fn, t, r, [&](const Progress& p) { send(ProgressLine(p)); });
@@ -272,7 +270,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
       // process that cannot start) fails that trial, and the others go on. An exception
       // out of a std::thread would end the program.
       auto worker = [&]() {
-        ChildProcesses::Busy busy(children);  // this thread's work, between its waits in Run
+        ChildProcesses::Worker forker(children);  // this thread's forks
         for (std::size_t i; (i = next++) < trials.size();) {
           const auto& t = trials[i];
           DatasetRequest r = ds_req;
@@ -284,7 +282,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
             std::error_code ec;
             fs::create_directories(r.out_dir, ec);
             if (ec) throw std::runtime_error("cannot create " + r.out_dir + ": " + ec.message());
-            res = hooks.process_per_trial ? DatasetInChild(hooks.dataset, t, r, progress, children, busy)
+            res = hooks.process_per_trial ? DatasetInChild(hooks.dataset, t, r, progress, forker)
                                           : RunDataset(hooks.dataset, t, r, progress);
           } catch (const std::exception& e) {
             res = DatasetResult{};

@@ -101,12 +101,10 @@ constexpr int kChildIoErrorExit = 3;
 // ProgressLine and "E <message>" for an I/O error. A trial whose process dies
 // without its record is recorded here as failed, with the signal as its reason.
 Ran RunInChild(const PlannedTrial& t, const TrialConfig& config, const TrialFn& trial_fn,
-               const std::string& out_dir, const ProgressFn& progress, ChildProcesses& children,
-               ChildProcesses::Busy& busy) {
+               const std::string& out_dir, const ProgressFn& progress, ChildProcesses::Worker& forker) {
   auto w0 = std::chrono::steady_clock::now();
   std::string io_error;
-  const ChildEnd end = children.Run(
-      busy,
+  const ChildEnd end = forker.Run(
       [&](const SendLine& send) {
         try {
           RunAndWrite(t, config, trial_fn, out_dir,
@@ -204,7 +202,7 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
   // Trials run side by side (fewer when fewer are to run).
   const int n_threads = static_cast<int>(std::min<std::size_t>(request.jobs, todo.size()));
   auto worker = [&]() {
-    ChildProcesses::Busy busy(children);  // this thread's work, between its waits in Run
+    ChildProcesses::Worker forker(children);  // this thread's forks
     while (!stop) {
       std::size_t i = next++;
       if (i >= todo.size()) return;
@@ -221,7 +219,7 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
       Ran ran;
       try {
         ran = request.process_per_trial
-                  ? RunInChild(t, config, trial_fn, request.out_dir, progress, children, busy)
+                  ? RunInChild(t, config, trial_fn, request.out_dir, progress, forker)
                   : RunAndWrite(t, config, trial_fn, request.out_dir, progress);
         std::lock_guard<std::mutex> lock(mu);
         result.ran_ids.push_back(t.spec.trial_id);

@@ -20,10 +20,9 @@ namespace {
 
 TEST(ChildProcesses, PassesTheBodysLinesInOrderAndItsExitStatus) {
   ChildProcesses children;
-  ChildProcesses::Busy busy(children);
+  ChildProcesses::Worker forker(children);
   std::vector<std::string> lines;
-  const ChildEnd end = children.Run(
-      busy,
+  const ChildEnd end = forker.Run(
       [](const SendLine& send) {
         for (int k = 0; k < 100; ++k) send("line " + std::to_string(k));
         return 7;
@@ -37,32 +36,32 @@ TEST(ChildProcesses, PassesTheBodysLinesInOrderAndItsExitStatus) {
 
 TEST(ChildProcesses, AKilledChildIsReportedByItsSignal) {
   ChildProcesses children;
-  ChildProcesses::Busy busy(children);
-  const ChildEnd end = children.Run(
-      busy, [](const SendLine&) { std::raise(SIGKILL); return 0; }, [](const std::string&) {});
+  ChildProcesses::Worker forker(children);
+  const ChildEnd end = forker.Run(
+      [](const SendLine&) { std::raise(SIGKILL); return 0; }, [](const std::string&) {});
   EXPECT_EQ(end.signal, SIGKILL);
   EXPECT_EQ(end.exit_status, -1);
   EXPECT_NE(end.Describe().find("signal 9"), std::string::npos) << end.Describe();
 }
 
 // The child is a copy of the parent's memory at the fork: it reports what another
-// thread was doing then. That thread works (holds its Busy) for a while, marked in
+// thread was doing then. That thread works (holds its Worker) for a while, marked in
 // `working`; the fork must wait for it to finish.
 TEST(ChildProcesses, ForksOnlyWhileNoOtherThreadIsWorking) {
   ChildProcesses children;
   std::atomic<bool> working{false}, started{false};
   std::thread other([&] {
-    ChildProcesses::Busy busy(children);
+    ChildProcesses::Worker forker(children);
     working = true;
     started = true;
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // allocating, say
     working = false;
   });
   while (!started) std::this_thread::yield();
-  ChildProcesses::Busy busy(children);
+  ChildProcesses::Worker forker(children);
   std::string seen;
-  children.Run(
-      busy, [&](const SendLine& send) { send(working ? "working" : "idle"); return 0; },
+  forker.Run(
+      [&](const SendLine& send) { send(working ? "working" : "idle"); return 0; },
       [&](const std::string& line) { seen = line; });
   other.join();
   EXPECT_EQ(seen, "idle") << "the child was forked while another thread worked";
@@ -78,9 +77,8 @@ TEST(ChildProcesses, AThreadWaitingOnItsChildDoesNotHoldTheFork) {
   std::string first;
   std::atomic<bool> first_started{false};
   std::thread waiter([&] {
-    ChildProcesses::Busy busy(children);
-    children.Run(
-        busy,
+    ChildProcesses::Worker forker(children);
+    forker.Run(
         [&](const SendLine& send) {
           send("started");
           pollfd p{relay[0], POLLIN, 0};
@@ -94,9 +92,9 @@ TEST(ChildProcesses, AThreadWaitingOnItsChildDoesNotHoldTheFork) {
   });
   while (!first_started) std::this_thread::yield();
   {
-    ChildProcesses::Busy busy(children);
-    children.Run(
-        busy, [&](const SendLine&) { return ::write(relay[1], "x", 1) == 1 ? 0 : 1; },
+    ChildProcesses::Worker forker(children);
+    forker.Run(
+        [&](const SendLine&) { return ::write(relay[1], "x", 1) == 1 ? 0 : 1; },
         [](const std::string&) {});
   }
   waiter.join();
