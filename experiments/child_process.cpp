@@ -5,12 +5,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <exception>
+#include <latch>
 #include <mutex>
 #include <shared_mutex>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 namespace ctcr::experiments {
 
@@ -119,6 +124,29 @@ ChildEnd ChildProcesses::Worker::Run(const std::function<int(const SendLine&)>& 
   if (WIFSIGNALED(status)) end.signal = WTERMSIG(status);
   if (WIFEXITED(status)) end.exit_status = WEXITSTATUS(status);
   return end;
+}
+
+void ChildProcesses::RunWorkers(int threads, const std::function<void(Worker&)>& work) {
+  threads = std::max(threads, 1);
+  std::latch started(threads), finished(threads);
+  std::mutex mu;
+  std::exception_ptr first_error;
+  auto run = [&] {
+    started.arrive_and_wait();  // every thread made before any forks
+    try {
+      Worker worker(*this);
+      work(worker);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!first_error) first_error = std::current_exception();
+    }
+    finished.arrive_and_wait();  // no thread ends while another may still fork
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < threads; ++k) pool.emplace_back(run);
+  run();
+  for (auto& t : pool) t.join();
+  if (first_error) std::rethrow_exception(first_error);
 }
 
 }  // namespace ctcr::experiments

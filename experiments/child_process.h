@@ -26,9 +26,10 @@ using SendLine = std::function<void(const std::string&)>;
 /// fork, held by threads that do not exist in it: a lock another thread held then is
 /// held for ever there. glibc's malloc takes its locks across fork; ASan's allocator
 /// (GCC 12) does not, and a trial child hung in it for good (`make test
-/// SANITIZE=address,undefined`, test_closed_loop_determinism, 2 jobs). So each thread
-/// forks through its own Worker, and a Worker forks only while every other one is
-/// waiting on its child (pipe or exit), where it holds nothing.
+/// SANITIZE=address,undefined`, test_closed_loop_determinism, 2 jobs). So the threads
+/// that fork are RunWorkers', each forking through its own Worker: a Worker forks only
+/// while every other one is waiting on its child (pipe or exit), where it holds nothing,
+/// and no thread starts or ends (which allocates and frees) while another may fork.
 class ChildProcesses {
  public:
   /// A thread's claim to be working: made when the thread starts its work (one per
@@ -49,6 +50,12 @@ class ChildProcesses {
     ChildProcesses& owner_;
     std::shared_lock<std::shared_mutex> working_;
   };
+
+  /// Calls work(worker) on `threads` threads at once (the caller's one of them; at
+  /// least 1), each with its own Worker, and returns when all have returned: they
+  /// start their work together and end together. An exception out of work is
+  /// rethrown here (the first), after every thread has ended.
+  void RunWorkers(int threads, const std::function<void(Worker&)>& work);
 
  private:
   // Shared by the working Workers, exclusive from a pipe's making until the parent has

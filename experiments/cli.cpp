@@ -14,7 +14,6 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <system_error>
-#include <thread>
 
 #include "experiments/child_process.h"
 #include "experiments/plan.h"
@@ -267,10 +266,8 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
       std::atomic<int> failed{0};
       ChildProcesses children;
       // A worker never throws: an error of one trial (a folder it cannot create, a child
-      // process that cannot start) fails that trial, and the others go on. An exception
-      // out of a std::thread would end the program.
-      auto worker = [&]() {
-        ChildProcesses::Worker forker(children);  // this thread's forks
+      // process that cannot start) fails that trial, and the others go on.
+      auto worker = [&](ChildProcesses::Worker& forker) {
         for (std::size_t i; (i = next++) < trials.size();) {
           const auto& t = trials[i];
           DatasetRequest r = ds_req;
@@ -297,10 +294,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
                                               (res.reason.empty() ? "" : ": " + res.reason));
         }
       };
-      std::vector<std::thread> pool;
-      for (int k = 1; k < ds_jobs; ++k) pool.emplace_back(worker);
-      worker();
-      for (auto& th : pool) th.join();
+      children.RunWorkers(ds_jobs, worker);
       return failed ? 1 : 0;
     }
     if (*notebook) return Notebook(hooks, nb_dir, !nb_no_exec, err);

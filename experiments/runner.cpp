@@ -201,8 +201,7 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
 
   // Trials run side by side (fewer when fewer are to run).
   const int n_threads = static_cast<int>(std::min<std::size_t>(request.jobs, todo.size()));
-  auto worker = [&]() {
-    ChildProcesses::Worker forker(children);  // this thread's forks
+  auto worker = [&](ChildProcesses::Worker& forker) {
     while (!stop) {
       std::size_t i = next++;
       if (i >= todo.size()) return;
@@ -234,13 +233,7 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
     }
   };
 
-  if (n_threads <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int k = 0; k < n_threads; ++k) pool.emplace_back(worker);
-    for (auto& th : pool) th.join();
-  }
+  children.RunWorkers(n_threads, worker);
   if (first_error) std::rethrow_exception(first_error);
   // The tables cover every record of the directory, other runs' too; the caller warns
   // about those they lack.

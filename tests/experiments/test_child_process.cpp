@@ -7,10 +7,13 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -101,6 +104,36 @@ TEST(ChildProcesses, AThreadWaitingOnItsChildDoesNotHoldTheFork) {
   ::close(relay[0]);
   ::close(relay[1]);
   EXPECT_EQ(first, "relayed");
+}
+
+// RunWorkers: work on that many threads, the caller's one of them, each its own Worker;
+// an exception out of one reaches the caller once all have ended.
+TEST(ChildProcesses, RunWorkersRunsEachThreadsWorkAndRethrowsTheFirstError) {
+  ChildProcesses children;
+  std::mutex mu;
+  std::vector<std::thread::id> ids;
+  std::atomic<int> ended{0};
+  EXPECT_THROW(children.RunWorkers(3,
+                                   [&](ChildProcesses::Worker& forker) {
+                                     const ChildEnd end = forker.Run(
+                                         [](const SendLine&) { return 0; }, [](const std::string&) {});
+                                     EXPECT_EQ(end.exit_status, 0);
+                                     bool first = false;
+                                     {
+                                       std::lock_guard<std::mutex> lock(mu);
+                                       ids.push_back(std::this_thread::get_id());
+                                       first = ids.size() == 1;
+                                     }
+                                     ++ended;
+                                     if (first) throw std::runtime_error("first");
+                                   }),
+               std::runtime_error);
+  EXPECT_EQ(ended, 3);
+  ASSERT_EQ(ids.size(), 3u);
+  EXPECT_NE(ids[0], ids[1]);
+  EXPECT_NE(ids[1], ids[2]);
+  EXPECT_NE(ids[0], ids[2]);
+  EXPECT_NE(std::find(ids.begin(), ids.end(), std::this_thread::get_id()), ids.end());
 }
 
 }  // namespace
