@@ -133,12 +133,14 @@ void ChildProcesses::RunWorkers(int threads, const std::function<void(Worker&)>&
   std::exception_ptr first_error;
   auto run = [&] {
     started.arrive_and_wait();  // every thread made before any forks
-    try {
-      Worker worker(*this);
-      work(worker);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!first_error) first_error = std::current_exception();
+    {
+      Worker worker(*this);  // held while an error is kept too: that allocates
+      try {
+        work(worker);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!first_error) first_error = std::current_exception();
+      }
     }
     finished.arrive_and_wait();  // no thread ends while another may still fork
   };
