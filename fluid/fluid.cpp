@@ -1902,6 +1902,7 @@ StepResult Solver::Run() {
     SinkDraw();
     const SolveResult den = PressureSolve(false, dt);
     res.solver_iterations += div.iterations + den.iterations;
+    res.divergence_iterations += div.iterations;
     const int unconverged = int(!div.converged) + int(!den.converged);
     res.max_solver_iterations_hit += unconverged;
     s_.warning_count += unconverged;

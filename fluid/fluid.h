@@ -203,6 +203,7 @@ struct StepResult {
   double max_density_error = 0.0;      // max (rho - rho0) / rho0 over compressed, not leaving particles
   double max_speed_m_per_s = 0.0;
   int solver_iterations = 0;           // density + divergence, summed over sub-steps
+  int divergence_iterations = 0;       // of those, the divergence solves'
   // Solves, divergence and density counted apart, that ended above their tolerance
   // (at the iteration cap, or on a breakdown); a solve that converges on its last
   // allowed iteration is not one.

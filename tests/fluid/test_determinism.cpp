@@ -98,6 +98,7 @@ TEST(Determinism, BitIdenticalWithACapsuleASinkAndASource) {
     EXPECT_EQ(x.capsule_load.force_W, y.capsule_load.force_W) << k;
     EXPECT_EQ(x.capsule_load.torque_W, y.capsule_load.torque_W) << k;
     EXPECT_EQ(x.solver_iterations, y.solver_iterations) << k;
+    EXPECT_EQ(x.divergence_iterations, y.divergence_iterations) << k;
     EXPECT_EQ(x.max_density_error, y.max_density_error) << k;
   }
 }

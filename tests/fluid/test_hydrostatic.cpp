@@ -41,6 +41,11 @@ TEST(Hydrostatic, ColumnAtRest) {
   }
   ASSERT_EQ(sc.state.size(), n0);
   EXPECT_LT(r.mean_density_error, kMeanDensityErrorMax);
+  // Settled, the column's velocity divergence starts within its tolerance, so each
+  // sub-step's divergence solve runs only its minimum; the density solves hold the
+  // weight and run at least as many.
+  EXPECT_EQ(r.divergence_iterations, r.substeps * p.min_solver_iterations);
+  EXPECT_GE(r.solver_iterations - r.divergence_iterations, r.substeps * p.min_solver_iterations);
 
   // Pressure gradient: least squares p(z) over particles away from walls and surface.
   double zmax = 0.0;
