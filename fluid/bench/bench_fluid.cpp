@@ -47,14 +47,20 @@ struct Film {
   WallFilmState state;
 };
 
+// World steps of 4 ms that settle the relaxed lattice before a case is timed: 0.2 s. A fresh
+// pool is not what a trial runs on (a trial's pool settles while the robot homes, then
+// sleeps), and its first 0.2 s cost more: fluid_probe's Bowl ran 9.9 iterations per sub-step
+// over 0-0.1 s and 5.2-5.7 in every 0.1 s from 0.1 s to 1 s; the 0.25 mm box 12.6 over its
+// first 12 ms after 20 ms (this bench's window until 2026-12-23) and 4.4 over 0.2-0.4 s.
+constexpr int kSettleSteps = 50;
+
 void Run(benchmark::State& bs, Scene sc, std::vector<Capsule> capsules = {},
          std::vector<Sink> sinks = {}, double film_thickness_m = 0.0) {
   StepInputs in;
   in.dt_s = 0.004;
   in.capsules = std::move(capsules);
-  // Relax the seeded lattice and settle 20 ms first: a fresh pool is not what a trial runs on.
   RelaxSeededState(*sc.model, sc.state, 10);
-  for (int i = 0; i < 5; ++i) Step(*sc.model, sc.state, in);
+  for (int i = 0; i < kSettleSteps; ++i) Step(*sc.model, sc.state, in);
   in.sinks = std::move(sinks);  // the sink opens on the settled pool
   Film film;
   FilmStepInputs film_in;
@@ -133,7 +139,7 @@ BENCHMARK(BM_Bowl_0p5mm_Suction)->Unit(benchmark::kMillisecond)->UseRealTime()->
 BENCHMARK(BM_Bowl_0p5mm_SuctionWhole)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bowl_0p5mm_SuctionFilm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 BENCHMARK(BM_Bake_Bowl_0p5mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
-BENCHMARK(BM_Box_0p25mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_Box_0p25mm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(25);
 }  // namespace
 
 BENCHMARK_MAIN();
