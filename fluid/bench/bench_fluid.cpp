@@ -49,7 +49,7 @@ struct Film {
 
 // World steps of 4 ms that settle the relaxed lattice before a case is timed: 0.2 s. A fresh
 // pool is not what a trial runs on (a trial's pool settles while the robot homes, then
-// sleeps), and its first 0.2 s cost more: fluid_probe's Bowl ran 9.9 iterations per sub-step
+// sleeps), and its first 0.1-0.2 s cost more: fluid_probe's Bowl ran 9.9 iterations per sub-step
 // over 0-0.1 s and 5.2-5.7 in every 0.1 s from 0.1 s to 1 s; the 0.25 mm box 12.6 over its
 // first 12 ms after 20 ms (this bench's window until 2026-12-23) and 4.4 over 0.2-0.4 s.
 constexpr int kSettleSteps = 50;
