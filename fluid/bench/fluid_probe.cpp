@@ -92,10 +92,19 @@ int main(int argc, char** argv) try {
               static_cast<long long>(sc.state.size()), dt_max_ms, cfl, threads);
   StepClock clock;
   double psteps = 0, dt_sum = 0, worst = 0;
-  int64_t subs = 0, iters = 0, div_iters = 0, proj = 0;  // proj: wall projections (StepResult)
+  // Sub-steps, solver iterations (all, and the divergence solves'), wall projections:
+  // summed over the run and over the printed block.
+  struct Counts {
+    int64_t subs = 0, iters = 0, div_iters = 0, proj = 0;
+    void Add(const StepResult& r) {
+      subs += r.substeps;
+      iters += r.solver_iterations;
+      div_iters += r.divergence_iterations;
+      proj += r.wall_projections;
+    }
+    double PerSub(int64_t n) const { return double(n) / double(subs); }
+  } all, blk;
   double blk_max = 0, blk_mean = 0, blk_v = 0;
-  int blk_iters = 0, blk_div_iters = 0, blk_subs = 0;
-  int64_t blk_proj = 0;
   for (int k = 0; k < steps; ++k) {
     if (slosh) {  // rock the bowl +-10 degrees about x at 2 Hz
       const double t = (k + 1) * in.dt_s, a = 0.1745 * std::sin(2 * std::numbers::pi * 2.0 * t);
@@ -110,18 +119,12 @@ int main(int argc, char** argv) try {
       return 1;
     }
     psteps += double(r.particle_substeps);
-    subs += r.substeps;
-    iters += r.solver_iterations;
-    div_iters += r.divergence_iterations;
-    proj += r.wall_projections;
-    blk_proj += r.wall_projections;
+    all.Add(r);
+    blk.Add(r);
     dt_sum += r.mean_dt_s * r.substeps;
     blk_max = std::max(blk_max, r.max_density_error);
     blk_mean = std::max(blk_mean, r.mean_density_error);
     blk_v = std::max(blk_v, r.max_speed_m_per_s);
-    blk_iters += r.solver_iterations;
-    blk_div_iters += r.divergence_iterations;
-    blk_subs += r.substeps;
     if ((k + 1) * in.dt_s > 0.1 + 1e-9) worst = std::max(worst, r.max_density_error);  // after 0.1 s, any world step
     if ((k + 1) % every == 0) {
       // The particle with the largest key(i), first on ties.
@@ -144,15 +147,13 @@ int main(int argc, char** argv) try {
           "projected/sub %.1f  "
           "densest at (%.2f %.2f %.2f) mm  fastest %.3f m/s at (%.2f %.2f %.2f) mm "
           "v (%.3f %.3f %.3f)\n",
-          (k + 1) * in.dt_s, blk_max, blk_mean, blk_v, blk_subs, double(blk_iters) / blk_subs,
-          double(blk_div_iters) / blk_subs,
-          double(blk_proj) / blk_subs,
+          (k + 1) * in.dt_s, blk_max, blk_mean, blk_v, int(blk.subs), blk.PerSub(blk.iters),
+          blk.PerSub(blk.div_iters), blk.PerSub(blk.proj),
           1e3 * sc.state.x[im], 1e3 * sc.state.y[im], 1e3 * sc.state.z[im],
           std::sqrt(speed2(iv)), 1e3 * sc.state.x[iv], 1e3 * sc.state.y[iv],
           1e3 * sc.state.z[iv], sc.state.vx[iv], sc.state.vy[iv], sc.state.vz[iv]);
       blk_max = blk_mean = blk_v = 0;
-      blk_iters = blk_div_iters = blk_subs = 0;
-      blk_proj = 0;
+      blk = Counts{};
     }
   }
   std::printf("state digest %016llx (%lld particles)\n", static_cast<unsigned long long>(StateDigest(sc.state)),
@@ -165,9 +166,8 @@ int main(int argc, char** argv) try {
       "worst max_err after 0.1 s %.4f\n  us/particle-step: main-thread CPU %.3f, process CPU %.3f (sum of threads), "
       "wall %.3f\n  s per sim s: main-thread CPU %.2f, process CPU %.2f, wall %.2f  "
       "(load average %.2f %.2f %.2f)\n",
-      scene.c_str(), dt_max_ms, 1e3 * dt_sum / double(subs), double(iters) / double(subs),
-      double(div_iters) / double(subs),
-      double(proj) / double(subs), worst,
+      scene.c_str(), dt_max_ms, 1e3 * dt_sum / double(all.subs), all.PerSub(all.iters),
+      all.PerSub(all.div_iters), all.PerSub(all.proj), worst,
       1e6 * clock.cpu_main_s / psteps, 1e6 * clock.cpu_all_s / psteps,
       1e6 * clock.wall_s / psteps, clock.cpu_main_s / sim, clock.cpu_all_s / sim,
       clock.wall_s / sim, load[0], load[1], load[2]);
