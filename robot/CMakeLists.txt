@@ -2,8 +2,11 @@
 # Depends on Eigen only; the tools add ctcr::config and CLI11.
 add_library(ctcr_robot STATIC
   ctcr_model.cpp
+  detail/backbone.cpp
+  detail/loaded_shooting.cpp
   detail/shooting.cpp
   kinematics.cpp
+  statics.cpp
   joint_limits.cpp
   jacobian.cpp
   wdls.cpp

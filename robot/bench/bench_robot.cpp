@@ -1,5 +1,6 @@
 // Speed of the robot library (Google Benchmark). Goals (issue 3): warm FK
-// < 50 us, Jacobian < 0.5 ms, table query < 50 us, on one core.
+// < 50 us, Jacobian < 0.5 ms, table query < 50 us, on one core; (issue 36)
+// a warm loaded solve under 3x the warm unloaded FK on the same path.
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -10,6 +11,7 @@
 #include "robot/joint_limits.h"
 #include "robot/kinematics.h"
 #include "robot/lookup_table.h"
+#include "robot/statics.h"
 #include "robot/wdls.h"
 
 namespace {
@@ -53,6 +55,54 @@ void BM_FkWarmTipOnly(benchmark::State& st) { WarmPath(st, FkOutput::kTipOnly); 
 void BM_FkWarmBackbone(benchmark::State& st) { WarmPath(st, FkOutput::kBackbone); }
 BENCHMARK(BM_FkWarmTipOnly);
 BENCHMARK(BM_FkWarmBackbone);
+
+// The same path with 0.1 N at the tip (base x), warm: what a contact solve
+// repeats each step. Compare with BM_FkWarm* of the same run.
+void WarmLoadedPath(benchmark::State& st, FkOutput out) {
+  const CtcrModel m;
+  Joints q = Samples(m, 1)[0];
+  StaticsState ss;
+  const Eigen::Vector3d F(0.1, 0.0, 0.0);
+  SolveStatics(m, q, {{TipArcLength(m, q), F}}, &ss, out);
+  Joints dq;
+  dq << 5e-4, -5e-4, 5e-4, -5e-6, -5e-6, -5e-6;
+  int k = 0;
+  for (auto _ : st) {
+    if (++k % 400 == 0) dq = -dq;
+    q = ProjectToLimits(m, q + dq);
+    benchmark::DoNotOptimize(SolveStatics(m, q, {{TipArcLength(m, q), F}}, &ss, out));
+  }
+  st.counters["failures"] = double(ss.failures);
+}
+void BM_StaticsWarmTipOnly(benchmark::State& st) { WarmLoadedPath(st, FkOutput::kTipOnly); }
+void BM_StaticsWarmBackbone(benchmark::State& st) { WarmLoadedPath(st, FkOutput::kBackbone); }
+BENCHMARK(BM_StaticsWarmTipOnly);
+BENCHMARK(BM_StaticsWarmBackbone);
+
+// Cold: unrelated random joints, 0.1 N at the tip, no warm start.
+void BM_StaticsCold(benchmark::State& st) {
+  const CtcrModel m;
+  const auto qs = Samples(m, 256);
+  std::size_t i = 0;
+  for (auto _ : st) {
+    const Joints& q = qs[i++ % qs.size()];
+    benchmark::DoNotOptimize(
+        SolveStatics(m, q, {{TipArcLength(m, q), Eigen::Vector3d(0.1, 0, 0)}}, nullptr, FkOutput::kTipOnly));
+  }
+}
+BENCHMARK(BM_StaticsCold);
+
+// The compliance between two contact points (a contact solve's iteration), warm.
+void BM_ComplianceTwoContacts(benchmark::State& st) {
+  const CtcrModel m;
+  const Joints q = m.Home();
+  const double s_tip = TipArcLength(m, q);
+  StaticsState ss;
+  const std::vector<PointForce> loads = {{0.8 * s_tip, Eigen::Vector3d(0, 0.02, 0)},
+                                         {s_tip, Eigen::Vector3d(0.05, 0, 0.05)}};
+  for (auto _ : st) benchmark::DoNotOptimize(ComputeCompliance(m, q, loads, {}, &ss, FkOutput::kTipOnly));
+}
+BENCHMARK(BM_ComplianceTwoContacts);
 
 void BM_Jacobian(benchmark::State& st) {
   const CtcrModel m;

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "robot/detail/newton.h"
+#include "robot/detail/rod_ode.h"
 #include "robot/kinematics.h"
 
 namespace ctcr::robot::detail {
@@ -71,51 +73,13 @@ void MakeLayout(const CtcrModel& model, const Joints& q, const Layout* steps_fro
         g.b[i] = t.EI_Nm2 * t.kappa_per_m / t.GJ_Nm2;
       }
     }
+    g.inv_EI_sum = EI_sum > 0.0 ? 1.0 / EI_sum : 0.0;
     g.n_steps = reuse ? steps_from->seg[j].n_steps
                       : std::max(1, static_cast<int>(std::ceil((g.s1 - g.s0) / max_step_m - 1e-9)));
   }
 }
 
 namespace {
-
-// State layout: p (0-2), R column-major (3-11), psi (12-14), uz (15-17).
-constexpr int kN = 18;
-
-inline void Deriv(const Segment& g, const double* x, double* dx) {
-  double c[3] = {0, 0, 0}, s[3] = {0, 0, 0};
-  double ux = 0.0, uy = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    if (g.curved >> i & 1u) {
-      c[i] = std::cos(x[12 + i]);
-      s[i] = std::sin(x[12 + i]);
-      ux -= g.a[i] * s[i];
-      uy += g.a[i] * c[i];
-    }
-  }
-  for (int k = 0; k < 3; ++k) {
-    dx[k] = x[9 + k];
-    dx[3 + k] = -uy * x[9 + k];
-    dx[6 + k] = ux * x[9 + k];
-    dx[9 + k] = uy * x[3 + k] - ux * x[6 + k];
-  }
-  for (int i = 0; i < 3; ++i) {
-    dx[12 + i] = (g.present >> i & 1u) ? x[15 + i] : 0.0;
-    dx[15 + i] = (g.curved >> i & 1u) ? g.b[i] * (c[i] * ux + s[i] * uy) : 0.0;
-  }
-}
-
-inline void Rk4(const Segment& g, double h, double* x) {
-  double k1[kN], k2[kN], k3[kN], k4[kN], t[kN];
-  Deriv(g, x, k1);
-  for (int i = 0; i < kN; ++i) t[i] = x[i] + 0.5 * h * k1[i];
-  Deriv(g, t, k2);
-  for (int i = 0; i < kN; ++i) t[i] = x[i] + 0.5 * h * k2[i];
-  Deriv(g, t, k3);
-  for (int i = 0; i < kN; ++i) t[i] = x[i] + h * k3[i];
-  Deriv(g, t, k4);
-  const double h6 = h / 6.0;
-  for (int i = 0; i < kN; ++i) x[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-}
 
 Node MakeNode(double s, const double* x, int segment) {
   Node n;
@@ -130,7 +94,7 @@ Node MakeNode(double s, const double* x, int segment) {
 
 void Integrate(const CtcrModel& model, const Layout& layout, const Joints& q,
                const Eigen::Vector3d& uz0, IvpResult* out, std::vector<Node>* nodes) {
-  double x[kN] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double x[kUnloadedStateSize] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
   out->residual.setZero();
   for (int i = 0; i < 3; ++i) {
     x[12 + i] = q[i] - q[3 + i] * uz0[i];  // straight part behind the plate twists uniformly
@@ -145,94 +109,68 @@ void Integrate(const CtcrModel& model, const Layout& layout, const Joints& q,
     const Segment& g = layout.seg[j];
     const double h = (g.s1 - g.s0) / g.n_steps;
     for (int k = 0; k < g.n_steps; ++k) {
-      Rk4(g, h, x);
+      Rk4<false>(g, nullptr, h, x);
       if (nodes) nodes->push_back(MakeNode(k + 1 == g.n_steps ? g.s1 : g.s0 + (k + 1) * h, x, j));
     }
     for (int i = 0; i < 3; ++i)
       if (g.ends_here >> i & 1u) out->residual[i] = x[15 + i];
   }
   out->p_tip = Eigen::Vector3d(x[0], x[1], x[2]);
-  const Eigen::Map<const Eigen::Matrix3d> R(x + 3);
-  const double c = std::cos(x[12]), s = std::sin(x[12]);
-  out->R_tip.col(0) = c * R.col(0) + s * R.col(1);
-  out->R_tip.col(1) = -s * R.col(0) + c * R.col(1);
-  out->R_tip.col(2) = R.col(2);
-  // RK4 leaves ~1e-7 of non-orthonormality after a 25 mm step; its variation
-  // with q would leak into finite-difference angular velocities.
-  out->R_tip = Eigen::Quaterniond(out->R_tip).normalized().toRotationMatrix();
+  out->R_tip = InnerTipFrame(x);
 }
+
+namespace {
+
+// The unloaded shooting problem for ChordNewton: residual = u_iz at the tube ends.
+struct UnloadedProblem {
+  const CtcrModel& model;
+  const Layout& layout;
+  const Joints& q;
+  std::vector<Node>* nodes;  // nullable: the accepted solution's nodes
+  std::vector<Node> trial_nodes;
+  IvpResult accepted, trial, probe;
+
+  Eigen::Vector3d Eval(const Eigen::Vector3d& x, EvalSlot slot) {
+    switch (slot) {
+      case EvalSlot::kAccepted:
+        Integrate(model, layout, q, x, &accepted, nodes);
+        return accepted.residual;
+      case EvalSlot::kTrial:
+        Integrate(model, layout, q, x, &trial, nodes ? &trial_nodes : nullptr);
+        return trial.residual;
+      case EvalSlot::kProbe:
+        break;
+    }
+    Integrate(model, layout, q, x, &probe, nullptr);
+    return probe.residual;
+  }
+  void AcceptTrial() {
+    accepted = trial;
+    if (nodes) nodes->swap(trial_nodes);
+  }
+};
+
+}  // namespace
 
 ShootingResult SolveShooting(const CtcrModel& model, const Layout& layout, const Joints& q,
                              FkState* st, std::vector<Node>* nodes) {
   const FkOptions& opt = model.fk_options();
+  UnloadedProblem problem{model, layout, q, nodes, {}, {}, {}, {}};
+  const Eigen::Vector3d x0 = st->has_warm_start ? st->uz0_per_m : Eigen::Vector3d::Zero();
+  const NewtonOutcome<3> n = ChordNewton<3>(problem, x0, st->dres_duz0, st->has_jacobian,
+                                            opt.residual_tol_per_m, opt.max_newton_iterations);
   ShootingResult out;
-  Eigen::Vector3d x = st->has_warm_start ? st->uz0_per_m : Eigen::Vector3d::Zero();
-  Eigen::Matrix3d J = st->dres_duz0;
-  bool have_J = st->has_jacobian;
-  bool fresh_J = false;
-  long n_int = 0;
-
-  std::vector<Node> trial;
-  std::vector<Node>* trial_nodes = nodes ? &trial : nullptr;
-  IvpResult r;
-  Integrate(model, layout, q, x, &r, nodes);
-  ++n_int;
-  double rn = r.residual.cwiseAbs().maxCoeff();
-  int it = 0;
-  while (!(rn <= opt.residual_tol_per_m) && it < opt.max_newton_iterations) {
-    if (!have_J) {
-      // Forward differences of the residual in each base torsion.
-      for (int k = 0; k < 3; ++k) {
-        const double h = 1e-6 * std::max(1.0, std::abs(x[k]));
-        Eigen::Vector3d xk = x;
-        xk[k] += h;
-        IvpResult rk;
-        Integrate(model, layout, q, xk, &rk, nullptr);
-        ++n_int;
-        J.col(k) = (rk.residual - r.residual) / h;
-      }
-      have_J = fresh_J = true;
-    }
-    ++it;
-    const Eigen::Vector3d dx = -J.partialPivLu().solve(r.residual);
-    bool accepted = false;
-    double lambda = 1.0;
-    IvpResult rt;
-    double rn_t = rn;
-    for (int ls = 0; ls < 8 && dx.allFinite(); ++ls, lambda *= 0.5) {
-      Integrate(model, layout, q, x + lambda * dx, &rt, trial_nodes);
-      ++n_int;
-      rn_t = rt.residual.cwiseAbs().maxCoeff();
-      if (rn_t < rn) {
-        accepted = true;
-        break;
-      }
-      if (!fresh_J) break;  // a stale chord Jacobian: refresh it before line-searching
-    }
-    if (!accepted) {
-      if (fresh_J) break;  // Newton with a fresh Jacobian cannot make progress
-      have_J = false;
-      continue;
-    }
-    // A chord step that contracts slowly means the Jacobian is stale.
-    if (!fresh_J && rn_t > 0.25 * rn) have_J = false;
-    fresh_J = false;
-    x += lambda * dx;
-    r = rt;
-    rn = rn_t;
-    if (nodes) nodes->swap(trial);
-  }
-  out.ivp = r;
-  out.iterations = it;
-  out.residual = rn;
-  out.converged = rn <= opt.residual_tol_per_m && r.p_tip.allFinite();
+  out.ivp = problem.accepted;
+  out.iterations = n.iterations;
+  out.residual = n.residual;
+  out.converged = n.residual <= opt.residual_tol_per_m && out.ivp.p_tip.allFinite();
   ++st->solves;
-  st->integrations += n_int;
+  st->integrations += n.evaluations;
   if (out.converged) {
-    st->uz0_per_m = x;
+    st->uz0_per_m = n.x;
     st->has_warm_start = true;
-    st->dres_duz0 = J;
-    st->has_jacobian = have_J;
+    st->dres_duz0 = n.J;
+    st->has_jacobian = n.have_J;
   } else {
     ++st->failures;
     st->has_warm_start = false;

@@ -22,6 +22,7 @@ struct Segment {
   // Torsion: u_iz' = b_i (cos psi_i u_x + sin psi_i u_y), b_i = EI_i k_i / GJ_i.
   std::array<double, 3> b{0.0, 0.0, 0.0};
   unsigned curved = 0;        // bit i: tube i present and precurved here
+  double inv_EI_sum = 0.0;    // 1 / sum EI_i of the present tubes, 1/(N m^2): bending under a moment
 };
 
 struct Layout {

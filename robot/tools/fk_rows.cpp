@@ -9,19 +9,20 @@
 
 #include "robot/joint_limits.h"
 #include "robot/kinematics.h"
+#include "robot/statics.h"
 
 namespace ctcr::robot::tools {
 
 namespace {
 
-template <int N>
-std::optional<Row<N>> ParseRow(const std::string& line) {
+// nullopt for blank lines and '#' comments, else the whitespace- or
+// comma-separated fields.
+std::optional<std::vector<std::string>> Fields(const std::string& line) {
   std::string s = line;
   for (char& c : s)
     if (c == ',' || c == '\t' || c == '\r') c = ' ';
   const auto first = s.find_first_not_of(' ');
   if (first == std::string::npos || s[first] == '#') return std::nullopt;
-  Row<N> row;
   std::vector<std::string> tokens;
   for (std::size_t i = first; i < s.size();) {
     const auto j = s.find(' ', i);
@@ -29,59 +30,106 @@ std::optional<Row<N>> ParseRow(const std::string& line) {
     if (end > i) tokens.push_back(s.substr(i, end - i));
     i = end + 1;
   }
-  if (tokens.size() != static_cast<std::size_t>(N)) {
-    row.error = "expected " + std::to_string(N) + " numbers, got " + std::to_string(tokens.size());
-    return row;
-  }
-  for (int k = 0; k < N; ++k) {
+  return tokens;
+}
+
+// The fields as finite numbers; "" on success, else why not.
+std::string Numbers(const std::vector<std::string>& tokens, std::vector<double>* values) {
+  values->clear();
+  for (std::size_t k = 0; k < tokens.size(); ++k) {
     const char* b = tokens[k].c_str();
     char* e = nullptr;
     const double v = std::strtod(b, &e);
-    if (e == b || *e != '\0' || !std::isfinite(v)) {
-      row.error = "field " + std::to_string(k + 1) + " ('" + tokens[k] + "') is not a finite number";
-      return row;
-    }
-    row.values[k] = v;
+    if (e == b || *e != '\0' || !std::isfinite(v))
+      return "field " + std::to_string(k + 1) + " ('" + tokens[k] + "') is not a finite number";
+    values->push_back(v);
   }
-  row.ok = true;
-  return row;
+  return "";
+}
+
+std::string CountError(const std::string& expected, std::size_t got) {
+  return "expected " + expected + " numbers, got " + std::to_string(got);
 }
 
 }  // namespace
 
-std::optional<Row<6>> ParseJointRow(const std::string& line) { return ParseRow<6>(line); }
-std::optional<Row<3>> ParseTargetRow(const std::string& line) { return ParseRow<3>(line); }
+std::optional<FkRow> ParseFkRow(const std::string& line) {
+  const auto tokens = Fields(line);
+  if (!tokens) return std::nullopt;
+  FkRow row;
+  if (tokens->size() != 6 && tokens->size() != 9) {
+    row.error = CountError("6 or 9", tokens->size());
+    return row;
+  }
+  std::vector<double> v;
+  row.error = Numbers(*tokens, &v);
+  if (!row.error.empty()) return row;
+  for (int k = 0; k < 6; ++k) row.joints_rad_mm[k] = v[k];
+  if (v.size() == 9) row.tip_force_N = Eigen::Vector3d(v[6], v[7], v[8]);
+  row.ok = true;
+  return row;
+}
+
+std::optional<Row<3>> ParseTargetRow(const std::string& line) {
+  const auto tokens = Fields(line);
+  if (!tokens) return std::nullopt;
+  Row<3> row;
+  if (tokens->size() != 3) {
+    row.error = CountError("3", tokens->size());
+    return row;
+  }
+  std::vector<double> v;
+  row.error = Numbers(*tokens, &v);
+  if (!row.error.empty()) return row;
+  for (int k = 0; k < 3; ++k) row.values[k] = v[k];
+  row.ok = true;
+  return row;
+}
 
 int RunFk(const CtcrModel& model, std::istream& in, const std::string& source, std::ostream& out,
           std::ostream& err) {
   int failed = 0;
   std::string line;
-  FkState state;  // rows are often a path: warm starts help
+  FkState state;          // rows are often a path: warm starts help
+  StaticsState loaded;    // the same for rows with a tip force
   for (int line_no = 1; std::getline(in, line); ++line_no) {
-    const auto row = ParseJointRow(line);
+    const auto row = ParseFkRow(line);
     if (!row) continue;
     const std::string where = source + ":" + std::to_string(line_no) + ": ";
     if (!row->ok) {
       err << where << row->error << " (want: alpha_inner alpha_middle alpha_outer [rad] "
-          << "beta_inner beta_middle beta_outer [mm])\n";
+          << "beta_inner beta_middle beta_outer [mm], optionally then a tip force fx fy fz [N])\n";
       ++failed;
       continue;
     }
-    const Joints q = JointsFromRadMm(row->values);
+    const Joints q = JointsFromRadMm(row->joints_rad_mm);
     if (!IsValid(model, q, 1e-9)) {
       err << where << "joints violate the limits (beta_inner <= beta_middle <= beta_outer <= 0 <= "
           << "end_outer <= end_middle <= end_inner, strokes, alpha range)\n";
       ++failed;
       continue;
     }
-    const FkResult fk = SolveFk(model, q, &state, FkOutput::kTipOnly);
-    if (!fk.converged) {
-      err << where << "forward kinematics did not converge (residual " << fk.residual << " 1/m)\n";
-      ++failed;
-      continue;
+    Eigen::Isometry3d X_B_tip;
+    if (row->tip_force_N) {
+      const StaticsResult st = SolveStatics(model, q, {{TipArcLength(model, q), *row->tip_force_N}}, &loaded,
+                                            FkOutput::kTipOnly);
+      if (!st.converged) {
+        err << where << "loaded statics did not converge: " << st.failure << "\n";
+        ++failed;
+        continue;
+      }
+      X_B_tip = st.X_B_tip;
+    } else {
+      const FkResult fk = SolveFk(model, q, &state, FkOutput::kTipOnly);
+      if (!fk.converged) {
+        err << where << "forward kinematics did not converge (residual " << fk.residual << " 1/m)\n";
+        ++failed;
+        continue;
+      }
+      X_B_tip = fk.X_B_tip;
     }
-    const Eigen::Vector3d p_mm = fk.X_B_tip.translation() * 1e3;
-    Eigen::Quaterniond quat(fk.X_B_tip.linear());
+    const Eigen::Vector3d p_mm = X_B_tip.translation() * 1e3;
+    Eigen::Quaterniond quat(X_B_tip.linear());
     if (quat.w() < 0) quat.coeffs() *= -1.0;  // one sign for each rotation
     char buf[256];
     std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", p_mm.x(), p_mm.y(), p_mm.z(),

@@ -3,6 +3,7 @@
 // out of main() so tests can drive them.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -19,13 +20,23 @@ struct Row {
   std::string error;  // why the row is malformed (no line number)
 };
 
-/// nullopt for blank lines and '#' comments; otherwise a Row that says whether
-/// the line held exactly N finite numbers (whitespace or comma separated).
-std::optional<Row<6>> ParseJointRow(const std::string& line);
+/// A ctcr_fk row: the joints (rad, mm), then optionally a tip force.
+struct FkRow {
+  bool ok = false;
+  Eigen::Matrix<double, 6, 1> joints_rad_mm = Eigen::Matrix<double, 6, 1>::Zero();
+  std::optional<Eigen::Vector3d> tip_force_N;  // base frame, at the inner tube's distal end
+  std::string error;                           // why the row is malformed (no line number)
+};
+
+/// nullopt for blank lines and '#' comments; otherwise a row that says whether
+/// the line held 6 or 9 finite numbers (whitespace or comma separated).
+std::optional<FkRow> ParseFkRow(const std::string& line);
+/// The same for ctcr_ik's rows of exactly 3 numbers.
 std::optional<Row<3>> ParseTargetRow(const std::string& line);
 
-/// ctcr_fk's loop: rows "alpha_i alpha_m alpha_o [rad] beta_i beta_m beta_o [mm]"
-/// in, "x y z [mm] qw qx qy qz" out. Errors go to `err` as "<source>:<line>: ...";
+/// ctcr_fk's loop: rows "alpha_i alpha_m alpha_o [rad] beta_i beta_m beta_o [mm]",
+/// optionally followed by a tip force "fx fy fz [N]" in the base frame, in;
+/// "x y z [mm] qw qx qy qz" out. Errors go to `err` as "<source>:<line>: ...";
 /// the run goes on. Returns the number of rows that failed.
 int RunFk(const CtcrModel& model, std::istream& in, const std::string& source, std::ostream& out,
           std::ostream& err);
