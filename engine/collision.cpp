@@ -172,6 +172,17 @@ CollisionResult PhantomCollider::Check(const std::vector<TubeCapsule>& body,
     const double step = std::max(request.axis_sample_radii * c.radius_m, kMinAxisStep);
     const AxisMinimum m = MinimiseAlongAxis(sdf_P_, p_P_a, p_P_b, step);
     lower_bound[i] = m.sdf - c.radius_m;
+    if (request.contact_margin_m > 0.0 && lower_bound[i] <= request.contact_margin_m) {
+      CapsuleProximity near;
+      near.capsule_index = static_cast<int>(i);
+      near.tube = c.tube;
+      near.s_m = c.s0_m + m.t * (c.s1_m - c.s0_m);
+      near.gap_m = lower_bound[i];
+      const Eigen::Vector3d p_P_axis = p_P_a + m.t * (p_P_b - p_P_a);
+      near.p_W_axis = X_W_phantom_ * p_P_axis;
+      near.n_W = X_W_phantom_.linear() * SdfGradient(sdf_P_, p_P_axis);
+      result.near.push_back(near);
+    }
     // Contact flag from the mesh (what every other consumer sees), or from the
     // SDF when the whole axis sits in the solid and touches no triangle. Most
     // capsules are far from the surface; their mesh query is skipped.
@@ -230,10 +241,12 @@ void ContactEventLog::Add(double t_s, const CollisionResult& result) {
   last_t_s_ = t_s;
   for (int tube = 0; tube < kTubes; ++tube) {
     const CapsuleContact* deepest = nullptr;
-    for (const CapsuleContact& c : result.contacts)
-      if (static_cast<int>(c.tube) == tube &&
-          (deepest == nullptr || c.penetration_m > deepest->penetration_m))
-        deepest = &c;
+    double force_N = 0.0;
+    for (const CapsuleContact& c : result.contacts) {
+      if (static_cast<int>(c.tube) != tube) continue;
+      force_N += c.force_N;
+      if (deepest == nullptr || c.penetration_m > deepest->penetration_m) deepest = &c;
+    }
     ContactEvent& ev = current_[tube];
     if (deepest != nullptr) {
       if (!open_[tube]) {
@@ -246,6 +259,8 @@ void ContactEventLog::Add(double t_s, const CollisionResult& result) {
       ev.end_s = t_s;
       ++ev.steps;
       ev.duration_s = ev.steps * dt_s_;
+      ev.peak_force_N = std::max(ev.peak_force_N, force_N);
+      ev.impulse_N_s += force_N * dt_s_;
       if (deepest->penetration_m > ev.max_depth_m) {
         ev.max_depth_m = deepest->penetration_m;
         ev.p_W_max = deepest->p_W_contact;
@@ -273,13 +288,13 @@ int ContactEventLog::open_count() const {
 
 std::string ContactEventLog::ToCsv() const {
   std::ostringstream s;
-  s << "tube,start_s,end_s,duration_s,steps,max_depth_mm,x_mm,y_mm,z_mm,s_mm\n";
+  s << "tube,start_s,end_s,duration_s,steps,max_depth_mm,x_mm,y_mm,z_mm,s_mm,peak_force_N,impulse_N_s\n";
   char line[256];
   for (const ContactEvent& e : events_) {
-    std::snprintf(line, sizeof line, "%s,%.6f,%.6f,%.6f,%d,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+    std::snprintf(line, sizeof line, "%s,%.6f,%.6f,%.6f,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.6f,%.8f\n",
                   ToString(e.tube).c_str(), e.start_s, e.end_s, e.duration_s, e.steps,
                   e.max_depth_m * 1e3, e.p_W_max.x() * 1e3, e.p_W_max.y() * 1e3,
-                  e.p_W_max.z() * 1e3, e.s_at_max_m * 1e3);
+                  e.p_W_max.z() * 1e3, e.s_at_max_m * 1e3, e.peak_force_N, e.impulse_N_s);
     s << line;
   }
   return s.str();

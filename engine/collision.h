@@ -49,6 +49,9 @@ struct TubeCapsule {
 
 struct CollisionRequest {
   bool compute_clearance = true;  ///< run FCL distance queries when no capsule touches
+  /// > 0: also list every capsule whose axis comes within this of the surface
+  /// (CollisionResult::near), touching or not, for the contact solver. m.
+  double contact_margin_m = 0.0;
   /// Sampling step of the SDF along a capsule axis, as a fraction of its radius,
   /// before a golden-section refinement around the best sample.
   double axis_sample_radii = 0.25;
@@ -65,6 +68,18 @@ struct CapsuleContact {
   /// m, phantom surface point nearest the deepest axis point (world frame)
   Eigen::Vector3d p_W_contact = Eigen::Vector3d::Zero();
   double s_m = 0.0;  ///< m, arc length of the deepest axis point
+  /// N, the contact force the phantom exerts on this capsule (0 without contact forces)
+  double force_N = 0.0;
+};
+
+/// A capsule within CollisionRequest::contact_margin_m of the surface, from the SDF.
+struct CapsuleProximity {
+  int capsule_index = -1;
+  CollisionTube tube = CollisionTube::kOuter;
+  double s_m = 0.0;    ///< m, arc length of the axis point nearest the surface
+  double gap_m = 0.0;  ///< m, SDF there minus the radius (< 0: penetrating)
+  Eigen::Vector3d p_W_axis = Eigen::Vector3d::Zero();  ///< m, that axis point
+  Eigen::Vector3d n_W = Eigen::Vector3d::UnitZ();      ///< outward surface normal there
 };
 
 struct CollisionResult {
@@ -73,6 +88,8 @@ struct CollisionResult {
   CapsuleContact deepest;
   /// Every capsule in contact, in capsule order.
   std::vector<CapsuleContact> contacts;
+  /// Every capsule within the request's contact margin, in capsule order.
+  std::vector<CapsuleProximity> near;
   /// m, least distance between body and phantom when not in contact; 0 in
   /// contact; +inf when clearance was not requested or the body is empty.
   double min_clearance_m = std::numeric_limits<double>::infinity();
@@ -99,6 +116,8 @@ class PhantomCollider {
   /// Pose of the phantom frame P in the world, X_W_phantom.
   void SetPose(const Eigen::Isometry3d& X_W_phantom);
   const Eigen::Isometry3d& pose() const { return X_W_phantom_; }
+  /// The phantom's signed distance at a point of its frame P, m.
+  double SignedDistanceP(const Eigen::Vector3d& p_P) const { return sdf_P_(p_P); }
 
   /// Checks every capsule against the phantom. Capsules of zero length are
   /// treated as spheres.
@@ -122,6 +141,8 @@ struct ContactEvent {
   double max_depth_m = 0.0;  ///< m
   Eigen::Vector3d p_W_max = Eigen::Vector3d::Zero();  ///< m, contact point at max depth
   double s_at_max_m = 0.0;   ///< m, arc length at max depth
+  double peak_force_N = 0.0;  ///< N, largest contact force on the tube in one step (summed over its capsules)
+  double impulse_N_s = 0.0;   ///< N s, that force summed over the event's steps times dt
 };
 
 /// Groups per-step results into events, per tube: an event opens on the first
@@ -140,7 +161,7 @@ class ContactEventLog {
   const std::vector<ContactEvent>& events() const { return events_; }
   /// Number of events currently open.
   int open_count() const;
-  /// CSV: tube,start_s,end_s,duration_s,steps,max_depth_mm,x_mm,y_mm,z_mm,s_mm
+  /// CSV: tube,start_s,end_s,duration_s,steps,max_depth_mm,x_mm,y_mm,z_mm,s_mm,peak_force_N,impulse_N_s
   std::string ToCsv() const;
   /// @throws std::invalid_argument if the file cannot be written.
   void WriteCsv(const std::string& path) const;

@@ -1,6 +1,8 @@
 #include "engine/world.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -167,7 +169,7 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
                            ? config.suction.flow_cap_mL_per_s * 1e-6
                            : PoiseuilleFlow(0.5 * inner.id_mm * kMm, config.suction.vacuum_kPa * 1e3,
                                             config_.fluid.dynamic_viscosity_pa_s, length);
-  UpdateBody();
+  UpdateBody(q_);
   prev_body_ = body_;
 }
 
@@ -185,14 +187,64 @@ void World::SetJointTargets(const robot::Joints& q_target) {
 
 bool World::AtTarget(double tol) const { return (q_ - q_target_).cwiseAbs().maxCoeff() <= tol; }
 
-void World::UpdateBody() {
-  robot::FkResult fk = robot::SolveFk(parts_->plant, q_, &fk_state_);
-  info_.fk_converged = fk.converged;
-  if (!fk.converged) {
-    ++fk_failures_;  // keep the last good body; a wrong pose is worse than a stale one
-    if (!body_.p_W.empty()) return;
+bool World::Accepts(const TubeContactResult& r) const {
+  return r.converged && -r.base_force_B.z() <= config_.actuators.translation_force_limit_N;
+}
+
+void World::UpdateBody(const robot::Joints& q_prev) {
+  Parts& p = *parts_;
+  // The same attempt from the same joints against the same phantom pose
+  // fails as it did (a stage held against a snap can retry every step).
+  const Eigen::Isometry3d& X_W_P = p.collider->pose();
+  if (held_.valid && q_ == held_.q_try && q_prev == held_.q_prev && X_W_P.isApprox(held_.X_W_P, 0.0)) {
+    info_.actuators_stalled = true;
+    ++actuator_stalls_;
+    q_ = q_prev;
+    return;
   }
-  body_ = MakeTubeBody(fk.backbone, X_W_B_);
+  held_.valid = false;
+  const TubeContactState before = contact_state_;
+  auto solve = [&](const robot::Joints& q) {
+    contact_state_ = before;
+    return SolveTubeContact(p.plant, config_.contact, q, X_W_B_, *p.collider, &contact_state_,
+                            config_.actuators.translation_force_limit_N);
+  };
+  TubeContactResult r = solve(q_);
+  info_.actuators_stalled = !Accepts(r) && !body_.p_W.empty();
+  if (std::getenv("CTCR_DBG") && (info_.actuators_stalled || !r.contacts.empty())) { std::fprintf(stderr, "t %.3f stall %d %s axial %.3f pen %.1f n %zu:", t_s_, int(info_.actuators_stalled), r.failure.c_str(), -r.base_force_B.z(), r.max_penetration_m*1e6, r.contacts.size()); for (auto& c : r.contacts) std::fprintf(stderr, " [%s s %.1f f %.3f]", ToString(c.tube).c_str(), c.s_m*1e3, c.f_W.norm()); std::fprintf(stderr, "\n"); }
+  if (info_.actuators_stalled) {
+    // Where the tube cannot go, stages stall: first the rotations (so a
+    // retraction can free a pressed tube), then the translations, then all,
+    // and the last step's shape and contacts stand.
+    ++actuator_stalls_;
+    robot::Joints q_rot_held = q_, q_trans_held = q_;
+    q_rot_held.head<3>() = q_prev.head<3>();
+    q_trans_held.tail<3>() = q_prev.tail<3>();
+    bool moved = false;
+    for (const robot::Joints& q_try : {q_rot_held, q_trans_held}) {
+      if (q_try == q_prev) continue;
+      r = solve(q_try);
+      if ((moved = Accepts(r))) {
+        q_ = q_try;
+        break;
+      }
+    }
+    if (!moved) {
+      held_ = {true, q_, q_prev, X_W_P};
+      contact_state_ = before;
+      q_ = q_prev;
+      return;
+    }
+  }
+  info_.fk_converged = !r.backbone.empty();
+  info_.contact_iterations = r.outer_iterations;
+  if (r.backbone.empty()) {  // the statics failed at the first shape: start unloaded
+    ++fk_failures_;
+    r.backbone = robot::SolveFk(p.plant, q_, nullptr).backbone;
+  }
+  body_ = MakeTubeBody(r.backbone, X_W_B_);
+  info_.contacts = std::move(r.contacts);
+  info_.collision = std::move(r.collision);
 }
 
 Eigen::Vector3d World::p_W_tip() const { return body_.p_W.empty() ? Eigen::Vector3d::Zero() : body_.p_W.back(); }
@@ -201,9 +253,10 @@ const WorldStepInfo& World::Step() {
   Parts& p = *parts_;
   const double dt = config_.dt_s;
   // 1. Actuators, 2. forward kinematics and the tube body.
+  const robot::Joints q_prev = q_;
   q_ = StepActuators(q_, q_target_, max_speed_, dt);
   prev_body_ = body_;
-  UpdateBody();
+  UpdateBody(q_prev);  // against the phantom where it is at the start of the step
   // 3. The phantom (Bullet) to the end of the step.
   const double t_next = t_s_ + dt;
   p.bullet->StepTo(t_next);
@@ -246,11 +299,9 @@ const WorldStepInfo& World::Step() {
     film_in.sink_particles_this_step = info_.fluid.removed_this_step;
     info_.film = fluid::StepFilm(*p.film_model, *p.fluid_model, p.film_state, p.fluid_state, film_in);
   }
-  // 5. Collision check and contact log. The clearance (FCL distance, milliseconds
-  // against the phantom mesh) is left to ClearanceM: only samples need it.
-  CollisionRequest contacts_only;
-  contacts_only.compute_clearance = false;
-  info_.collision = p.collider->Check(CollisionCapsules(body_), contacts_only);
+  // 5. The contact log, from the contact solve's check of the shape it gave
+  // (the clearance, an FCL distance of milliseconds, is left to ClearanceM:
+  // only samples need it).
   t_s_ = t_next;
   contacts_.Add(t_s_, info_.collision);
   return info_;

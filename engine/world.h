@@ -14,6 +14,7 @@
 #include "engine/render/paper_camera.h"
 #include "engine/render/render_types.h"
 #include "engine/tube_body.h"
+#include "engine/tube_contact.h"
 #include "engine/world_config.h"
 #include "fluid/fluid.h"
 #include "fluid/wall_film.h"
@@ -28,7 +29,13 @@ struct WorldStepInfo {
   fluid::FilmStepResult film;  ///< empty with the film off
   /// Contacts of this step; its clearance is not computed (World::ClearanceM).
   CollisionResult collision;
-  bool fk_converged = true;
+  /// The contact forces that shaped the tube this step (none with contact off).
+  std::vector<TubeContact> contacts;
+  int contact_iterations = 0;  ///< outer iterations of the contact solve
+  /// The actuators could not go where they were driven this step (the tube
+  /// pushed back past the stages' force limit, or no contact solution there).
+  bool actuators_stalled = false;
+  bool fk_converged = true;    ///< the (loaded) statics converged; else the tube kept its last shape
 };
 
 /// Liquid accounting in particles, and with the wall film on in parcels (M =
@@ -69,6 +76,8 @@ class World {
 
   double time_s() const { return t_s_; }
   double dt_s() const { return config_.dt_s; }
+  /// Sum of the contact forces the phantom exerts on the tube this step, N (world).
+  Eigen::Vector3d contact_force_W() const { return TotalForceW(info_.contacts); }
   /// Joint readings (the actuators' positions).
   const robot::Joints& joints() const { return q_; }
   const robot::Joints& joint_targets() const { return q_target_; }
@@ -104,12 +113,17 @@ class World {
   /// Closes open contact events (end of trial).
   void FinishContacts() { contacts_.Finish(); }
   std::int64_t fk_failures() const { return fk_failures_; }
+  /// Steps in which the actuators stalled (WorldStepInfo::actuators_stalled).
+  std::int64_t actuator_stalls() const { return actuator_stalls_; }
 
   /// The current state as the renderer draws it.
   render::RenderScene MakeRenderScene() const;
 
  private:
-  void UpdateBody();
+  /// The tube's shape at the actuators' new joints against the phantom; where
+  /// it cannot go, the stages stall (translations back to q_prev, then all).
+  void UpdateBody(const robot::Joints& q_prev);
+  bool Accepts(const TubeContactResult& r) const;
 
   WorldConfig config_;
   scenes::ScenarioSpec scenario_;
@@ -119,7 +133,7 @@ class World {
   render::CameraModel camera_;
   robot::Joints q_, q_target_;
   robot::Joints max_speed_;
-  robot::FkState fk_state_;
+  TubeContactState contact_state_;
   TubeBodyState body_, prev_body_;
   ContactEventLog contacts_;
   WorldStepInfo info_;
@@ -130,6 +144,13 @@ class World {
   Eigen::Vector3d p_P_bleeding_ = Eigen::Vector3d::Zero(), d_P_bleeding_ = Eigen::Vector3d::UnitZ();
   double t_s_ = 0.0;
   std::int64_t fk_failures_ = 0;
+  std::int64_t actuator_stalls_ = 0;
+  /// The last attempt on which every stage held: the joints tried, those held, the phantom's pose.
+  struct Held {
+    bool valid = false;
+    robot::Joints q_try, q_prev;
+    Eigen::Isometry3d X_W_P;
+  } held_;
 };
 
 }  // namespace ctcr::engine

@@ -8,6 +8,7 @@
 
 #include "engine/render/paper_camera.h"
 #include "engine/render/render_config.h"
+#include "engine/tube_contact.h"
 #include "fluid/fluid_params.h"
 #include "fluid/wall_film_params.h"
 #include "robot/tube_set.h"
@@ -53,12 +54,20 @@ struct PlantPerturbation {
 struct ActuatorConfig {
   double rotation_speed_deg_per_s = 180.0;
   double translation_speed_mm_per_s = 20.0;
+  // The translation stages stall when the tubes push back harder than this
+  // along the insertion axis (a stage's thrust, or the slip of its collet):
+  // the joint readings then stay. Below the Euler load of the inner tube's
+  // longest free length (clamped-free, 57 mm: 3.6 N), so a tube pressed
+  // head-on into bone bends rather than buckling in the model.
+  double translation_force_limit_N = 2.0;
 
   template <class A>
   void Serialize(A& a) {
     a("rotation_speed_deg_per_s", rotation_speed_deg_per_s, 1.0, 3600.0, "Max tube rotation speed");
     a("translation_speed_mm_per_s", translation_speed_mm_per_s, 0.1, 1000.0,
       "Max tube translation speed");
+    a("translation_force_limit_N", translation_force_limit_N, 0.01, 1000.0,
+      "The translation stages stall when the tubes push back harder along the insertion axis, N");
   }
 };
 
@@ -189,6 +198,7 @@ struct WorldConfig {
   ActuatorConfig actuators;
   SuctionConfig suction;
   PhantomMotionConfig phantom_motion;
+  TubeContactConfig contact;
   BleedingConfig bleeding;
   fluid::FluidParams fluid = SleepsWhenStill();
   FilmConfig film;
@@ -211,6 +221,7 @@ struct WorldConfig {
     a("actuators", actuators, "Actuator speed limits");
     a("suction", suction, "Suction");
     a("phantom_motion", phantom_motion, "Scripted phantom motion");
+    a("contact", contact, "Contact forces between the tube and the phantom");
     a("bleeding", bleeding, "Bleeding point (dynamic scene)");
     a("fluid", fluid, "Fluid parameters (particle_spacing_m is set from resolution)");
     a("film", film, "Wall film on the phantom (below the particles' resolution)");

@@ -207,6 +207,13 @@ StaticsResult SolveStatics(const CtcrModel& model, const Joints& q, const std::v
   LoadedLayout L;
   detail::MakeLoadedLayout(model, q, s, &L);
   if (!loaded) {
+    // Warm from the last solution, loaded or not: the unloaded shooting may
+    // have other roots, and the released rod takes the one nearest its shape.
+    if (st->has_warm_start && st->unloaded.uz0_per_m != st->uz0_per_m) {
+      st->unloaded.uz0_per_m = st->uz0_per_m;
+      st->unloaded.has_warm_start = true;
+      st->unloaded.has_jacobian = false;
+    }
     const FkResult fk = SolveFk(model, q, &st->unloaded, output);
     res.converged = fk.converged;
     res.failure = fk.converged ? "" : "the unloaded shape at these joints did not converge";

@@ -265,9 +265,28 @@ TEST(ContactEventLog, GroupsConsecutiveStepsPerTube) {
   std::string header, first;
   std::getline(lines, header);
   std::getline(lines, first);
-  EXPECT_EQ(header, "tube,start_s,end_s,duration_s,steps,max_depth_mm,x_mm,y_mm,z_mm,s_mm");
-  EXPECT_EQ(first, "inner,0.030000,0.030000,0.010000,1,0.0500,0.0500,0.0000,0.0000,0.5000");
+  EXPECT_EQ(header, "tube,start_s,end_s,duration_s,steps,max_depth_mm,x_mm,y_mm,z_mm,s_mm,peak_force_N,impulse_N_s");
+  EXPECT_EQ(first, "inner,0.030000,0.030000,0.010000,1,0.0500,0.0500,0.0000,0.0000,0.5000,0.000000,0.00000000");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
+}
+
+// Per tube and step the force is the sum over its capsules; an event keeps the
+// largest step's and the impulse, force times dt summed over its steps.
+TEST(ContactEventLog, PeakForceAndImpulsePerEvent) {
+  constexpr double kDt = 0.004;
+  ContactEventLog log(kDt);
+  const double forces_N[] = {0.1, 0.25, 0.05};
+  int k = 0;
+  for (double f : forces_N) {
+    CollisionResult r = Touch({{CollisionTube::kInner, 0.0}, {CollisionTube::kInner, 0.01}});
+    r.contacts[0].force_N = f;
+    r.contacts[1].force_N = 0.5 * f;
+    log.Add(++k * kDt, r);
+  }
+  log.Add(++k * kDt, Touch({}));
+  ASSERT_EQ(log.events().size(), 1u);
+  EXPECT_DOUBLE_EQ(log.events()[0].peak_force_N, 1.5 * 0.25);
+  EXPECT_NEAR(log.events()[0].impulse_N_s, 1.5 * (0.1 + 0.25 + 0.05) * kDt, 1e-15);
 }
 
 TEST(ContactEventLog, WritesTheCsvFile) {

@@ -56,6 +56,23 @@ void RunUntilAtTarget(World& w, double max_s) {
   while (!w.AtTarget() && w.time_s() < max_s) w.Step();
 }
 
+// Targets that bring the tip to p_W without touching the phantom on the way:
+// the tubes turn first with the tip above it, then insert. Straight to the
+// joints, the slew would drag the tip across the top face, which stops it.
+std::vector<robot::Joints> ApproachTip(const World& w, const Eigen::Vector3d& p_W) {
+  const robot::Joints q_target = JointsForTip(w, p_W);
+  robot::Joints q_turned = w.joints();
+  q_turned.head<3>() = q_target.head<3>();
+  return {q_turned, q_target};
+}
+
+void MoveTipTo(World& w, const Eigen::Vector3d& p_W, double max_s) {
+  for (const robot::Joints& q : ApproachTip(w, p_W)) {
+    w.SetJointTargets(q);
+    RunUntilAtTarget(w, max_s);
+  }
+}
+
 TEST(World, HomeTipIsAboveTheLiquidAndSuctionInAirRemovesNothing) {
   const auto scenario = scenes::LoadScenario("bowl");
   World w(CoarseConfig(), scenario, 0);
@@ -76,10 +93,12 @@ TEST(World, SuctionInLiquidHoldsItsFlowCapAndMassIsExact) {
   const LiquidAccount start = w.liquid();
   // Lower the tip to 5 mm below the top face, in the liquid (level ~ -1.9 mm).
   const Eigen::Vector3d p_W_target = w.X_W_phantom() * Eigen::Vector3d(0, 0, -5e-3);
-  w.SetJointTargets(JointsForTip(w, p_W_target));
+  const std::vector<robot::Joints> approach = ApproachTip(w, p_W_target);
+  w.SetJointTargets(approach[0]);
   double t_first_removal = -1.0;
   std::int64_t removed_at_first = 0;
   while (w.time_s() < 8.0) {
+    if (w.AtTarget()) w.SetJointTargets(approach[1]);
     const WorldStepInfo& info = w.Step();
     ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
     const LiquidAccount a = w.liquid();
@@ -109,10 +128,10 @@ TEST(World, TubeDisplacesLiquidAndNoParticleEntersItOrTheWalls) {
   c.suction.enabled = false;
   World w(c, scenario, 0);
   const Eigen::Vector3d p_W_target = w.X_W_phantom() * Eigen::Vector3d(0, 0, -6e-3);
-  w.SetJointTargets(JointsForTip(w, p_W_target));
-  RunUntilAtTarget(w, 6.0);
+  MoveTipTo(w, p_W_target, 6.0);
   for (int i = 0; i < 50; ++i) w.Step();
   ASSERT_LT((w.p_W_tip() - p_W_target).norm(), 1e-3);
+  EXPECT_EQ(w.actuator_stalls(), 0);
   const auto caps = FluidCapsules(w.tube_body(), nullptr, 0.0);
   const auto& s = w.fluid_state();
   const Eigen::Isometry3d X_P_W = w.X_W_phantom().inverse();
@@ -126,6 +145,36 @@ TEST(World, TubeDisplacesLiquidAndNoParticleEntersItOrTheWalls) {
   EXPECT_GT(worst_tube, -kPenetrationTolM);
   EXPECT_GT(worst_wall, -kPenetrationTolM);
   EXPECT_EQ(w.liquid().present_particles, w.liquid().initial_particles);
+}
+
+// The tip driven 2 mm below the bowl's floor (10 mm below the top face) stops
+// at it at every step, pressing with a force; without contact it sinks in.
+TEST(World, TipDrivenIntoTheFloorStopsAtIt) {
+  const auto scenario = scenes::LoadScenario("bowl");
+  for (const bool contact : {true, false}) {
+    WorldConfig c = CoarseConfig();
+    c.particle_spacing_mm = 3.0;  // the liquid plays no part: a few dozen particles
+    c.contact.enabled = contact;
+    World w(c, scenario, 0);
+    const std::vector<robot::Joints> approach = ApproachTip(w, w.X_W_phantom() * Eigen::Vector3d(0, 0, -12e-3));
+    double worst = 0.0, max_force = 0.0;
+    for (const robot::Joints& q : approach) {
+      w.SetJointTargets(q);
+      for (int k = 0; k < 1000 && !w.AtTarget(); ++k) {
+        const WorldStepInfo& info = w.Step();
+        if (info.collision.in_contact) worst = std::max(worst, info.collision.deepest.penetration_m);
+        max_force = std::max(max_force, MaxForceN(info.contacts));
+      }
+    }
+    if (contact) {
+      EXPECT_LE(worst, 0.05e-3);
+      EXPECT_GT(max_force, 0.01);  // N: it presses
+      EXPECT_GT(w.p_W_tip().z(), (w.X_W_phantom() * Eigen::Vector3d(0, 0, -10.05e-3)).z());
+    } else {
+      EXPECT_GT(worst, 1e-3);
+      EXPECT_EQ(max_force, 0.0);
+    }
+  }
 }
 
 // The clearance a sample records is the body's least distance to the phantom.
@@ -146,8 +195,7 @@ TEST(World, ClearanceIsTheBodysLeastDistanceToThePhantom) {
   c.particle_spacing_mm = kFewParticlesSpacingMm;
   World w(c, scenario, 0);
   const Eigen::Vector3d p_W_target = w.X_W_phantom() * Eigen::Vector3d(0, 0, -6e-3);
-  w.SetJointTargets(JointsForTip(w, p_W_target));
-  RunUntilAtTarget(w, 6.0);
+  MoveTipTo(w, p_W_target, 6.0);
   ASSERT_FALSE(w.last_step().collision.in_contact);
   // A step checks contacts only; the clearance is the world's to compute on demand.
   EXPECT_TRUE(std::isinf(w.last_step().collision.min_clearance_m));
