@@ -110,6 +110,8 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
   j["homing_count"] = r.homing_count;
   j["ik_table_fallbacks"] = r.ik_table_fallbacks;
   j["max_penetration_m"] = r.max_penetration_m;
+  if (r.max_contact_force_N) j["max_contact_force_N"] = *r.max_contact_force_N;
+  if (r.actuator_stalls) j["actuator_stalls"] = *r.actuator_stalls;
   j["controller_rate_hz"] = r.controller_rate_hz;
   j["state_durations_s"] = json::object();
   for (const auto& [k, v] : r.state_durations_s) j["state_durations_s"][k] = v;
@@ -135,6 +137,8 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
                    {"tube", c.tube},
                    {"controller_state", c.controller_state}});
     if (c.duration_s) col.back()["duration_s"] = *c.duration_s;
+    if (c.peak_force_N) col.back()["peak_force_N"] = *c.peak_force_N;
+    if (c.impulse_N_s) col.back()["impulse_N_s"] = *c.impulse_N_s;
   }
   j["collisions"] = col;
   json tl = json::array();
@@ -147,6 +151,7 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
               {"decision", s.decision}};
     if (s.liquid_px >= 0) e["liquid_px"] = s.liquid_px;  // not recorded: left out, as read
     if (s.liquid_px_around_tip >= 0) e["liquid_px_around_tip"] = s.liquid_px_around_tip;
+    if (s.contact_force_N >= 0) e["contact_force_N"] = s.contact_force_N;
     tl.push_back(std::move(e));
   }
   j["timeline"] = tl;
@@ -180,6 +185,8 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
     r.homing_count = j.at("homing_count").get<int>();
     r.ik_table_fallbacks = j.at("ik_table_fallbacks").get<int>();
     r.max_penetration_m = Num(j, "max_penetration_m");
+    if (j.contains("max_contact_force_N")) r.max_contact_force_N = Num(j, "max_contact_force_N");
+    if (j.contains("actuator_stalls")) r.actuator_stalls = j.at("actuator_stalls").get<std::int64_t>();
     r.controller_rate_hz = Num(j, "controller_rate_hz");
     for (const auto& [k, v] : j.at("state_durations_s").items())
       r.state_durations_s[k] = v.is_null() ? std::numeric_limits<double>::quiet_NaN()
@@ -227,6 +234,8 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
             static_cast<int>(std::llround((e.t_end_s - e.t_start_s) / world_dt_s)) + 1;
         e.duration_s = steps * world_dt_s;
       }
+      if (c.contains("peak_force_N")) e.peak_force_N = Num(c, "peak_force_N");
+      if (c.contains("impulse_N_s")) e.impulse_N_s = Num(c, "impulse_N_s");
       r.collisions.push_back(e);
     }
     for (const auto& t : j.at("timeline")) {
@@ -242,6 +251,7 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
       s2.decision = t.value("decision", std::string());  // records before it have none
       s2.liquid_px = t.value("liquid_px", -1);         // nor these
       s2.liquid_px_around_tip = t.value("liquid_px_around_tip", -1);
+      s2.contact_force_N = t.contains("contact_force_N") ? Num(t, "contact_force_N") : -1.0;
       r.timeline.push_back(s2);
     }
     out.wall_s = Num(j, "wall_s");

@@ -43,25 +43,40 @@ std::string Label(const std::string& scenario) {
   return p ? p->label : scenario;
 }
 
+double Quantile(std::vector<double> v, double q);
+
 struct Agg {
   int events = 0;
   double contact_s = 0.0;
   double worst_mm = 0.0;
+  std::vector<double> peak_force_N;  // per episode, where the record has it
+  double impulse_N_s = 0.0;
   void Add(const CollisionEvent& c) {
     ++events;
     contact_s += ContactSeconds(c);
     worst_mm = std::max(worst_mm, c.max_depth_m * kMmPerM);
+    if (c.peak_force_N) peak_force_N.push_back(*c.peak_force_N);
+    impulse_N_s += c.impulse_N_s.value_or(0.0);
   }
 };
 
+// Per group: episodes, contact time, worst depth, and the episodes' peak
+// contact forces as percentiles (p50, p95, max) with their summed impulse.
 std::string AggTable(const std::string& title, const std::map<std::string, Agg>& m) {
   std::ostringstream o;
   o << title << "\n  " << Pad("", 18) << Pad("events", 8) << Pad("contact s", 11)
-    << "worst depth mm\n";
+    << Pad("worst depth mm", 16) << Pad("peak N p50", 12) << Pad("p95", 9) << Pad("max", 9)
+    << "impulse N s\n";
   if (m.empty()) o << "  (no contact events)\n";
-  for (const auto& [k, a] : m)
+  for (const auto& [k, a] : m) {
     o << "  " << Pad(k, 18) << Pad(std::to_string(a.events), 8) << Pad(F("%.3f", a.contact_s), 11)
-      << F("%.3f", a.worst_mm) << "\n";
+      << Pad(F("%.3f", a.worst_mm), 16);
+    if (a.peak_force_N.empty())
+      o << Pad("-", 12) << Pad("-", 9) << Pad("-", 9) << "-\n";
+    else
+      o << Pad(F("%.3f", Quantile(a.peak_force_N, 0.5)), 12) << Pad(F("%.3f", Quantile(a.peak_force_N, 0.95)), 9)
+        << Pad(F("%.3f", Quantile(a.peak_force_N, 1.0)), 9) << F("%.4f", a.impulse_N_s) << "\n";
+  }
   return o.str();
 }
 

@@ -98,6 +98,7 @@ std::vector<ScenarioSummary> Summarize(const std::vector<StoredRecord>& records)
       v["ik"].push_back(r.ik_table_fallbacks);
       v["col"].push_back(static_cast<double>(r.collisions.size()));
       v["pen"].push_back(r.max_penetration_m * kMmPerM);
+      if (r.max_contact_force_N) v["force"].push_back(*r.max_contact_force_N);
       v["rate"].push_back(r.controller_rate_hz);
     }
     if (s.trials == 0) continue;
@@ -110,6 +111,7 @@ std::vector<ScenarioSummary> Summarize(const std::vector<StoredRecord>& records)
     s.ik_table_fallbacks = ComputeStat(v["ik"]);
     s.collision_events = ComputeStat(v["col"]);
     s.max_penetration_mm = ComputeStat(v["pen"]);
+    s.max_contact_force_N = ComputeStat(v["force"]);
     s.controller_rate_hz = ComputeStat(v["rate"]);
     out.push_back(s);
   }
@@ -120,7 +122,7 @@ std::string TrialsCsv(const std::vector<StoredRecord>& records) {
   std::ostringstream o;
   o << "trial_id,plan,scenario,placement,seed,liquid_particles,liquid_mL,removed_percent,"
        "execution_time_s,actions,homing_count,ik_table_fallbacks,collision_events,"
-       "max_penetration_mm,controller_rate_hz,status,reason\n";
+       "max_penetration_mm,max_contact_force_N,controller_rate_hz,status,reason\n";
   for (const auto& sr : records) {
     const TrialRecord& r = sr.record;
     o << Csv(r.spec.trial_id) << ',' << Csv(r.spec.plan_name) << ',' << Csv(r.spec.scenario) << ','
@@ -128,6 +130,7 @@ std::string TrialsCsv(const std::vector<StoredRecord>& records) {
       << Fmt(r.liquid_mL) << ',' << Fmt(r.removed_percent) << ',' << Fmt(r.execution_time_s)
       << ',' << r.actions << ',' << r.homing_count << ',' << r.ik_table_fallbacks << ','
       << r.collisions.size() << ',' << Fmt(r.max_penetration_m * kMmPerM) << ','
+      << (r.max_contact_force_N ? Fmt(*r.max_contact_force_N) : std::string()) << ','
       << Fmt(r.controller_rate_hz) << ',' << Csv(r.status) << ',' << Csv(r.reason) << '\n';
   }
   return o.str();
@@ -135,26 +138,29 @@ std::string TrialsCsv(const std::vector<StoredRecord>& records) {
 
 std::string CollisionsCsv(const std::vector<StoredRecord>& records) {
   std::ostringstream o;
-  o << "trial_id,scenario,t_start_s,t_end_s,duration_s,max_depth_mm,tube,controller_state\n";
+  o << "trial_id,scenario,t_start_s,t_end_s,duration_s,max_depth_mm,tube,controller_state,"
+       "peak_force_N,impulse_N_s\n";
+  const auto opt = [](const std::optional<double>& v) { return v ? Fmt(*v) : std::string(); };  // empty: not recorded
   for (const auto& sr : records)
     for (const auto& c : sr.record.collisions)
       o << Csv(sr.record.spec.trial_id) << ',' << Csv(sr.record.spec.scenario) << ','
         << Fmt(c.t_start_s) << ',' << Fmt(c.t_end_s) << ',' << Fmt(ContactSeconds(c)) << ','
         << Fmt(c.max_depth_m * kMmPerM) << ',' << Csv(c.tube) << ',' << Csv(c.controller_state)
-        << '\n';
+        << ',' << opt(c.peak_force_N) << ',' << opt(c.impulse_N_s) << '\n';
   return o.str();
 }
 
 std::string TimelineCsv(const TrialRecord& r) {
   std::ostringstream o;
   o << "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm,liquid_px,"
-       "liquid_px_around_tip,decision\n";
+       "liquid_px_around_tip,decision,contact_force_N\n";
   const auto count = [](int px) { return px >= 0 ? std::to_string(px) : std::string(); };  // empty: not recorded
   for (const auto& s : r.timeline)
     o << Fmt(s.t_s) << ',' << Csv(s.state) << ',' << Fmt(s.removed_fraction * 100.0) << ','
       << Fmt(s.p_W_tip_m[0] * kMmPerM) << ',' << Fmt(s.p_W_tip_m[1] * kMmPerM) << ','
       << Fmt(s.p_W_tip_m[2] * kMmPerM) << ',' << Fmt(s.min_clearance_m * kMmPerM) << ','
-      << count(s.liquid_px) << ',' << count(s.liquid_px_around_tip) << ',' << Csv(s.decision) << '\n';
+      << count(s.liquid_px) << ',' << count(s.liquid_px_around_tip) << ',' << Csv(s.decision) << ','
+      << (s.contact_force_N >= 0 ? Fmt(s.contact_force_N) : std::string()) << '\n';
   return o.str();
 }
 
@@ -178,6 +184,7 @@ std::string SummaryJson(const std::vector<StoredRecord>& records) {
               {"ik_table_fallbacks", StatJson(s.ik_table_fallbacks)},
               {"collision_events", StatJson(s.collision_events)},
               {"max_penetration_mm", StatJson(s.max_penetration_mm)},
+              {"max_contact_force_N", StatJson(s.max_contact_force_N)},
               {"controller_rate_hz", StatJson(s.controller_rate_hz)}};
     rows.push_back(r);
   }

@@ -25,7 +25,8 @@ struct ScenarioSummary {
   std::string scenario;
   int trials = 0, finished = 0, timeouts = 0, failed = 0;
   Stat liquid_particles, liquid_mL, removed_percent, execution_time_s, actions, homing_count,
-      ik_table_fallbacks, collision_events, max_penetration_mm, controller_rate_hz;
+      ik_table_fallbacks, collision_events, max_penetration_mm, max_contact_force_N,
+      controller_rate_hz;
 };
 
 /// Per scenario, in the paper's row order first, then any other scenario.

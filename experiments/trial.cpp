@@ -149,6 +149,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   int controller_steps = 0;
   TrialWarnings warnings;
   std::uint64_t frame_no = 0;
+  double max_force_N = 0.0;
   rec.status = "timeout";
   rec.reason = "sim-time cap of " + std::to_string(config.sim_time_cap_s) + " s reached";
 
@@ -211,6 +212,8 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
       const Eigen::Vector3d tip = world.p_W_tip();
       for (int i = 0; i < 3; ++i) s.p_W_tip_m[i] = tip[i];
       s.min_clearance_m = world.ClearanceM();
+      s.contact_force_N = 0.0;
+      for (const engine::TubeContact& c : world.last_step().contacts) s.contact_force_N += c.f_W.norm();
       // A dataset's hook reads the world at the frame's time: no stepping on meanwhile.
       const bool overlap = !hooks.on_frame && !ctrl.may_finish_next_step();
       pending->done = frames.Run([&, scene = std::move(scene), t, q = world.joints(),
@@ -248,6 +251,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
       count_step(c);
     if (info.collision.in_contact)
       rec.max_penetration_m = std::max(rec.max_penetration_m, info.collision.deepest.penetration_m);
+    max_force_N = std::max(max_force_N, engine::MaxForceN(info.contacts));
     if (info.fluid.status != fluid::FluidStatus::kOk) {
       complete_frame();  // cannot finish: the decision was overlapped
       rec.status = "failed";
@@ -274,6 +278,8 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
     c.t_end_s = e.end_s;
     c.max_depth_m = e.max_depth_m;
     c.duration_s = e.duration_s;
+    c.peak_force_N = e.peak_force_N;
+    c.impulse_N_s = e.impulse_N_s;
     c.tube = TubeName(e.tube);
     c.controller_state = state_at(e.start_s);
     rec.collisions.push_back(c);
@@ -287,6 +293,8 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   rec.actions = ctrl.memory().actions;
   rec.homing_count = ctrl.memory().homing_count;
   rec.ik_table_fallbacks = ctrl.status().ik_table_fallbacks;
+  rec.max_contact_force_N = max_force_N;
+  rec.actuator_stalls = world.actuator_stalls();
   warnings.world_fk_failures = world.fk_failures();
   warnings.controller_fk_failures = ctrl.status().fk_failures;
   warnings.ik_failures = ctrl.status().ik_failures;

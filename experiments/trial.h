@@ -31,6 +31,10 @@ struct CollisionEvent {
   /// s, the steps in contact times the world step (engine::ContactEvent): a one-step touch
   /// lasts dt, not t_end - t_start = 0. Records before it: from their world dt_s.
   std::optional<double> duration_s;
+  /// N, the largest contact force on the tube in one step, and N s, its impulse over the
+  /// episode (engine::ContactEvent). Empty in records before contact forces.
+  std::optional<double> peak_force_N;
+  std::optional<double> impulse_N_s;
 };
 
 /// A contact's duration: duration_s, else (an event built without it) t_end - t_start.
@@ -50,6 +54,8 @@ struct TimelineSample {
   int liquid_px = -1;
   int liquid_px_around_tip = -1;
   std::string decision;          ///< the controller's reason for this frame's command
+  /// N, the magnitudes of the contact forces on the tube summed; -1: not recorded.
+  double contact_force_N = -1.0;
 };
 
 /// The outcome of one trial (DESIGN.md step 6).
@@ -110,6 +116,11 @@ struct TrialRecord {
   int homing_count = 0;
   int ik_table_fallbacks = 0;
   double max_penetration_m = 0.0;
+  /// N, the largest contact force on the tube in any world step; empty in records
+  /// before contact forces.
+  std::optional<double> max_contact_force_N;
+  /// World steps in which the actuators stalled against the phantom (engine::World).
+  std::optional<std::int64_t> actuator_stalls;
   double controller_rate_hz = 0.0;  ///< measured wall-clock rate of one controller cycle
   std::map<std::string, double> state_durations_s;
   std::map<std::string, StateWork> state_work;  ///< per controller state, as state_durations_s

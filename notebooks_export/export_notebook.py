@@ -207,6 +207,20 @@ if timelines:
         ax.set_xlabel("min tube-phantom clearance (mm), < 0 = penetrating")
         ax.set_ylabel("timeline samples"); ax.set_title("clearance distribution")
         plt.tight_layout(); plt.show()
+forced = {t: df for t, df in timelines.items()
+          if "contact_force_N" in df and pd.to_numeric(df["contact_force_N"], errors="coerce").fillna(0).gt(0).any()}
+if forced:
+    fig, axes = plt.subplots(len(forced), 1, figsize=(11, 1.6 * len(forced) + 0.8), sharex=True, squeeze=False)
+    for ax, (tid, df) in zip(axes[:, 0], forced.items()):
+        ax.plot(df["t_s"], pd.to_numeric(df["contact_force_N"], errors="coerce"), lw=0.8)
+        ax.set_ylabel("N", fontsize=7); ax.set_title(tid, fontsize=7, loc="left")
+    axes[-1, 0].set_xlabel("sim time (s)")
+    fig.suptitle("contact force on the tube over time (sum of magnitudes, at decision times)")
+    plt.tight_layout(); plt.show()
+    if "peak_force_N" in collisions:
+        display(collisions.groupby("controller_state")["peak_force_N"].describe(percentiles=[0.5, 0.95]))
+else:
+    print("no contact forces recorded")
 '''
 
 FRAMES = r'''

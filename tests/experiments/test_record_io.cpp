@@ -126,6 +126,32 @@ TEST(RecordIo, ContactDurationsRoundTripAndOldRecordsGetThemFromTheWorldStep) {
             2.012 - 2.000);
 }
 
+// Contact forces round-trip; records from before them load without.
+TEST(RecordIo, ContactForcesRoundTripAndOldRecordsLoadWithout) {
+  TrialRecord r = Sample();
+  r.collisions = {{1.000, 1.000, 2e-4, "inner", "homing", 0.004, 0.375, 0.0015}};
+  r.max_contact_force_N = 0.375;
+  r.actuator_stalls = 12;
+  r.timeline.back().contact_force_N = 0.25;
+  const std::string text = RecordToJson(r, ConfigToJson(Defaults()), 1.25);
+  StoredRecord back = RecordFromJson(text, "mem");
+  EXPECT_EQ(RecordToJson(back.record, back.config_json, back.wall_s), text);
+  EXPECT_EQ(back.record.collisions[0].peak_force_N, 0.375);
+  EXPECT_EQ(back.record.collisions[0].impulse_N_s, 0.0015);
+  EXPECT_EQ(back.record.max_contact_force_N, 0.375);
+  EXPECT_EQ(back.record.actuator_stalls, 12);
+  EXPECT_EQ(back.record.timeline.back().contact_force_N, 0.25);
+  EXPECT_EQ(back.record.timeline.front().contact_force_N, -1.0);  // the fake trial records none
+  nlohmann::json j = nlohmann::json::parse(text);
+  for (auto& c : j.at("collisions")) c.erase("peak_force_N"), c.erase("impulse_N_s");
+  j.erase("max_contact_force_N");
+  j.erase("actuator_stalls");
+  const StoredRecord old = RecordFromJson(j.dump(1), "old.json");
+  EXPECT_FALSE(old.record.collisions[0].peak_force_N);
+  EXPECT_FALSE(old.record.max_contact_force_N);
+  EXPECT_FALSE(old.record.actuator_stalls);
+}
+
 TEST(RecordIo, RecordsWithoutStateWorkStillLoad) {
   // Records written before the per-state work existed.
   TrialRecord r = Sample();

@@ -172,5 +172,21 @@ TEST(Report, CollisionAnalysisAggregatesPerScenarioStateAndTube) {
       << t;
 }
 
+// Peak contact forces per group as the episodes' p50, p95 and max, with the
+// summed impulse; groups whose records have no forces show dashes.
+TEST(Report, CollisionAnalysisGivesForcePercentiles) {
+  StoredRecord a = Rec("bowl", 0, 99, 20);
+  a.record.collisions = {{1.0, 1.5, 0.0, "inner", "Suction Liquid", 0.504, 0.1, 0.01},
+                         {2.0, 2.5, 0.0, "inner", "Suction Liquid", 0.504, 0.3, 0.02},
+                         {3.0, 3.5, 0.0, "inner", "Suction Liquid", 0.504, 0.5, 0.04},
+                         {4.0, 4.5, 0.0001, "outer", "Homing", 0.504}};
+  std::string t = FormatCollisionAnalysis({a});
+  // Linear-interpolated over 0.1, 0.3, 0.5 N: p50 0.3, p95 0.48, max 0.5; impulse 0.07 N s.
+  EXPECT_NE(t.find("Suction Liquid    3       1.512      0.000           0.300       0.480    0.500    0.0700"),
+            std::string::npos) << t;
+  EXPECT_NE(t.find("Homing            1       0.504      0.100           -           -        -        -"),
+            std::string::npos) << t;
+}
+
 }  // namespace
 }  // namespace ctcr::experiments

@@ -67,8 +67,11 @@ TEST(Results, TrialsCsvHasTheIssueColumnsAndQuotesReasons) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "trial_id,plan,scenario,placement,seed,liquid_particles,liquid_mL,removed_percent,"
             "execution_time_s,actions,homing_count,ik_table_fallbacks,collision_events,"
-            "max_penetration_mm,controller_rate_hz,status,reason");
-  EXPECT_NE(csv.find(",2,1.25,0,failed,\"bad, \"\"very\"\"\"\n"), std::string::npos) << csv;
+            "max_penetration_mm,max_contact_force_N,controller_rate_hz,status,reason");
+  EXPECT_NE(csv.find(",2,1.25,,0,failed,\"bad, \"\"very\"\"\"\n"), std::string::npos) << csv;
+  r.record.max_contact_force_N = 0.75;  // N, with contact forces
+  csv = TrialsCsv({r});
+  EXPECT_NE(csv.find(",2,1.25,0.75,0,failed,"), std::string::npos) << csv;
 }
 
 TEST(Results, CollisionsCsvGivesDurationAndDepthInMm) {
@@ -76,10 +79,12 @@ TEST(Results, CollisionsCsvGivesDurationAndDepthInMm) {
   r.record.collisions.push_back({1.5, 2.0, 0.0003, "outer", "homing", 0.504});
   r.record.collisions.push_back({3.0, 3.0, 0.0001, "inner", "homing", 0.004});  // one step
   r.record.collisions.push_back({4.0, 4.5, 0.0002, "inner", "homing", std::nullopt});  // no duration: end - start
+  r.record.collisions[0].peak_force_N = 0.25;
+  r.record.collisions[0].impulse_N_s = 0.0625;
   std::string csv = CollisionsCsv({r});
-  EXPECT_NE(csv.find("bowl-p0,bowl,1.5,2,0.504,0.3,outer,homing\n"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("bowl-p0,bowl,3,3,0.004,0.1,inner,homing\n"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("bowl-p0,bowl,4,4.5,0.5,0.2,inner,homing\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("bowl-p0,bowl,1.5,2,0.504,0.3,outer,homing,0.25,0.0625\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("bowl-p0,bowl,3,3,0.004,0.1,inner,homing,,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("bowl-p0,bowl,4,4.5,0.5,0.2,inner,homing,,\n"), std::string::npos) << csv;
 }
 
 TEST(Results, TimelineCsvSpeaksMmAndPercent) {
@@ -97,13 +102,14 @@ TEST(Results, TimelineCsvSpeaksMmAndPercent) {
   r.timeline.push_back(s);
   s.liquid_px = s.liquid_px_around_tip = -1;  // a record from before the counts
   s.decision = "";
+  s.contact_force_N = 0.125;
   r.timeline.push_back(s);
   EXPECT_EQ(TimelineCsv(r),
             "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm,liquid_px,"
-            "liquid_px_around_tip,decision\n"
+            "liquid_px_around_tip,decision,contact_force_N\n"
             "0.2,Move to Liquid,50,1,0,-2,1.5,1234,56,\"moving to the liquid, 2.1 mm to the approach "
-            "point\"\n"
-            "0.2,Move to Liquid,50,1,0,-2,1.5,,,\n");
+            "point\",\n"
+            "0.2,Move to Liquid,50,1,0,-2,1.5,,,,0.125\n");
 }
 
 }  // namespace
