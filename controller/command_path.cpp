@@ -8,6 +8,18 @@
 
 namespace ctcr::controller {
 
+robot::Joints HomeLeg(const robot::CtcrModel& model, const robot::Joints& q_measured,
+                      const robot::Joints& q_home) {
+  // Translations within this of home count as retracted: below the
+  // controller's motion-done tolerance (0.2 mm), so the turn follows.
+  constexpr double kRetractedM = 0.1e-3;
+  if (!q_measured.allFinite() || (q_measured.tail<3>() - q_home.tail<3>()).cwiseAbs().maxCoeff() <= kRetractedM)
+    return q_home;
+  robot::Joints q = q_measured;
+  q.tail<3>() = q_home.tail<3>();
+  return robot::ProjectToLimits(model, q);
+}
+
 CommandResult ToJointTargets(const robot::HybridIk& ik, const CommandRequest& r,
                              robot::FkState* fk_state) {
   const robot::CtcrModel& model = ik.model();
@@ -20,7 +32,7 @@ CommandResult ToJointTargets(const robot::HybridIk& ik, const CommandRequest& r,
   out.q_target = r.q_hold;
   switch (r.command.kind) {
     case CommandKind::kHold: return out;
-    case CommandKind::kGoHome: out.q_target = r.q_home; return out;
+    case CommandKind::kGoHome: out.q_target = HomeLeg(model, r.q_measured, r.q_home); return out;
     case CommandKind::kStep: break;
   }
   const bool finite = r.q_measured.allFinite() && r.p_B_tip_model.allFinite() &&

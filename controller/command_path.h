@@ -22,6 +22,12 @@ struct CommandRequest {
   double max_residual_m = 3e-4;  ///< IK results farther than this from the target fail
 };
 
+/// The next leg home: the tubes retract to the home translations at their
+/// measured rotations, then turn home. Turning them deep in the phantom would
+/// sweep the tip across its walls (and, where the tubes snap, through them).
+robot::Joints HomeLeg(const robot::CtcrModel& model, const robot::Joints& q_measured,
+                      const robot::Joints& q_home);
+
 struct CommandResult {
   robot::Joints q_target = robot::Joints::Zero();  ///< always IsValid()
   bool ok = true;            ///< false: IK failed and q_target = q_hold

@@ -248,12 +248,20 @@ Decision Controller::Step(const Frame* frame, const robot::Joints& q_measured) {
     obs.liquid_px_around_tip = det.liquid_px_around_tip;
   }
 
+  const int timeouts_before = memory_.motion_timeouts;
   DecisionOutput out = Decide(config_.decision, obs, memory_);
 
   CommandRequest req;
   req.command = out.command;
   req.q_measured = q_now;
   req.q_hold = q_target_;
+  if (memory_.motion_timeouts > timeouts_before && out.command.kind == CommandKind::kHold) {
+    // The plant stopped short of the target (a tube held by the phantom stalls its
+    // stages): holding drops that target for where the joints are, or every later
+    // hold would wait on it again. A step starts from the measured joints anyway.
+    req.q_hold = q_now;
+    out.reason += "; the joints stopped short of the target: holding where they are";
+  }
   req.q_home = q_home_;
   req.p_B_tip_model = p_B_tip_model;
   req.max_residual_m = config_.max_ik_residual_mm * 1e-3;

@@ -25,6 +25,15 @@ constexpr double kEndClearanceM = 1e-9;
 // A solve stops once an iterate's push on the stages exceeds their limit by this factor.
 constexpr double kAbortLoadFactor = 2.0;
 
+// The forces change little from one step to the next, so a solve that fails
+// from the warm start is ramped only coarsely: where a 1/8 step fails, the
+// world's smaller joint steps serve better than a finer ramp, at less cost.
+robot::StaticsOptions RampOptions() {
+  robot::StaticsOptions o;
+  o.max_ramp_halvings = 3;
+  return o;
+}
+
 struct Shape {
   robot::StaticsResult statics;
   TubeBodyState body;
@@ -44,7 +53,7 @@ Shape SolveShape(const robot::CtcrModel& plant, const TubeContactConfig& cfg, co
                  const Eigen::Isometry3d& X_W_B, const PhantomCollider& collider,
                  const std::vector<robot::PointForce>& loads, robot::StaticsState* st) {
   Shape s;
-  s.statics = robot::SolveStatics(plant, q, loads, st, robot::FkOutput::kBackbone);
+  s.statics = robot::SolveStatics(plant, q, loads, st, robot::FkOutput::kBackbone, RampOptions());
   if (!s.statics.converged) return s;
   s.body = MakeTubeBody(s.statics.backbone, X_W_B);
   CollisionRequest req;
@@ -109,7 +118,7 @@ std::vector<Candidate> Candidates(const Shape& shape, const std::vector<Candidat
     // The material now at s was at s - dbeta a step ago (the outermost tube
     // feeds along its axis), and its surface turns with the tube.
     const int tube = static_cast<int>(n.tube);
-    if (st.has_prev) {
+    if (st.has_prev && !st.release_friction) {
       const double dbeta = q[3 + tube] - st.prev_q[3 + tube];
       const Eigen::Vector3d a_W = X_W_P * PreviousPoint(st, c.c.s_m - dbeta);
       const Eigen::Vector3d t_W =
@@ -258,6 +267,7 @@ void RememberShape(const Shape& shape, const robot::Joints& q, const Eigen::Isom
   for (std::size_t k = 0; k < shape.body.p_W.size(); ++k) st->prev_p_P[k] = X_P_W * shape.body.p_W[k];
   st->prev_q = q;
   st->has_prev = true;
+  st->release_friction = false;
 }
 
 }  // namespace
@@ -304,7 +314,7 @@ Iterated Iterate(const robot::CtcrModel& plant, const TubeContactConfig& cfg, co
     relax = err > err_prev ? 0.5 * relax : std::min(1.0, 2.0 * relax);
     err_prev = err;
     const robot::ComplianceResult comp =
-        robot::ComputeCompliance(plant, q, Loads(next), {}, &st->statics, robot::FkOutput::kTipOnly);
+        robot::ComputeCompliance(plant, q, Loads(next), {}, &st->statics, robot::FkOutput::kTipOnly, RampOptions());
     if (!comp.statics.converged) {
       out.shape.statics = comp.statics;
       break;

@@ -71,6 +71,9 @@ struct TubeContactState {
   std::vector<Eigen::Vector3d> prev_p_P;
   robot::Joints prev_q = robot::Joints::Zero();
   bool has_prev = false;
+  /// For the next solve only: the contacts stick nowhere (no slip since the
+  /// last step), so friction holds nothing it held before.
+  bool release_friction = false;
   long failures = 0;  ///< steps whose statics did not converge (the last good shape kept)
 };
 

@@ -1,8 +1,6 @@
 #include "engine/world.h"
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -211,23 +209,35 @@ void World::UpdateBody(const robot::Joints& q_prev) {
   };
   TubeContactResult r = solve(q_);
   info_.actuators_stalled = !Accepts(r) && !body_.p_W.empty();
-  if (std::getenv("CTCR_DBG") && (info_.actuators_stalled || !r.contacts.empty())) { std::fprintf(stderr, "t %.3f stall %d %s axial %.3f pen %.1f n %zu:", t_s_, int(info_.actuators_stalled), r.failure.c_str(), -r.base_force_B.z(), r.max_penetration_m*1e6, r.contacts.size()); for (auto& c : r.contacts) std::fprintf(stderr, " [%s s %.1f f %.3f]", ToString(c.tube).c_str(), c.s_m*1e3, c.f_W.norm()); std::fprintf(stderr, "\n"); }
   if (info_.actuators_stalled) {
-    // Where the tube cannot go, stages stall: first the rotations (so a
-    // retraction can free a pressed tube), then the translations, then all,
-    // and the last step's shape and contacts stand.
+    // Where the tube cannot go in one step, the stages slow down (a half and a
+    // quarter of the step: the statics follows the load in smaller increments)
+    // or stall: first the rotations (so a retraction can free a pressed tube),
+    // then the translations, then all, and the last step's shape and contacts stand.
     ++actuator_stalls_;
+    const robot::Joints q_half = q_prev + 0.5 * (q_ - q_prev), q_quarter = q_prev + 0.25 * (q_ - q_prev);
     robot::Joints q_rot_held = q_, q_trans_held = q_;
     q_rot_held.head<3>() = q_prev.head<3>();
     q_trans_held.tail<3>() = q_prev.tail<3>();
     bool moved = false;
-    for (const robot::Joints& q_try : {q_rot_held, q_trans_held}) {
+    for (const robot::Joints& q_try : {q_half, q_quarter, q_rot_held, q_trans_held}) {
       if (q_try == q_prev) continue;
       r = solve(q_try);
       if ((moved = Accepts(r))) {
         q_ = q_try;
         break;
       }
+    }
+    if (!moved) {
+      // Last, the contacts let go of what they held (their forces and the
+      // points they stuck at) and are found afresh at the retreating joints.
+      const robot::Joints q_try = q_rot_held;
+      contact_state_ = before;
+      contact_state_.contacts.clear();
+      contact_state_.release_friction = true;
+      r = SolveTubeContact(p.plant, config_.contact, q_try, X_W_B_, *p.collider, &contact_state_,
+                           config_.actuators.translation_force_limit_N);
+      if ((moved = Accepts(r))) q_ = q_try;
     }
     if (!moved) {
       held_ = {true, q_, q_prev, X_W_P};

@@ -56,10 +56,12 @@ struct ActuatorConfig {
   double translation_speed_mm_per_s = 20.0;
   // The translation stages stall when the tubes push back harder than this
   // along the insertion axis (a stage's thrust, or the slip of its collet):
-  // the joint readings then stay. Below the Euler load of the inner tube's
-  // longest free length (clamped-free, 57 mm: 3.6 N), so a tube pressed
-  // head-on into bone bends rather than buckling in the model.
-  double translation_force_limit_N = 2.0;
+  // the joint readings then stay. Well below the loads at which the pressed
+  // tubes snap in the model (the curved tip on the terrains' floors: about
+  // 2 N; the inner tube's Euler load over its longest free length,
+  // clamped-free, 57 mm: 3.6 N), so that a tube pressed into bone bends and
+  // holds rather than buckling.
+  double translation_force_limit_N = 1.0;
 
   template <class A>
   void Serialize(A& a) {

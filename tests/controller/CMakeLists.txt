@@ -7,6 +7,8 @@ add_project_test(test_colour_segmenter SOURCES test_colour_segmenter.cpp
   LIBS ctcr::controller LABELS unit)
 add_project_test(test_tip_estimator SOURCES test_tip_estimator.cpp
   LIBS ctcr::controller LABELS unit)
+add_project_test(test_command_path SOURCES test_command_path.cpp
+  LIBS ctcr::controller LABELS unit)
 add_project_test(test_decision_unit SOURCES test_decision_unit.cpp
   LIBS ctcr::controller LABELS unit)
 add_project_test(test_controller SOURCES test_controller.cpp

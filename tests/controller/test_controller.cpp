@@ -140,6 +140,41 @@ void RunUntil(Controller& ctrl, World& w, ControlState state, int max_steps = 20
   FAIL() << "never reached " << ToString(state);
 }
 
+// A plant whose stages stall (the tube held by the phantom) stops short of the
+// target: once the wait times out, the controller goes on from the measured
+// joints (a hold there, or a new step from them), not waiting on that target
+// again.
+TEST(Controller, AMotionThatStopsShortIsDroppedForTheMeasuredJoints) {
+  World w;
+  const Eigen::Vector3d p_home = w.Fk().X_B_tip.translation();
+  w.scene.liquid.push_back(LiquidDisc{0.0, p_home.z() - 0.004, 0.004, p_home.x() + 0.0035, true});
+  ControllerConfig cfg = TestConfig();
+  cfg.decision.max_wait_frames = 5;
+  Controller ctrl(cfg, w.scene.calib, w.model);
+  RunUntil(ctrl, w, ControlState::kMoveToLiquid);
+  int waits = 0;
+  robot::Joints q_stalled = w.q;
+  Decision d;
+  for (int i = 0; i < 40; ++i) {
+    const auto f = w.Frame();
+    d = ctrl.Step(&f.frame, w.q);
+    if (d.reason.find("waiting for the previous motion") == std::string::npos && i > 0) break;
+    ++waits;
+    if (i == 0) q_stalled = w.q = 0.5 * (w.q + d.q_target);  // half way, then stuck
+  }
+  EXPECT_EQ(waits, cfg.decision.max_wait_frames + 1);  // the first decision's command, then the waits
+  if (d.command.kind == CommandKind::kHold) {
+    EXPECT_EQ(d.q_target, q_stalled) << d.reason;
+    EXPECT_NE(d.reason.find("stopped short of the target"), std::string::npos) << d.reason;
+  } else {
+    EXPECT_EQ(d.command.kind, CommandKind::kStep) << d.reason;
+  }
+  w.q = d.q_target;  // the plant follows again
+  const auto f = w.Frame();
+  const Decision next = ctrl.Step(&f.frame, w.q);
+  EXPECT_EQ(next.reason.find("waiting for the previous motion"), std::string::npos) << next.reason;
+}
+
 TEST(Controller, TooDeepMovesUp) {
   World w;
   const Eigen::Vector3d p_home = w.Fk().X_B_tip.translation();
