@@ -92,7 +92,9 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
   const Eigen::Isometry3d X_W_P0 = scenario.placements[placement].Pose();
   p.mesh_P = p.phantom.Mesh(kMeshCellM);
   p.render_mesh = ToRenderMesh(p.mesh_P);
-  p.bullet = std::make_unique<PhantomBody>(p.mesh_P, X_W_P0, config.phantom_motion, config.dt_s);
+  const auto& g = config.fluid.gravity_m_per_s2;
+  p.bullet = std::make_unique<PhantomBody>(p.mesh_P, X_W_P0, config.phantom, config.phantom_motion,
+                                           Eigen::Vector3d(g[0], g[1], g[2]), config.dt_s);
   const scenes::Phantom* sdf_owner = &p.phantom;
   p.collider = std::make_unique<PhantomCollider>(
       p.mesh_P, [sdf_owner](const Eigen::Vector3d& x) { return sdf_owner->SignedDistance(x); });
@@ -131,6 +133,7 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
   }
   const fluid::SeedResult seeded = fluid::SeedLattice(seed);
   p.fluid_state = fluid::MakeState(*p.fluid_model, seeded.positions_W);
+  RestSeededLiquidOnThePhantom(seeded.positions_W, X_W_P0);
   if (config.film.enabled) {
     p.film_model = std::make_unique<fluid::WallFilmModel>(*p.fluid_model, 0, config.film.params);
     if (config.film.initial_thickness_um > 0.0) {
@@ -173,8 +176,23 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
 
 World::~World() = default;
 
+// The seeded pool was at rest in the phantom before the trial began: the mount is
+// preloaded with its weight and the phantom starts asleep under it, so the pool's landing
+// neither rings the phantom nor, by moving a boundary, keeps the pool from sleeping.
+void World::RestSeededLiquidOnThePhantom(const std::vector<Eigen::Vector3d>& p_W, const Eigen::Isometry3d& X_W_P0) {
+  if (p_W.empty()) return;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& q : p_W) centroid += q;
+  centroid /= double(p_W.size());
+  const auto& g = config_.fluid.gravity_m_per_s2;
+  const Eigen::Vector3d weight = double(p_W.size()) * parts_->fluid_model->particle_mass_kg() * Eigen::Vector3d(g[0], g[1], g[2]);
+  parts_->bullet->SetRestLoad(weight, (centroid - X_W_P0.translation()).cross(weight));
+}
+
 const robot::CtcrModel& World::nominal_model() const { return parts_->nominal; }
 Eigen::Isometry3d World::X_W_phantom() const { return parts_->bullet->X_W_P(); }
+const PhantomBody& World::phantom_body() const { return *parts_->bullet; }
+double World::load_cell_N() const { return parts_->bullet->MountReaction_W().z(); }
 const fluid::FluidState& World::fluid_state() const { return parts_->fluid_state; }
 const fluid::FluidModel& World::fluid_model() const { return *parts_->fluid_model; }
 const fluid::WallFilmState& World::film_state() const { return parts_->film_state; }
@@ -204,8 +222,14 @@ const WorldStepInfo& World::Step() {
   q_ = StepActuators(q_, q_target_, max_speed_, dt);
   prev_body_ = body_;
   UpdateBody();
-  // 3. The phantom (Bullet) to the end of the step.
+  // 3. The phantom (Bullet) to the end of the step, under the fluid's loads of the step
+  // before: the fluid needs the phantom's end-of-step pose, so one of the two must lag,
+  // and the phantom's mode (~70 Hz) is slow against 4 ms while the liquid weighs a few
+  // percent of it (no added-mass instability). Forces others added since the last step
+  // (AddForce) go with it.
   const double t_next = t_s_ + dt;
+  if (!info_.fluid.body_loads.empty())
+    p.bullet->AddWrench(info_.fluid.body_loads[0].force_W, info_.fluid.body_loads[0].torque_W);
   p.bullet->StepTo(t_next);
   const Eigen::Isometry3d X_W_P = p.bullet->X_W_P();
   p.collider->SetPose(X_W_P);
@@ -214,7 +238,8 @@ const WorldStepInfo& World::Step() {
   in.dt_s = dt;
   fluid::BoundaryPose pose;
   pose.X_W_body = X_W_P;
-  pose.v_W = p.bullet->v_W();  // w_W stays 0: the scripted motion only translates (PhantomMotionConfig)
+  pose.v_W = p.bullet->v_W();
+  pose.w_W = p.bullet->w_W();
   in.bodies = {pose};
   in.capsules = FluidCapsules(body_, &prev_body_, dt);
   if (config_.suction.enabled && body_.p_W.size() >= 2) {

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "engine/collision.h"
 #include "engine/render/paper_camera.h"
@@ -21,6 +22,8 @@
 #include "scenes/scenario.h"
 
 namespace ctcr::engine {
+
+class PhantomBody;
 
 /// What one step did.
 struct WorldStepInfo {
@@ -83,6 +86,12 @@ class World {
   const Eigen::Isometry3d& X_W_B_nominal() const { return X_W_Bn_; }
   const Eigen::Isometry3d& X_W_B_plant() const { return X_W_B_; }
   Eigen::Isometry3d X_W_phantom() const;
+  /// The phantom as a rigid body: mass, velocity, mount reaction (phantom_body.h).
+  const PhantomBody& phantom_body() const;
+  /// The virtual load cell under the phantom's mount, N: the vertical (world +z) force the
+  /// clamp or table exerts on the phantom, averaged over the last step; it weighs phantom
+  /// plus liquid (positive). The fluid's wall loads reach it one step late (Step).
+  double load_cell_N() const;
   const render::CameraModel& camera() const { return camera_; }
   /// Camera pose in the nominal base frame: the controller's calibration.
   Eigen::Isometry3d X_B_camera() const { return X_W_Bn_.inverse() * camera_.X_W_camera; }
@@ -110,6 +119,7 @@ class World {
 
  private:
   void UpdateBody();
+  void RestSeededLiquidOnThePhantom(const std::vector<Eigen::Vector3d>& p_W, const Eigen::Isometry3d& X_W_P0);
 
   WorldConfig config_;
   scenes::ScenarioSpec scenario_;

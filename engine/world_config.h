@@ -82,7 +82,8 @@ struct SuctionConfig {
   }
 };
 
-/// Optional scripted motion of the phantom: a slow sinusoidal shift.
+/// Optional scripted motion of the phantom's anchor (a breathing patient: a driven mount):
+/// a slow sinusoidal shift. With mount: table there is no anchor and it must stay 0.
 struct PhantomMotionConfig {
   std::array<double, 3> amplitude_mm{0.0, 0.0, 0.0};
   double period_s = 10.0;
@@ -93,6 +94,55 @@ struct PhantomMotionConfig {
     a("period_s", period_s, 0.1, 1000.0, "Period of the shift, s");
   }
   bool moving() const { return amplitude_mm[0] != 0 || amplitude_mm[1] != 0 || amplitude_mm[2] != 0; }
+};
+
+/// The phantom as a rigid body (engine/README.md, "The phantom's mount"): its density, and
+/// either a compliant clamp to an anchor (which phantom_motion drives) or a free block on a
+/// table. Stiffness and damping are per world axis about the centre of mass.
+struct PhantomBodyConfig {
+  /// `clamped`: spring-damper to an anchor; `table`: resting on a horizontal plane.
+  std::string mount = "clamped";
+  /// Cortical-bone-like, as the bone phantoms the paper printed (1.8-2.0 g/cm^3).
+  double density_kg_per_m3 = 1850.0;
+  /// A bench vice or clamp holding a 30 mm block: 1e4-1e5 N/m. The softer end keeps the
+  /// mount's mode (Bowl phantom, 46 g: 74 Hz) within a few Bullet sub-steps per 4 ms step
+  /// (PhantomBody picks them from the frequency), and its sag under a gram of liquid at
+  /// 1 um, far below the fluid's 0.25-1 mm spacing.
+  double mount_stiffness_N_per_m = 1.0e4;
+  /// The linear stiffness times the square of a ~10 mm lever (the clamp's jaws).
+  double mount_angular_stiffness_N_m_per_rad = 1.0;
+  /// Fraction of critical damping: a clamped block rings down within a few periods. A
+  /// ratio, not N s/m, so that any phantom's mass gets the same decay.
+  double mount_damping_ratio = 0.5;
+  double mount_angular_damping_ratio = 0.5;
+  /// Coulomb friction of the phantom on the table (both surfaces' product in Bullet):
+  /// a printed block on a steel or plastic bench, 0.3-0.6.
+  double table_friction = 0.5;
+  /// Below this speed of its centre of mass for sleep_after_s, under steady loads, the
+  /// phantom is held still (as the fluid sleeps): a moving boundary would keep the pool
+  /// awake. A settled clamped phantom jitters at ~10 um/s under the pool's loads.
+  double sleep_speed_mm_per_s = 0.1;
+  double sleep_after_s = 0.05;
+  /// A sleeping phantom wakes when its applied loads change by more than this (or by
+  /// this times its size in torque): at the default stiffness, a 1 um move.
+  double wake_load_N = 0.01;
+
+  template <class A>
+  void Serialize(A& a) {
+    a.Choice("mount", mount, {"clamped", "table"}, "Clamped to an anchor (spring-damper) or free on a table");
+    a("density_kg_per_m3", density_kg_per_m3, 100.0, 20000.0, "Density of the phantom's material, kg/m^3");
+    a("mount_stiffness_N_per_m", mount_stiffness_N_per_m, 10.0, 1.0e7, "Clamp stiffness per axis, N/m");
+    a("mount_angular_stiffness_N_m_per_rad", mount_angular_stiffness_N_m_per_rad, 1e-4, 1.0e4,
+      "Clamp angular stiffness per axis, N m/rad");
+    a("mount_damping_ratio", mount_damping_ratio, 0.0, 2.0, "Clamp damping, fraction of critical");
+    a("mount_angular_damping_ratio", mount_angular_damping_ratio, 0.0, 2.0,
+      "Clamp angular damping, fraction of critical");
+    a("table_friction", table_friction, 0.0, 2.0, "Friction coefficient on the table (mount: table)");
+    a("sleep_speed_mm_per_s", sleep_speed_mm_per_s, 0.0, 100.0,
+      "The phantom sleeps below this speed under steady loads, mm/s (0 = never)");
+    a("sleep_after_s", sleep_after_s, 0.0, 10.0, "Time below the sleep speed before it sleeps, s");
+    a("wake_load_N", wake_load_N, 0.0, 100.0, "A change of load that wakes a sleeping phantom, N");
+  }
 };
 
 /// Optional bleeding point, for dynamic scenes: liquid leaves a disk fixed to the phantom
@@ -189,6 +239,7 @@ struct WorldConfig {
   ActuatorConfig actuators;
   SuctionConfig suction;
   PhantomMotionConfig phantom_motion;
+  PhantomBodyConfig phantom;
   BleedingConfig bleeding;
   fluid::FluidParams fluid = SleepsWhenStill();
   FilmConfig film;
@@ -210,7 +261,8 @@ struct WorldConfig {
     a("plant", plant, "Plant perturbation");
     a("actuators", actuators, "Actuator speed limits");
     a("suction", suction, "Suction");
-    a("phantom_motion", phantom_motion, "Scripted phantom motion");
+    a("phantom_motion", phantom_motion, "Scripted motion of the phantom's anchor (mount: clamped)");
+    a("phantom", phantom, "The phantom as a rigid body: density, mount, load cell");
     a("bleeding", bleeding, "Bleeding point (dynamic scene)");
     a("fluid", fluid, "Fluid parameters (particle_spacing_m is set from resolution)");
     a("film", film, "Wall film on the phantom (below the particles' resolution)");
@@ -228,6 +280,9 @@ struct WorldConfig {
              "presets, or particle_spacing_mm with resolution: spacing); set those instead";
       return msg.str();
     }
+    if (phantom.mount == "table" && phantom_motion.moving())
+      return "phantom_motion.amplitude_mm moves the clamp's anchor; with phantom.mount: table "
+             "there is none (set it to 0 or use mount: clamped)";
     return "";
   }
 };

@@ -5,9 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <tuple>
+#include <vector>
 #include <limits>
 #include <string>
 
+#include "engine/phantom_body.h"
 #include "robot/hybrid_ik.h"
 #include "robot/joint_limits.h"
 
@@ -181,6 +185,41 @@ TEST(World, MovingPhantomKeepsItsLiquid) {
   ExpectLiquidInThePhantom(w, phantom, 2e-3);
 }
 
+// The settled pool's weight reaches the phantom's mount through the fluid's wall loads
+// (one step late): the load cell less the phantom's own weight is the liquid's m g.
+TEST(World, LoadCellWeighsThePhantomAndItsSettledPool) {
+  const auto scenario = scenes::LoadScenario("bowl");
+  WorldConfig c = CoarseConfig();
+  c.suction.enabled = false;
+  World w(c, scenario, 0);
+  const double g = 9.81;
+  const double m_phantom = w.phantom_body().mass_properties().mass_kg;
+  // Before the first step: the phantom and the seeded pool, which it rests under.
+  const double seeded = double(w.liquid().present_particles) * w.fluid_model().particle_mass_kg() * g;
+  EXPECT_NEAR(w.load_cell_N(), m_phantom * g + seeded, 1e-12);
+  double cell = 0.0, wall = 0.0;
+  int n = 0;
+  while (w.time_s() < 1.0 - 1e-9) {  // settles within ~0.3 s (the fluid sleeps after it)
+    const WorldStepInfo& info = w.Step();
+    ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
+    if (w.time_s() > 0.6) {
+      cell += w.load_cell_N();
+      wall += -info.fluid.body_loads[0].force_W.z();
+      ++n;
+    }
+  }
+  cell /= n;
+  wall /= n;
+  const double liquid = double(w.liquid().present_particles) * w.fluid_model().particle_mass_kg() * g;
+  std::printf("pool weight %.4f mN: fluid's wall load %.4f mN (%.5f), load cell less phantom %.4f mN (%.5f); "
+              "fluid asleep %d, phantom asleep %d\n",
+              liquid * 1e3, wall * 1e3, wall / liquid, (cell - m_phantom * g) * 1e3, (cell - m_phantom * g) / liquid,
+              int(w.last_step().fluid.asleep), int(w.phantom_body().asleep()));
+  constexpr double kPoolWeightRel = 0.02;  // the bound (the fluid's own hydrostatic test: 2 %)
+  EXPECT_NEAR(wall / liquid, 1.0, kPoolWeightRel);
+  EXPECT_NEAR((cell - m_phantom * g) / liquid, 1.0, kPoolWeightRel);
+}
+
 // A bleeding point on the Bowl's wall, 0.9 mm above the pool, pouring down the wall at
 // 0.05 mL/s for 0.4 s: 20 particles of 1 mm^3 (its one mouth point is free again after
 // ~10 ms, a particle is due every 20 ms), none after it stops, all in the cavity, and
@@ -279,13 +318,19 @@ TEST(World, BitIdenticalAcrossRunsAndThreadCounts) {
     q[0] += 0.3;
     q[3] -= 0.004;
     w.SetJointTargets(robot::ProjectToLimits(w.nominal_model(), q));
-    for (int i = 0; i < 60; ++i) w.Step();
-    return std::make_pair(w.fluid_state().x, w.joints());
+    std::vector<Eigen::Matrix4d> poses;  // the phantom's, under the fluid's loads
+    for (int i = 0; i < 60; ++i) {
+      w.Step();
+      poses.push_back(w.X_W_phantom().matrix());
+    }
+    return std::make_tuple(w.fluid_state().x, w.joints(), poses);
   };
   const auto a = run(2), b = run(2), c1 = run(1);
-  EXPECT_EQ(a.first, b.first);
-  EXPECT_EQ(a.first, c1.first);
-  EXPECT_EQ(a.second, c1.second);
+  EXPECT_EQ(std::get<0>(a), std::get<0>(b));
+  EXPECT_EQ(std::get<0>(a), std::get<0>(c1));
+  EXPECT_EQ(std::get<1>(a), std::get<1>(c1));
+  EXPECT_EQ(std::get<2>(a), std::get<2>(b));
+  EXPECT_EQ(std::get<2>(a), std::get<2>(c1));
 }
 
 }  // namespace
