@@ -110,6 +110,8 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
   j["homing_count"] = r.homing_count;
   j["ik_table_fallbacks"] = r.ik_table_fallbacks;
   j["max_penetration_m"] = r.max_penetration_m;
+  if (r.load_cell_removed_g) j["load_cell_removed_g"] = *r.load_cell_removed_g;
+  if (r.sink_removed_g) j["sink_removed_g"] = *r.sink_removed_g;
   j["controller_rate_hz"] = r.controller_rate_hz;
   j["state_durations_s"] = json::object();
   for (const auto& [k, v] : r.state_durations_s) j["state_durations_s"][k] = v;
@@ -180,6 +182,8 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
     r.homing_count = j.at("homing_count").get<int>();
     r.ik_table_fallbacks = j.at("ik_table_fallbacks").get<int>();
     r.max_penetration_m = Num(j, "max_penetration_m");
+    if (j.contains("load_cell_removed_g")) r.load_cell_removed_g = Num(j, "load_cell_removed_g");
+    if (j.contains("sink_removed_g")) r.sink_removed_g = Num(j, "sink_removed_g");
     r.controller_rate_hz = Num(j, "controller_rate_hz");
     for (const auto& [k, v] : j.at("state_durations_s").items())
       r.state_durations_s[k] = v.is_null() ? std::numeric_limits<double>::quiet_NaN()

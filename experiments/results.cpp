@@ -120,7 +120,7 @@ std::string TrialsCsv(const std::vector<StoredRecord>& records) {
   std::ostringstream o;
   o << "trial_id,plan,scenario,placement,seed,liquid_particles,liquid_mL,removed_percent,"
        "execution_time_s,actions,homing_count,ik_table_fallbacks,collision_events,"
-       "max_penetration_mm,controller_rate_hz,status,reason\n";
+       "max_penetration_mm,load_cell_removed_g,controller_rate_hz,status,reason\n";
   for (const auto& sr : records) {
     const TrialRecord& r = sr.record;
     o << Csv(r.spec.trial_id) << ',' << Csv(r.spec.plan_name) << ',' << Csv(r.spec.scenario) << ','
@@ -128,7 +128,7 @@ std::string TrialsCsv(const std::vector<StoredRecord>& records) {
       << Fmt(r.liquid_mL) << ',' << Fmt(r.removed_percent) << ',' << Fmt(r.execution_time_s)
       << ',' << r.actions << ',' << r.homing_count << ',' << r.ik_table_fallbacks << ','
       << r.collisions.size() << ',' << Fmt(r.max_penetration_m * kMmPerM) << ','
-      << Fmt(r.controller_rate_hz) << ',' << Csv(r.status) << ',' << Csv(r.reason) << '\n';
+      << (r.load_cell_removed_g ? Fmt(*r.load_cell_removed_g) : "") << ',' << Fmt(r.controller_rate_hz) << ',' << Csv(r.status) << ',' << Csv(r.reason) << '\n';
   }
   return o.str();
 }

@@ -3,6 +3,7 @@
 // configured sim-time latency, into joint targets. The controller sees only
 // frames, the calibration and the joint readings. The frame is rendered and
 // decided on a thread of its own while the world steps on (RunLoop).
+#include <algorithm>
 #include <chrono>
 #include <deque>
 #include <cmath>
@@ -116,6 +117,48 @@ struct StepCount {
   double dt_s = 0.0;
 };
 
+/// The removed liquid as the phantom mount's load cell weighs it: its mean reading over
+/// a window before the sink first draws, less its mean over the trial's last window,
+/// over g. 0.2 s spans 15 periods of the clamp's mode (74 Hz, Bowl) and one of the
+/// pool's slosh (~5 Hz), so neither rings into the means.
+class LoadCellScale {
+ public:
+  LoadCellScale(double dt_s, double g_m_per_s2)
+      : size_(std::max<std::size_t>(1, std::size_t(std::lround(kWindowS / dt_s)))), g_(g_m_per_s2) {}
+  /// After each world step: its reading, and whether the sink has drawn anything yet.
+  void Add(double reading_N, bool removed_any) {
+    if (removed_any && !before_ && !last_.empty()) before_ = Mean();
+    last_.push_back(reading_N);
+    if (last_.size() > size_) last_.pop_front();
+  }
+  /// g; 0 if the sink never drew.
+  double RemovedGrams() const { return before_ ? (*before_ - Mean()) / g_ * 1e3 : 0.0; }
+
+ private:
+  static constexpr double kWindowS = 0.2;
+  double Mean() const {
+    double s = 0.0;
+    for (double v : last_) s += v;
+    return s / double(last_.size());
+  }
+  std::size_t size_;
+  double g_;
+  std::deque<double> last_;
+  std::optional<double> before_;
+};
+
+double GravityMagnitude(const engine::World& w) {
+  const auto& g = w.config().fluid.gravity_m_per_s2;
+  return Eigen::Vector3d(g[0], g[1], g[2]).norm();
+}
+
+/// The sink's count in grams: the particles it removed and the film it drew.
+double SinkRemovedGrams(const engine::World& w) {
+  const engine::LiquidAccount a = w.liquid();
+  const double particles = double(a.removed_particles) + double(a.film_removed_parcels) / double(a.parcels_per_particle);
+  return particles * w.fluid_model().particle_mass_kg() * 1e3;
+}
+
 /// One closed-loop run; `on_frame` sees every rendered frame (for datasets).
 struct LoopHooks {
   bool labels = false;
@@ -148,6 +191,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   double controller_wall_s = 0.0;
   int controller_steps = 0;
   TrialWarnings warnings;
+  LoadCellScale load_cell(world.dt_s(), GravityMagnitude(world));
   std::uint64_t frame_no = 0;
   rec.status = "timeout";
   rec.reason = "sim-time cap of " + std::to_string(config.sim_time_cap_s) + " s reached";
@@ -242,6 +286,8 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
                        .fluid_asleep_s = info.fluid.asleep ? world.dt_s() : 0.0,
                        .world_step_wall_s = std::chrono::duration<double>(Clock::now() - s0).count()},
                       world.dt_s()};
+    const engine::LiquidAccount account = world.liquid();
+    load_cell.Add(world.load_cell_N(), account.removed_particles + account.film_removed_parcels > 0);
     if (pending)
       pending->steps.push_back(c);
     else
@@ -283,6 +329,8 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   rec.liquid_mL = end.initial_mL();
   rec.removed_percent = 100.0 * end.removed_fraction();
   if (world.config().film.enabled) rec.film_mL = end.film_mL();
+  rec.load_cell_removed_g = load_cell.RemovedGrams();
+  rec.sink_removed_g = SinkRemovedGrams(world);
   rec.execution_time_s = world.time_s();
   rec.actions = ctrl.memory().actions;
   rec.homing_count = ctrl.memory().homing_count;

@@ -110,6 +110,12 @@ struct TrialRecord {
   int homing_count = 0;
   int ik_table_fallbacks = 0;
   double max_penetration_m = 0.0;
+  /// Liquid removed as the phantom mount's virtual load cell weighs it, g: its mean over a
+  /// window before the sink first draws less its mean over the trial's last window, over
+  /// g (trial.cpp, LoadCellScale). Empty in records before it.
+  std::optional<double> load_cell_removed_g;
+  /// The sink's count beside it: removed particles (and film) times the particle mass, g.
+  std::optional<double> sink_removed_g;
   double controller_rate_hz = 0.0;  ///< measured wall-clock rate of one controller cycle
   std::map<std::string, double> state_durations_s;
   std::map<std::string, StateWork> state_work;  ///< per controller state, as state_durations_s

@@ -3,7 +3,8 @@
 
 usage: test_closed_loop.py removal RUNNER PLAN OUT   -- removed % >= 95, the timeline's
          liquid pixels from the pool at the start to a tenth at most at the end, the
-         fluid asleep only while the tube first approaches
+         fluid asleep only while the tube first approaches, the load cell's removed mass
+         within 2% of the sink's count
        test_closed_loop.py determinism RUNNER PLAN OUT -- records identical
          across two runs and across --jobs 1 / --jobs 2 (wall-clock fields aside)
 """
@@ -14,6 +15,7 @@ import subprocess
 import sys
 
 MIN_REMOVED_PERCENT = 95.0  # issue 8: a short coarse Bowl trial removes at least 95%
+LOAD_CELL_REL = 0.02  # issue 37: the load cell's removed mass matches the sink's count within 2%
 WALL_CLOCK_KEYS = ("wall_s", "controller_rate_hz")  # measured, not simulated
 STATE_WALL_CLOCK_KEYS = ("world_step_wall_s",)  # per state in state_work, measured too
 
@@ -63,6 +65,16 @@ def main():
                 sys.exit(f"FAIL: {name}: the seeded pool never slept before the tube came: {asleep}")
             if asleep.get("suction_liquid", 0.0) > 0.0 or asleep.get("homing", 0.0) > 0.0:
                 sys.exit(f"FAIL: {name}: the pool slept after the tube had stirred it: {asleep}")
+            # The phantom's mount weighs what the sink took: settled before it first drew,
+            # and after Finish Suction with the tube out of the liquid.
+            cell, sink = r.get("load_cell_removed_g"), r.get("sink_removed_g")
+            if cell is None or sink is None or not sink > 0.0:
+                sys.exit(f"FAIL: {name}: no load cell or sink mass in the record ({cell}, {sink})")
+            print(f"{name}: load cell weighed {cell:.4f} g removed, the sink counted {sink:.4f} g "
+                  f"({cell / sink - 1.0:+.2%})")
+            if abs(cell - sink) > LOAD_CELL_REL * sink:
+                sys.exit(f"FAIL: {name}: load cell {cell:.4f} g vs sink {sink:.4f} g, "
+                         f"beyond {LOAD_CELL_REL:.0%}")
     elif mode == "determinism":
         a = run(runner, plan, out / "a", 1)
         b = run(runner, plan, out / "b", 1)

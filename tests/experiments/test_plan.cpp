@@ -247,6 +247,24 @@ TEST(Plan, BadBleedingIsRejectedAtLoadNamingFileAndKey) {
   EXPECT_EQ(ErrorOf(d / "off.yaml"), "");
 }
 
+TEST(Plan, BadPhantomMountIsRejectedAtLoadNamingFileAndKey) {
+  TempDir d;
+  WriteText(d / "leaf.yaml", "scenario: bowl\nplacements: [0]\nseeds: [1]\n");
+  const std::string world = "include: [leaf.yaml]\ntrial:\n  world:\n";
+  WriteText(d / "vice.yaml", world + "    phantom: {mount: vice}\n");
+  std::string e = ErrorOf(d / "vice.yaml");
+  EXPECT_NE(e.find("'trial.world.phantom.mount'"), std::string::npos) << e;
+  EXPECT_NE(e.find("clamped"), std::string::npos) << e;
+  WriteText(d / "stiff.yaml", world + "    phantom: {mount_stiffness_N_per_m: 1.0e9}\n");
+  EXPECT_NE(ErrorOf(d / "stiff.yaml").find("'trial.world.phantom.mount_stiffness_N_per_m'"), std::string::npos);
+  // A table has no anchor for the scripted motion to drive.
+  WriteText(d / "table.yaml", world + "    phantom: {mount: table}\n    phantom_motion: {amplitude_mm: [1, 0, 0]}\n");
+  e = ErrorOf(d / "table.yaml");
+  EXPECT_NE(e.find("phantom_motion.amplitude_mm"), std::string::npos) << e;
+  WriteText(d / "ok.yaml", world + "    phantom: {mount: table, density_kg_per_m3: 1200}\n");
+  EXPECT_EQ(ErrorOf(d / "ok.yaml"), "");
+}
+
 TEST(Plan, KeysThatATrialOverwritesAreRefusedNamingWhatControlsThem) {
   TempDir d;
   WriteText(d / "spacing.yaml", "scenario: bowl\nplacements: [0]\nseeds: [1]\ntrial:\n"

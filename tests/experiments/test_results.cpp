@@ -67,8 +67,12 @@ TEST(Results, TrialsCsvHasTheIssueColumnsAndQuotesReasons) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "trial_id,plan,scenario,placement,seed,liquid_particles,liquid_mL,removed_percent,"
             "execution_time_s,actions,homing_count,ik_table_fallbacks,collision_events,"
-            "max_penetration_mm,controller_rate_hz,status,reason");
-  EXPECT_NE(csv.find(",2,1.25,0,failed,\"bad, \"\"very\"\"\"\n"), std::string::npos) << csv;
+            "max_penetration_mm,load_cell_removed_g,controller_rate_hz,status,reason");
+  // A record from before the load cell leaves its column empty.
+  EXPECT_NE(csv.find(",2,1.25,,0,failed,\"bad, \"\"very\"\"\"\n"), std::string::npos) << csv;
+  r.record.load_cell_removed_g = 1.375;
+  csv = TrialsCsv({r});
+  EXPECT_NE(csv.find(",2,1.25,1.375,0,failed,"), std::string::npos) << csv;
 }
 
 TEST(Results, CollisionsCsvGivesDurationAndDepthInMm) {
