@@ -186,38 +186,46 @@ TEST(World, MovingPhantomKeepsItsLiquid) {
 }
 
 // The settled pool's weight reaches the phantom's mount through the fluid's wall loads
-// (one step late): the load cell less the phantom's own weight is the liquid's m g.
+// (one step late): the load cell less the phantom's own weight is the liquid's m g. On
+// the clamp as trials run it (the phantom and then the pool fall asleep: the cell reads
+// the static balance), and kept awake on the clamp and on the table, where the cell
+// reads Bullet's spring and contact impulses under a pool that never sleeps.
 TEST(World, LoadCellWeighsThePhantomAndItsSettledPool) {
   const auto scenario = scenes::LoadScenario("bowl");
-  WorldConfig c = CoarseConfig();
-  c.suction.enabled = false;
-  World w(c, scenario, 0);
-  const double g = 9.81;
-  const double m_phantom = w.phantom_body().mass_properties().mass_kg;
-  // Before the first step: the phantom and the seeded pool, which it rests under.
-  const double seeded = double(w.liquid().present_particles) * w.fluid_model().particle_mass_kg() * g;
-  EXPECT_NEAR(w.load_cell_N(), m_phantom * g + seeded, 1e-12);
-  double cell = 0.0, wall = 0.0;
-  int n = 0;
-  while (w.time_s() < 1.0 - 1e-9) {  // settles within ~0.3 s (the fluid sleeps after it)
-    const WorldStepInfo& info = w.Step();
-    ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
-    if (w.time_s() > 0.6) {
-      cell += w.load_cell_N();
-      wall += -info.fluid.body_loads[0].force_W.z();
-      ++n;
+  for (const std::string mount : {"clamped", "clamped awake", "table awake"}) {
+    WorldConfig c = CoarseConfig();
+    c.suction.enabled = false;
+    c.phantom.mount = mount.substr(0, mount.find(' '));
+    if (mount.find("awake") != std::string::npos) c.phantom.sleep_speed_mm_per_s = 0.0;
+    World w(c, scenario, 0);
+    const double g = 9.81;
+    const double m_phantom = w.phantom_body().mass_properties().mass_kg;
+    // Before the first step: the phantom and the seeded pool, which it rests under.
+    const double seeded = double(w.liquid().present_particles) * w.fluid_model().particle_mass_kg() * g;
+    EXPECT_NEAR(w.load_cell_N(), m_phantom * g + seeded, 1e-12) << mount;
+    double cell = 0.0, wall = 0.0;
+    int n = 0;
+    while (w.time_s() < 1.0 - 1e-9) {  // settles within ~0.3 s
+      const WorldStepInfo& info = w.Step();
+      ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
+      if (w.time_s() > 0.6) {
+        cell += w.load_cell_N();
+        wall += -info.fluid.body_loads[0].force_W.z();
+        ++n;
+      }
     }
+    cell /= n;
+    wall /= n;
+    const double liquid = double(w.liquid().present_particles) * w.fluid_model().particle_mass_kg() * g;
+    std::printf("%s: pool weight %.4f mN: fluid's wall load %.4f mN (%.5f), load cell less phantom %.4f mN "
+                "(%.5f); fluid asleep %d, phantom asleep %d\n",
+                mount.c_str(), liquid * 1e3, wall * 1e3, wall / liquid, (cell - m_phantom * g) * 1e3,
+                (cell - m_phantom * g) / liquid, int(w.last_step().fluid.asleep), int(w.phantom_body().asleep()));
+    constexpr double kPoolWeightRel = 0.02;  // the bound (the fluid's own hydrostatic test: 2 %)
+    EXPECT_NEAR(wall / liquid, 1.0, kPoolWeightRel) << mount;
+    EXPECT_NEAR((cell - m_phantom * g) / liquid, 1.0, kPoolWeightRel) << mount;
+    EXPECT_EQ(w.phantom_body().asleep(), mount == "clamped") << mount;
   }
-  cell /= n;
-  wall /= n;
-  const double liquid = double(w.liquid().present_particles) * w.fluid_model().particle_mass_kg() * g;
-  std::printf("pool weight %.4f mN: fluid's wall load %.4f mN (%.5f), load cell less phantom %.4f mN (%.5f); "
-              "fluid asleep %d, phantom asleep %d\n",
-              liquid * 1e3, wall * 1e3, wall / liquid, (cell - m_phantom * g) * 1e3, (cell - m_phantom * g) / liquid,
-              int(w.last_step().fluid.asleep), int(w.phantom_body().asleep()));
-  constexpr double kPoolWeightRel = 0.02;  // the bound (the fluid's own hydrostatic test: 2 %)
-  EXPECT_NEAR(wall / liquid, 1.0, kPoolWeightRel);
-  EXPECT_NEAR((cell - m_phantom * g) / liquid, 1.0, kPoolWeightRel);
 }
 
 // A bleeding point on the Bowl's wall, 0.9 mm above the pool, pouring down the wall at
