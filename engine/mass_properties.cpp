@@ -15,10 +15,11 @@ MassProperties ComputeMassProperties(const scenes::TriangleMesh& mesh, double de
   for (const auto& v : mesh.vertices) o += v;
   if (!mesh.vertices.empty()) o /= double(mesh.vertices.size());
   double V = 0.0;
-  Eigen::Vector3d first = Eigen::Vector3d::Zero();  // integral of x dV
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();   // integral of x dV
   Eigen::Matrix3d second = Eigen::Matrix3d::Zero();  // integral of x x^T dV
   for (const auto& t : mesh.triangles) {
-    const Eigen::Vector3d a = mesh.vertices[t[0]] - o, b = mesh.vertices[t[1]] - o, c = mesh.vertices[t[2]] - o;
+    const Eigen::Vector3d a = mesh.vertices[t[0]] - o, b = mesh.vertices[t[1]] - o,
+                          c = mesh.vertices[t[2]] - o;
     // Tetrahedron (0, a, b, c), signed by the triangle's orientation.
     const double v = a.dot(b.cross(c)) / 6.0;
     const Eigen::Vector3d s = a + b + c;

@@ -1,17 +1,17 @@
 #include "engine/phantom_body.h"
 
-#include <btBulletDynamicsCommon.h>
 #include <LinearMath/btConvexHullComputer.h>
+#include <btBulletDynamicsCommon.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <utility>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace ctcr::engine {
 
@@ -37,12 +37,16 @@ constexpr double kTableErp = 0.8;
 // the mesh cell (0.5 mm) and the plane is lowered by it, so the block rests at X_W_P0.
 constexpr double kHullMarginM = 1e-4;
 
-btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(btScalar(v.x()), btScalar(v.y()), btScalar(v.z())); }
+btVector3 ToBt(const Eigen::Vector3d& v) {
+  return btVector3(btScalar(v.x()), btScalar(v.y()), btScalar(v.z()));
+}
 Eigen::Vector3d FromBt(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
 btMatrix3x3 ToBt(const Eigen::Matrix3d& R) {
   return btMatrix3x3(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
 }
-btTransform ToBt(const Eigen::Isometry3d& X) { return btTransform(ToBt(Eigen::Matrix3d(X.linear())), ToBt(Eigen::Vector3d(X.translation()))); }
+btTransform ToBt(const Eigen::Isometry3d& X) {
+  return btTransform(ToBt(Eigen::Matrix3d(X.linear())), ToBt(Eigen::Vector3d(X.translation())));
+}
 Eigen::Isometry3d FromBt(const btTransform& t) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   const btMatrix3x3& b = t.getBasis();
@@ -71,7 +75,8 @@ Eigen::Isometry3d PrincipalFrame(const MassProperties& m, Eigen::Vector3d* I_pri
 // already push the same way (btGeneric6DofSpring2Constraint.cpp, get_limit_motor_info2).
 class MountConstraint : public btGeneric6DofSpring2Constraint {
  public:
-  MountConstraint(btRigidBody& anchor, btRigidBody& body, const btTransform& in_anchor, const btTransform& in_body)
+  MountConstraint(btRigidBody& anchor, btRigidBody& body, const btTransform& in_anchor,
+                  const btTransform& in_body)
       : btGeneric6DofSpring2Constraint(anchor, body, in_anchor, in_body, RO_XYZ) {
     m_flags |= BT_6DOF_FLAGS_USE_INFINITE_ERROR;
   }
@@ -80,15 +85,21 @@ class MountConstraint : public btGeneric6DofSpring2Constraint {
 std::string Num(double v) { return std::to_string(v); }
 
 void CheckConfig(const PhantomBodyConfig& c, const PhantomMotionConfig& motion, double dt_s) {
-  const auto fail = [](const std::string& what) { throw std::invalid_argument("PhantomBody: phantom." + what); };
+  const auto fail = [](const std::string& what) {
+    throw std::invalid_argument("PhantomBody: phantom." + what);
+  };
   if (c.mount != "clamped" && c.mount != "table") fail("mount = '" + c.mount + "' must be clamped or table");
   if (!(c.density_kg_per_m3 > 0)) fail("density_kg_per_m3 = " + Num(c.density_kg_per_m3) + " must be > 0");
-  if (!(c.mount_stiffness_N_per_m > 0)) fail("mount_stiffness_N_per_m = " + Num(c.mount_stiffness_N_per_m) + " must be > 0");
+  if (!(c.mount_stiffness_N_per_m > 0))
+    fail("mount_stiffness_N_per_m = " + Num(c.mount_stiffness_N_per_m) + " must be > 0");
   if (!(c.mount_angular_stiffness_N_m_per_rad > 0))
-    fail("mount_angular_stiffness_N_m_per_rad = " + Num(c.mount_angular_stiffness_N_m_per_rad) + " must be > 0");
-  if (c.mount_damping_ratio < 0 || c.mount_angular_damping_ratio < 0) fail("mount_*damping_ratio must be >= 0");
+    fail("mount_angular_stiffness_N_m_per_rad = " + Num(c.mount_angular_stiffness_N_m_per_rad) +
+         " must be > 0");
+  if (c.mount_damping_ratio < 0 || c.mount_angular_damping_ratio < 0)
+    fail("mount_*damping_ratio must be >= 0");
   if (c.mount == "table" && motion.moving())
-    throw std::invalid_argument("PhantomBody: phantom_motion.amplitude_mm must be 0 with phantom.mount: table (no anchor)");
+    throw std::invalid_argument(
+        "PhantomBody: phantom_motion.amplitude_mm must be 0 with phantom.mount: table (no anchor)");
   if (!(dt_s > 0)) throw std::invalid_argument("PhantomBody: dt_s = " + Num(dt_s) + " must be > 0");
 }
 }  // namespace
@@ -154,7 +165,7 @@ struct PhantomBody::Impl {
   void MakeClamp();
   void MakeTable();
   Eigen::Vector3d ClampReaction() const { return FromBt(feedback.m_appliedForceBodyB); }
-  Eigen::Vector3d TableReaction() const;
+  Eigen::Vector3d TableReaction(double h) const;
   bool Near(const Eigen::Vector3d& F, const Eigen::Vector3d& tau, double factor) const {
     return (F - quiet_force_W).norm() <= factor * cfg.wake_load_N &&
            (tau - quiet_torque_W).norm() <= factor * cfg.wake_load_N * size_m;
@@ -208,7 +219,8 @@ void PhantomBody::Impl::MakeClamp() {
   const Eigen::Isometry3d X_W_C0 = X_W_P0 * X_P_C;
   anchor_shape = std::make_unique<btSphereShape>(btScalar(1e-3));
   anchor_state = std::make_unique<btDefaultMotionState>(ToBt(X_W_C0));
-  anchor = std::make_unique<btRigidBody>(btRigidBody::btRigidBodyConstructionInfo(0, anchor_state.get(), anchor_shape.get()));
+  anchor = std::make_unique<btRigidBody>(
+      btRigidBody::btRigidBodyConstructionInfo(0, anchor_state.get(), anchor_shape.get()));
   if (motion.moving()) {
     anchor->setCollisionFlags(anchor->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
     anchor->setActivationState(DISABLE_DEACTIVATION);
@@ -224,7 +236,8 @@ void PhantomBody::Impl::MakeClamp() {
   mount->setAngularUpperLimit(btVector3(-1, -1, -1));
   // Inertia about each world axis as Bullet's spring sees it (1 / |I^-1 e_i|).
   const Eigen::Matrix3d R = X_W_C0.linear();
-  Eigen::Vector3d I_principal(1.0 / body->getInvInertiaDiagLocal().x(), 1.0 / body->getInvInertiaDiagLocal().y(),
+  Eigen::Vector3d I_principal(1.0 / body->getInvInertiaDiagLocal().x(),
+                              1.0 / body->getInvInertiaDiagLocal().y(),
                               1.0 / body->getInvInertiaDiagLocal().z());
   const Eigen::Matrix3d I_inv_W = R * I_principal.cwiseInverse().asDiagonal() * R.transpose();
   const double k = cfg.mount_stiffness_N_per_m, kr = cfg.mount_angular_stiffness_N_m_per_rad;
@@ -259,7 +272,8 @@ void PhantomBody::Impl::MakeTable() {
   const btTransform X = body->getWorldTransform();
   const Eigen::Vector3d up = -g_W.normalized();
   double lowest = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < hull->getNumPoints(); ++i) lowest = std::min(lowest, up.dot(FromBt(X * hull->getUnscaledPoints()[i])));
+  for (int i = 0; i < hull->getNumPoints(); ++i)
+    lowest = std::min(lowest, up.dot(FromBt(X * hull->getUnscaledPoints()[i])));
   plane_shape = std::make_unique<btStaticPlaneShape>(ToBt(up), btScalar(lowest - kHullMarginM));
   btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, plane_shape.get());
   info.m_friction = 1.0;  // Bullet multiplies the two: the phantom's table_friction rules
@@ -272,7 +286,7 @@ void PhantomBody::Impl::MakeTable() {
   substeps = std::max(1, int(std::ceil(dt_s / kTableSubstepS - 1e-9)));
 }
 
-Eigen::Vector3d PhantomBody::Impl::TableReaction() const {
+Eigen::Vector3d PhantomBody::Impl::TableReaction(double h) const {
   Eigen::Vector3d F = Eigen::Vector3d::Zero();
   const int n = dispatcher.getNumManifolds();
   for (int i = 0; i < n; ++i) {
@@ -282,12 +296,13 @@ Eigen::Vector3d PhantomBody::Impl::TableReaction() const {
     // Bullet's impulses act on body 0 along the contact normal and friction directions.
     for (int j = 0; j < m->getNumContacts(); ++j) {
       const btManifoldPoint& p = m->getContactPoint(j);
-      const btVector3 J = p.m_normalWorldOnB * p.getAppliedImpulse() + p.m_lateralFrictionDir1 * p.m_appliedImpulseLateral1 +
+      const btVector3 J = p.m_normalWorldOnB * p.getAppliedImpulse() +
+                          p.m_lateralFrictionDir1 * p.m_appliedImpulseLateral1 +
                           p.m_lateralFrictionDir2 * p.m_appliedImpulseLateral2;
       F += (first ? 1.0 : -1.0) * FromBt(J);
     }
   }
-  return F / (dt_s / substeps);
+  return F / h;
 }
 
 bool PhantomBody::Impl::MayStayAsleep() {
@@ -370,6 +385,9 @@ void PhantomBody::AddWrench(const Eigen::Vector3d& force_W, const Eigen::Vector3
 
 void PhantomBody::StepTo(double t_s) {
   Impl& m = *impl_;
+  if (!(t_s > m.t_s))
+    throw std::invalid_argument("PhantomBody::StepTo: t_s = " + Num(t_s) + " must be after the last step's " +
+                                Num(m.t_s));
   if (m.asleep && !m.MayStayAsleep()) {
     m.asleep = false;
     m.quiet_s = 0.0;
@@ -380,13 +398,14 @@ void PhantomBody::StepTo(double t_s) {
     const double h = (t_s - m.t_s) / m.substeps;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (int i = 0; i < m.substeps; ++i) {
-      if (m.anchor && m.motion.moving()) m.anchor_state->setWorldTransform(ToBt(m.AnchorPose(m.t_s + (i + 1) * h)));
+      if (m.anchor && m.motion.moving())
+        m.anchor_state->setWorldTransform(ToBt(m.AnchorPose(m.t_s + (i + 1) * h)));
       m.body->applyCentralForce(ToBt(m.force_W));
       m.body->applyTorque(ToBt(m.torque_com_W));
       // One fixed sub-step (maxSubSteps 0: exactly h, no interpolation); forces are
       // cleared after it, gravity re-applied by Bullet.
       m.world.stepSimulation(btScalar(h), 0);
-      sum += m.mount ? m.ClampReaction() : m.TableReaction();
+      sum += m.mount ? m.ClampReaction() : m.TableReaction(h);
     }
     reaction_W_ = sum / m.substeps;
     m.UpdateSleep();
@@ -400,7 +419,9 @@ Eigen::Isometry3d PhantomBody::X_W_P() const { return impl_->X_W_C() * impl_->X_
 Eigen::Vector3d PhantomBody::p_W_com() const { return FromBt(impl_->body->getWorldTransform().getOrigin()); }
 Eigen::Vector3d PhantomBody::v_W_com() const { return FromBt(impl_->body->getLinearVelocity()); }
 Eigen::Vector3d PhantomBody::w_W() const { return FromBt(impl_->body->getAngularVelocity()); }
-Eigen::Vector3d PhantomBody::v_W() const { return v_W_com() + w_W().cross(X_W_P().translation() - p_W_com()); }
+Eigen::Vector3d PhantomBody::v_W() const {
+  return v_W_com() + w_W().cross(X_W_P().translation() - p_W_com());
+}
 const MassProperties& PhantomBody::mass_properties() const { return impl_->mass; }
 int PhantomBody::substeps() const { return impl_->substeps; }
 bool PhantomBody::asleep() const { return impl_->asleep; }

@@ -42,7 +42,8 @@ class PhantomBody {
   /// Adds a force (N) and a torque about the P origin (N m), world axes, for the next step.
   void AddWrench(const Eigen::Vector3d& force_W, const Eigen::Vector3d& torque_W);
   /// Advances to time t_s (one world step, in fixed Bullet sub-steps), applying the
-  /// loads added since the last step.
+  /// loads added since the last step. @throws std::invalid_argument if t_s is not after
+  /// the last step's time.
   void StepTo(double t_s);
 
   /// Pose of P in the world, from Bullet.

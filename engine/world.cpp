@@ -179,13 +179,15 @@ World::~World() = default;
 // The seeded pool was at rest in the phantom before the trial began: the mount is
 // preloaded with its weight and the phantom starts asleep under it, so the pool's landing
 // neither rings the phantom nor, by moving a boundary, keeps the pool from sleeping.
-void World::RestSeededLiquidOnThePhantom(const std::vector<Eigen::Vector3d>& p_W, const Eigen::Isometry3d& X_W_P0) {
+void World::RestSeededLiquidOnThePhantom(const std::vector<Eigen::Vector3d>& p_W,
+                                         const Eigen::Isometry3d& X_W_P0) {
   if (p_W.empty()) return;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (const auto& q : p_W) centroid += q;
   centroid /= double(p_W.size());
   const auto& g = config_.fluid.gravity_m_per_s2;
-  const Eigen::Vector3d weight = double(p_W.size()) * parts_->fluid_model->particle_mass_kg() * Eigen::Vector3d(g[0], g[1], g[2]);
+  const double mass_kg = double(p_W.size()) * parts_->fluid_model->particle_mass_kg();
+  const Eigen::Vector3d weight = mass_kg * Eigen::Vector3d(g[0], g[1], g[2]);
   parts_->bullet->SetRestLoad(weight, (centroid - X_W_P0.translation()).cross(weight));
 }
 

@@ -119,7 +119,8 @@ class World {
 
  private:
   void UpdateBody();
-  void RestSeededLiquidOnThePhantom(const std::vector<Eigen::Vector3d>& p_W, const Eigen::Isometry3d& X_W_P0);
+  void RestSeededLiquidOnThePhantom(const std::vector<Eigen::Vector3d>& p_W,
+                                    const Eigen::Isometry3d& X_W_P0);
 
   WorldConfig config_;
   scenes::ScenarioSpec scenario_;

@@ -155,7 +155,8 @@ double GravityMagnitude(const engine::World& w) {
 /// The sink's count in grams: the particles it removed and the film it drew.
 double SinkRemovedGrams(const engine::World& w) {
   const engine::LiquidAccount a = w.liquid();
-  const double particles = double(a.removed_particles) + double(a.film_removed_parcels) / double(a.parcels_per_particle);
+  const double particles =
+      double(a.removed_particles) + double(a.film_removed_parcels) / double(a.parcels_per_particle);
   return particles * w.fluid_model().particle_mass_kg() * 1e3;
 }
 

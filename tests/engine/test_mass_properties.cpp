@@ -58,9 +58,9 @@ TEST(MassProperties, TurnedShiftedBoxMatchesTheClosedForm) {
   EXPECT_NEAR(m.volume_m3, V, kExactRel * V);
   EXPECT_NEAR(m.mass_kg, mass, kExactRel * mass);
   EXPECT_LT((m.p_P_com - X.translation()).norm(), kExactRel * e.norm());
-  const Eigen::Vector3d I_box = mass / 12.0 * Eigen::Vector3d(e.y() * e.y() + e.z() * e.z(),
-                                                               e.x() * e.x() + e.z() * e.z(),
-                                                               e.x() * e.x() + e.y() * e.y());
+  const Eigen::Vector3d I_box = mass / 12.0 *
+                                Eigen::Vector3d(e.y() * e.y() + e.z() * e.z(), e.x() * e.x() + e.z() * e.z(),
+                                                e.x() * e.x() + e.y() * e.y());
   const Eigen::Matrix3d I = X.linear() * I_box.asDiagonal() * X.linear().transpose();
   EXPECT_LT((m.I_com_P - I).norm(), kExactRel * I.norm()) << m.I_com_P << "\nvs\n" << I;
 }
@@ -69,8 +69,8 @@ TEST(MassProperties, MeshedSphereMatchesTheClosedForm) {
   const double r = 5e-3;
   const Eigen::Vector3d c(1e-3, -2e-3, 3e-3);
   const auto sdf = [&](const Eigen::Vector3d& p) { return (p - c).norm() - r; };
-  const scenes::TriangleMesh mesh =
-      scenes::MeshFromSdf(sdf, c - Eigen::Vector3d::Constant(1.2 * r), c + Eigen::Vector3d::Constant(1.2 * r), r / 20.0);
+  const scenes::TriangleMesh mesh = scenes::MeshFromSdf(sdf, c - Eigen::Vector3d::Constant(1.2 * r),
+                                                        c + Eigen::Vector3d::Constant(1.2 * r), r / 20.0);
   const MassProperties m = ComputeMassProperties(mesh, kDensity);
   const double V = 4.0 / 3.0 * kPi * r * r * r, mass = kDensity * V;
   EXPECT_NEAR(m.volume_m3 / V, 1.0, kSphereVolumeRel);

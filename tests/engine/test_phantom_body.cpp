@@ -85,7 +85,8 @@ TEST(PhantomBody, RestLoadIsPreloadedAndItStartsAsleepUnderIt) {
     c.AddWrench(F, tau);
     c.StepTo(t += kDt);
   }
-  EXPECT_GT(Eigen::AngleAxisd(c.X_W_P().linear() * Placement().linear().transpose()).angle(), 0.5 * tau.norm());
+  EXPECT_GT(Eigen::AngleAxisd(c.X_W_P().linear() * Placement().linear().transpose()).angle(),
+            0.5 * tau.norm());
   PhantomBody d(BowlMesh(), Placement(), PhantomBodyConfig{}, {}, kG, kDt);
   d.SetRestLoad(F, tau);
   EXPECT_TRUE(d.asleep());
@@ -128,38 +129,45 @@ TEST(PhantomBody, SteadyPushMovesItByForceOverStiffness) {
 }
 
 // Over a segment of ringing under a varying off-centre load: the impulse of gravity, the
-// mount's reaction and the applied force equals the change of momentum m (v_end - v_start).
+// mount's reaction and the applied force equals the change of momentum m (v_end - v_start),
+// on the clamp and on the table (where the load makes it slide and rock).
 TEST(PhantomBody, ImpulsesBalanceTheChangeOfMomentum) {
-  PhantomBody b(BowlMesh(), Placement(), Awake(), {}, kG, kDt);
-  const double m = b.mass_properties().mass_kg;
-  double t = 0;
-  auto force = [](double t) { return Eigen::Vector3d(0.3 * std::sin(40 * t), 0.2 * std::cos(25 * t), -0.4 * std::sin(60 * t)); };
-  for (int k = 0; k < 10; ++k) {  // into the transient
-    b.AddForce(b.p_W_com() + Eigen::Vector3d(8e-3, 0, 5e-3), force(t));
-    b.StepTo(t += kDt);
+  for (const std::string mount : {"clamped", "table"}) {
+    PhantomBodyConfig cfg = Awake();
+    cfg.mount = mount;
+    PhantomBody b(BowlMesh(), Placement(), cfg, {}, kG, kDt);
+    const double m = b.mass_properties().mass_kg;
+    double t = 0;
+    auto force = [](double t) {
+      return Eigen::Vector3d(0.3 * std::sin(40 * t), 0.2 * std::cos(25 * t), -0.4 * std::sin(60 * t));
+    };
+    for (int k = 0; k < 10; ++k) {  // into the transient
+      b.AddForce(b.p_W_com() + Eigen::Vector3d(8e-3, 0, 5e-3), force(t));
+      b.StepTo(t += kDt);
+    }
+    const Eigen::Vector3d v0 = b.v_W_com();
+    Eigen::Vector3d impulse = Eigen::Vector3d::Zero();
+    double scale = 0.0;  // what float round-off is relative to, N s
+    const int steps = 100;
+    for (int k = 0; k < steps; ++k) {
+      const Eigen::Vector3d F = force(t);
+      b.AddForce(b.p_W_com() + Eigen::Vector3d(8e-3, 0, 5e-3), F);
+      b.StepTo(t += kDt);
+      impulse += (m * kG + b.MountReaction_W() + F) * kDt;
+      scale += (m * kG.norm() + b.MountReaction_W().norm() + F.norm()) * kDt +
+               m * b.v_W_com().norm() * b.substeps();
+    }
+    const Eigen::Vector3d dp = m * (b.v_W_com() - v0);
+    // Bullet integrates in float: each impulse (gravity, applied, each spring's) is rounded
+    // once, and each sub-step rounds the velocity once per solver iteration (10) and once
+    // for the forces. Twenty roundings of half an ulp each bound it with room to spare.
+    constexpr double kRoundings = 20.0;
+    const double tol = kRoundings * FLT_EPSILON * scale;
+    std::printf("%s: momentum change %.4e N s, impulse %.4e N s, mismatch %.3e N s (tolerance %.3e)\n",
+                mount.c_str(), dp.norm(), impulse.norm(), (dp - impulse).norm(), tol);
+    ASSERT_GT(dp.norm(), 10 * tol) << mount;  // the segment moves: the check has something to check
+    EXPECT_LT((dp - impulse).norm(), tol) << mount;
   }
-  const Eigen::Vector3d v0 = b.v_W_com();
-  Eigen::Vector3d impulse = Eigen::Vector3d::Zero();
-  double scale = 0.0;  // what float round-off is relative to, N s
-  const int steps = 100;
-  for (int k = 0; k < steps; ++k) {
-    const Eigen::Vector3d F = force(t);
-    b.AddForce(b.p_W_com() + Eigen::Vector3d(8e-3, 0, 5e-3), F);
-    b.StepTo(t += kDt);
-    impulse += (m * kG + b.MountReaction_W() + F) * kDt;
-    scale += (m * kG.norm() + b.MountReaction_W().norm() + F.norm()) * kDt +
-             m * b.v_W_com().norm() * b.substeps();
-  }
-  const Eigen::Vector3d dp = m * (b.v_W_com() - v0);
-  // Bullet integrates in float: each impulse (gravity, applied, each spring's) is rounded
-  // once, and each sub-step rounds the velocity once per solver iteration (10) and once
-  // for the forces. Twenty roundings of half an ulp each bound it with room to spare.
-  constexpr double kRoundings = 20.0;
-  const double tol = kRoundings * FLT_EPSILON * scale;
-  std::printf("momentum change %.4e N s, impulse %.4e N s, mismatch %.3e N s (tolerance %.3e)\n", dp.norm(),
-              impulse.norm(), (dp - impulse).norm(), tol);
-  ASSERT_GT(dp.norm(), 10 * tol);  // the segment moves: the check has something to check
-  EXPECT_LT((dp - impulse).norm(), tol);
 }
 
 TEST(PhantomBody, RestsOnTheTableWhichBearsItsWeightAndHoldsAPushBelowFriction) {
@@ -268,7 +276,8 @@ TEST(PhantomBody, BadMountsAreRejectedNamingTheKey) {
     PhantomBody b(BowlMesh(), Placement(), cfg, {}, kG, kDt);
     FAIL() << "a mount needing over 1000 sub-steps was accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("mount_angular_stiffness_N_m_per_rad"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mount_angular_stiffness_N_m_per_rad"), std::string::npos)
+        << e.what();
   }
 }
 
