@@ -177,7 +177,8 @@ World::World(const WorldConfig& config, const scenes::ScenarioSpec& scenario, in
 World::~World() = default;
 
 // The seeded pool was at rest in the phantom before the trial began: the mount is
-// preloaded with its weight and the phantom starts asleep under it, so the pool's landing
+// preloaded with its weight, the phantom starts asleep under it, and the first step
+// hands it that weight (no fluid step before it to give one), so the pool's landing
 // neither rings the phantom nor, by moving a boundary, keeps the pool from sleeping.
 void World::RestSeededLiquidOnThePhantom(const std::vector<Eigen::Vector3d>& p_W,
                                          const Eigen::Isometry3d& X_W_P0) {
@@ -188,7 +189,8 @@ void World::RestSeededLiquidOnThePhantom(const std::vector<Eigen::Vector3d>& p_W
   const auto& g = config_.fluid.gravity_m_per_s2;
   const double mass_kg = double(p_W.size()) * parts_->fluid_model->particle_mass_kg();
   const Eigen::Vector3d weight = mass_kg * Eigen::Vector3d(g[0], g[1], g[2]);
-  parts_->bullet->SetRestLoad(weight, (centroid - X_W_P0.translation()).cross(weight));
+  phantom_load_ = {weight, (centroid - X_W_P0.translation()).cross(weight)};
+  parts_->bullet->SetRestLoad(phantom_load_.force_W, phantom_load_.torque_W);
 }
 
 const robot::CtcrModel& World::nominal_model() const { return parts_->nominal; }
@@ -230,8 +232,7 @@ const WorldStepInfo& World::Step() {
   // percent of it (no added-mass instability). Forces others added since the last step
   // (AddForce) go with it.
   const double t_next = t_s_ + dt;
-  if (!info_.fluid.body_loads.empty())
-    p.bullet->AddWrench(info_.fluid.body_loads[0].force_W, info_.fluid.body_loads[0].torque_W);
+  p.bullet->AddWrench(phantom_load_.force_W, phantom_load_.torque_W);
   p.bullet->StepTo(t_next);
   const Eigen::Isometry3d X_W_P = p.bullet->X_W_P();
   p.collider->SetPose(X_W_P);
@@ -264,6 +265,7 @@ const WorldStepInfo& World::Step() {
     in.sources = {src};
   }
   info_.fluid = fluid::Step(*p.fluid_model, p.fluid_state, in);
+  if (info_.fluid.status == fluid::FluidStatus::kOk) phantom_load_ = info_.fluid.body_loads[0];
   if (p.film_model && info_.fluid.status == fluid::FluidStatus::kOk) {
     fluid::FilmStepInputs film_in;
     film_in.dt_s = dt;

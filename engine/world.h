@@ -139,6 +139,8 @@ class World {
   /// in the phantom frame, which Step poses in the world.
   fluid::Source bleeding_;
   Eigen::Vector3d p_P_bleeding_ = Eigen::Vector3d::Zero(), d_P_bleeding_ = Eigen::Vector3d::UnitZ();
+  /// The fluid's wall load on the phantom that the next step applies (Step: one step late).
+  fluid::BodyLoad phantom_load_;
   double t_s_ = 0.0;
   std::int64_t fk_failures_ = 0;
 };

@@ -122,9 +122,10 @@ struct PhantomBodyConfig {
   /// phantom is held still (as the fluid sleeps): a moving boundary would keep the pool
   /// awake. A settled clamped phantom jitters at ~10 um/s under the pool's loads.
   double sleep_speed_mm_per_s = 0.1;
-  double sleep_after_s = 0.05;
-  /// A sleeping phantom wakes when its applied loads change by more than this (or by
-  /// this times its size in torque): at the default stiffness, a 1 um move.
+  double sleep_after_s = 0.1;
+  /// A sleeping phantom wakes when its applied loads, averaged over sleep_after_s, stray by
+  /// more than this (or by this times its size in torque): at the default stiffness, a 1 um
+  /// move. 0.1 s averages the seeded pool's landing out (its loads' impulse is its weight's).
   double wake_load_N = 0.01;
 
   template <class A>
