@@ -111,8 +111,8 @@ struct TrialRecord {
   int ik_table_fallbacks = 0;
   double max_penetration_m = 0.0;
   /// Liquid removed as the phantom mount's virtual load cell weighs it, g: its mean over a
-  /// window before the sink first draws less its mean over the trial's last window, over
-  /// g (trial.cpp, LoadCellScale). Empty in records before it.
+  /// window closing a lead before the sink first removes a particle, less its mean over
+  /// the trial's last window, over g (trial.cpp, LoadCellScale). Empty in records before it.
   std::optional<double> load_cell_removed_g;
   /// The sink's count beside it: removed particles (and film) times the particle mass, g.
   std::optional<double> sink_removed_g;
