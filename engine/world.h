@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "engine/collision.h"
 #include "engine/render/paper_camera.h"
@@ -22,6 +23,8 @@
 #include "scenes/scenario.h"
 
 namespace ctcr::engine {
+
+class PhantomBody;
 
 /// What one step did.
 struct WorldStepInfo {
@@ -92,6 +95,12 @@ class World {
   const Eigen::Isometry3d& X_W_B_nominal() const { return X_W_Bn_; }
   const Eigen::Isometry3d& X_W_B_plant() const { return X_W_B_; }
   Eigen::Isometry3d X_W_phantom() const;
+  /// The phantom as a rigid body: mass, velocity, mount reaction (phantom_body.h).
+  const PhantomBody& phantom_body() const;
+  /// The virtual load cell under the phantom's mount, N: the vertical (world +z) force the
+  /// clamp or table exerts on the phantom, averaged over the last step; it weighs phantom
+  /// plus liquid (positive). The fluid's wall loads reach it one step late (Step).
+  double load_cell_N() const;
   const render::CameraModel& camera() const { return camera_; }
   /// Camera pose in the nominal base frame: the controller's calibration.
   Eigen::Isometry3d X_B_camera() const { return X_W_Bn_.inverse() * camera_.X_W_camera; }
@@ -124,6 +133,8 @@ class World {
   /// it cannot go, the stages stall (translations back to q_prev, then all).
   void UpdateBody(const robot::Joints& q_prev);
   bool Accepts(const TubeContactResult& r) const;
+  void RestSeededLiquidOnThePhantom(const std::vector<Eigen::Vector3d>& p_W,
+                                    const Eigen::Isometry3d& X_W_P0);
 
   WorldConfig config_;
   scenes::ScenarioSpec scenario_;
@@ -142,6 +153,8 @@ class World {
   /// in the phantom frame, which Step poses in the world.
   fluid::Source bleeding_;
   Eigen::Vector3d p_P_bleeding_ = Eigen::Vector3d::Zero(), d_P_bleeding_ = Eigen::Vector3d::UnitZ();
+  /// The fluid's wall load on the phantom that the next step applies (Step: one step late).
+  fluid::BodyLoad phantom_load_;
   double t_s_ = 0.0;
   std::int64_t fk_failures_ = 0;
   std::int64_t actuator_stalls_ = 0;

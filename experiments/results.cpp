@@ -122,7 +122,7 @@ std::string TrialsCsv(const std::vector<StoredRecord>& records) {
   std::ostringstream o;
   o << "trial_id,plan,scenario,placement,seed,liquid_particles,liquid_mL,removed_percent,"
        "execution_time_s,actions,homing_count,ik_table_fallbacks,collision_events,"
-       "max_penetration_mm,max_contact_force_N,controller_rate_hz,status,reason\n";
+       "max_penetration_mm,max_contact_force_N,load_cell_removed_g,controller_rate_hz,status,reason\n";
   for (const auto& sr : records) {
     const TrialRecord& r = sr.record;
     o << Csv(r.spec.trial_id) << ',' << Csv(r.spec.plan_name) << ',' << Csv(r.spec.scenario) << ','
@@ -131,6 +131,7 @@ std::string TrialsCsv(const std::vector<StoredRecord>& records) {
       << ',' << r.actions << ',' << r.homing_count << ',' << r.ik_table_fallbacks << ','
       << r.collisions.size() << ',' << Fmt(r.max_penetration_m * kMmPerM) << ','
       << (r.max_contact_force_N ? Fmt(*r.max_contact_force_N) : std::string()) << ','
+      << (r.load_cell_removed_g ? Fmt(*r.load_cell_removed_g) : std::string()) << ','
       << Fmt(r.controller_rate_hz) << ',' << Csv(r.status) << ',' << Csv(r.reason) << '\n';
   }
   return o.str();

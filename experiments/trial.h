@@ -121,6 +121,12 @@ struct TrialRecord {
   std::optional<double> max_contact_force_N;
   /// World steps in which the actuators stalled against the phantom (engine::World).
   std::optional<std::int64_t> actuator_stalls;
+  /// Liquid removed as the phantom mount's virtual load cell weighs it, g: its mean over a
+  /// window closing a lead before the sink first removes a particle, less its mean over
+  /// the trial's last window, over g (trial.cpp, LoadCellScale). Empty in records before it.
+  std::optional<double> load_cell_removed_g;
+  /// The sink's count beside it: removed particles (and film) times the particle mass, g.
+  std::optional<double> sink_removed_g;
   double controller_rate_hz = 0.0;  ///< measured wall-clock rate of one controller cycle
   std::map<std::string, double> state_durations_s;
   std::map<std::string, StateWork> state_work;  ///< per controller state, as state_durations_s

@@ -5,9 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <tuple>
+#include <vector>
 #include <limits>
 #include <string>
 
+#include "engine/phantom_body.h"
 #include "robot/hybrid_ik.h"
 #include "robot/joint_limits.h"
 
@@ -147,6 +151,10 @@ TEST(World, TubeDisplacesLiquidAndNoParticleEntersItOrTheWalls) {
   EXPECT_EQ(w.liquid().present_particles, w.liquid().initial_particles);
 }
 
+// The mount settles within ms (74 Hz, half critically damped), and the pool's
+// own weight on it is steady to ~0.2% of the pool (15 mN): 5% of a ~0.1 N push.
+constexpr double kLoadCellPushRelTol = 0.05;
+
 // The tip driven 2 mm below the bowl's floor (10 mm below the top face) stops
 // at it at every step, pressing with a force; without contact it sinks in.
 TEST(World, TipDrivenIntoTheFloorStopsAtIt) {
@@ -169,6 +177,19 @@ TEST(World, TipDrivenIntoTheFloorStopsAtIt) {
     if (contact) {
       EXPECT_LE(worst, 0.05e-3);
       EXPECT_GT(max_force, 0.01);  // N: it presses
+      // Held there, the push reaches the phantom's mount: the load cell reads
+      // the pool and the phantom plus the tube's push (its reaction on the tube, up).
+      for (int k = 0; k < 50; ++k) w.Step();
+      const double weighed = w.load_cell_N();
+      const double push_N = w.contact_force_W().z();
+      ASSERT_GT(push_N, 0.01);
+      robot::Joints q_out = w.joints();  // retract, tubes as they are turned
+      q_out.tail<3>() = w.nominal_model().Home().tail<3>();
+      w.SetJointTargets(q_out);
+      double free_N = 0.0;
+      for (int k = 0; k < 1000 && (!w.AtTarget() || k < 100); ++k) free_N = (w.Step(), w.load_cell_N());
+      ASSERT_EQ(MaxForceN(w.last_step().contacts), 0.0);
+      EXPECT_NEAR(weighed - free_N, push_N, kLoadCellPushRelTol * push_N);
       EXPECT_GT(w.p_W_tip().z(), (w.X_W_phantom() * Eigen::Vector3d(0, 0, -10.05e-3)).z());
     } else {
       EXPECT_GT(worst, 1e-3);
@@ -227,6 +248,49 @@ TEST(World, MovingPhantomKeepsItsLiquid) {
   }
   EXPECT_NEAR((w.X_W_phantom().translation() - X_W_P0.translation()).norm(), 3e-3, 1e-5);  // it moved
   ExpectLiquidInThePhantom(w, phantom, 2e-3);
+}
+
+// The settled pool's weight reaches the phantom's mount through the fluid's wall loads
+// (one step late): the load cell less the phantom's own weight is the liquid's m g. On
+// the clamp as trials run it (the phantom and then the pool fall asleep: the cell reads
+// the static balance), and kept awake on the clamp and on the table, where the cell
+// reads Bullet's spring and contact impulses under a pool that never sleeps.
+TEST(World, LoadCellWeighsThePhantomAndItsSettledPool) {
+  const auto scenario = scenes::LoadScenario("bowl");
+  for (const std::string mount : {"clamped", "clamped awake", "table awake"}) {
+    WorldConfig c = CoarseConfig();
+    c.suction.enabled = false;
+    c.phantom.mount = mount.substr(0, mount.find(' '));
+    if (mount.find("awake") != std::string::npos) c.phantom.sleep_speed_mm_per_s = 0.0;
+    World w(c, scenario, 0);
+    const double g = 9.81;
+    const double m_phantom = w.phantom_body().mass_properties().mass_kg;
+    // Before the first step: the phantom and the seeded pool, which it rests under.
+    const double seeded = double(w.liquid().present_particles) * w.fluid_model().particle_mass_kg() * g;
+    EXPECT_NEAR(w.load_cell_N(), m_phantom * g + seeded, 1e-12) << mount;
+    double cell = 0.0, wall = 0.0;
+    int n = 0;
+    while (w.time_s() < 1.0 - 1e-9) {  // settles within ~0.3 s
+      const WorldStepInfo& info = w.Step();
+      ASSERT_EQ(info.fluid.status, fluid::FluidStatus::kOk) << info.fluid.message;
+      if (w.time_s() > 0.6) {
+        cell += w.load_cell_N();
+        wall += -info.fluid.body_loads[0].force_W.z();
+        ++n;
+      }
+    }
+    cell /= n;
+    wall /= n;
+    const double liquid = double(w.liquid().present_particles) * w.fluid_model().particle_mass_kg() * g;
+    std::printf("%s: pool weight %.4f mN: fluid's wall load %.4f mN (%.5f), load cell less phantom %.4f mN "
+                "(%.5f); fluid asleep %d, phantom asleep %d\n",
+                mount.c_str(), liquid * 1e3, wall * 1e3, wall / liquid, (cell - m_phantom * g) * 1e3,
+                (cell - m_phantom * g) / liquid, int(w.last_step().fluid.asleep), int(w.phantom_body().asleep()));
+    constexpr double kPoolWeightRel = 0.02;  // the bound (the fluid's own hydrostatic test: 2 %)
+    EXPECT_NEAR(wall / liquid, 1.0, kPoolWeightRel) << mount;
+    EXPECT_NEAR((cell - m_phantom * g) / liquid, 1.0, kPoolWeightRel) << mount;
+    EXPECT_EQ(w.phantom_body().asleep(), mount == "clamped") << mount;
+  }
 }
 
 // A bleeding point on the Bowl's wall, 0.9 mm above the pool, pouring down the wall at
@@ -327,13 +391,19 @@ TEST(World, BitIdenticalAcrossRunsAndThreadCounts) {
     q[0] += 0.3;
     q[3] -= 0.004;
     w.SetJointTargets(robot::ProjectToLimits(w.nominal_model(), q));
-    for (int i = 0; i < 60; ++i) w.Step();
-    return std::make_pair(w.fluid_state().x, w.joints());
+    std::vector<Eigen::Matrix4d> poses;  // the phantom's, under the fluid's loads
+    for (int i = 0; i < 60; ++i) {
+      w.Step();
+      poses.push_back(w.X_W_phantom().matrix());
+    }
+    return std::make_tuple(w.fluid_state().x, w.joints(), poses);
   };
   const auto a = run(2), b = run(2), c1 = run(1);
-  EXPECT_EQ(a.first, b.first);
-  EXPECT_EQ(a.first, c1.first);
-  EXPECT_EQ(a.second, c1.second);
+  EXPECT_EQ(std::get<0>(a), std::get<0>(b));
+  EXPECT_EQ(std::get<0>(a), std::get<0>(c1));
+  EXPECT_EQ(std::get<1>(a), std::get<1>(c1));
+  EXPECT_EQ(std::get<2>(a), std::get<2>(b));
+  EXPECT_EQ(std::get<2>(a), std::get<2>(c1));
 }
 
 }  // namespace

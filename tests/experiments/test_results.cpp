@@ -67,11 +67,13 @@ TEST(Results, TrialsCsvHasTheIssueColumnsAndQuotesReasons) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "trial_id,plan,scenario,placement,seed,liquid_particles,liquid_mL,removed_percent,"
             "execution_time_s,actions,homing_count,ik_table_fallbacks,collision_events,"
-            "max_penetration_mm,max_contact_force_N,controller_rate_hz,status,reason");
-  EXPECT_NE(csv.find(",2,1.25,,0,failed,\"bad, \"\"very\"\"\"\n"), std::string::npos) << csv;
+            "max_penetration_mm,max_contact_force_N,load_cell_removed_g,controller_rate_hz,status,reason");
+  // A record from before contact forces and the load cell leaves their columns empty.
+  EXPECT_NE(csv.find(",2,1.25,,,0,failed,\"bad, \"\"very\"\"\"\n"), std::string::npos) << csv;
   r.record.max_contact_force_N = 0.75;  // N, with contact forces
+  r.record.load_cell_removed_g = 1.375;
   csv = TrialsCsv({r});
-  EXPECT_NE(csv.find(",2,1.25,0.75,0,failed,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",2,1.25,0.75,1.375,0,failed,"), std::string::npos) << csv;
 }
 
 TEST(Results, CollisionsCsvGivesDurationAndDepthInMm) {
