@@ -62,6 +62,7 @@ void ResetForHoming(DecisionMemory& m) {
   m.confirm_count = 0;
   m.depthless_streak = 0;
   m.homing_timeouts = 0;
+  m.suction_timeouts = 0;
   StartMove(m);
   m.lost_marker_streak = 0;
   m.have_target = false;
@@ -355,10 +356,18 @@ DecisionOutput Decide(const DecisionConfig& c, const Observation& o, DecisionMem
 
   m.missing_streak = 0;
   m.bad_streak = 0;
+  if (o.motion_done) m.suction_timeouts = 0;
   if (!o.motion_done) {
     if (++m.wait_streak <= c.max_wait_frames)
       return Hold(m, "waiting for the previous motion to finish");
     ++m.motion_timeouts;  // counted warning: the plant did not reach the target
+    if (m.state == ControlState::kSuctionLiquid && ++m.suction_timeouts >= c.max_suction_timeouts) {
+      const std::string why = std::to_string(m.suction_timeouts) +
+                              " motions in a row timed out in Suction Liquid (the tip cannot go "
+                              "where it is sent)" + NoteFailedVisit(c, m);
+      m.wait_streak = 0;
+      return EnterHoming(c, o, m, true, why);
+    }
     if (m.state == ControlState::kHoming && !o.at_home &&
         ++m.homing_timeouts >= c.max_homing_timeouts) {
       m.state = ControlState::kFinishSuction;

@@ -49,6 +49,10 @@ struct DecisionConfig {
   /// Suction: a plant that cannot get home (a joint stuck, readings off by more than the
   /// home tolerance) would otherwise be sent home until the time cap.
   int max_homing_timeouts = 3;
+  /// Motions in Suction Liquid that time out in a row before the visit counts as failed
+  /// and the tube goes home: a tip held by the phantom (its stages stall) would otherwise
+  /// be sent down into the floor again until the time cap.
+  int max_suction_timeouts = 2;
   /// Fresh frames in a row at home that see liquid whose depth is a hole before Finish
   /// Suction: the liquid cannot be located, and holding for its depth would never end.
   int max_depthless_home_frames = 90;
@@ -117,6 +121,8 @@ struct DecisionConfig {
       "Fresh frames to wait for the previous motion to finish before acting anyway");
     a("max_homing_timeouts", max_homing_timeouts, 1, 100000,
       "Motions that time out while homing, away from home, before Finish Suction (home not reached)");
+    a("max_suction_timeouts", max_suction_timeouts, 1, 100000,
+      "Motions in a row that time out in Suction Liquid before the visit fails and the tube goes home");
     a("max_depthless_home_frames", max_depthless_home_frames, 1, 100000,
       "Fresh frames in a row at home seeing liquid whose depth is a hole before Finish Suction");
     a("max_stalled_hold_frames", max_stalled_hold_frames, 1, 100000,
@@ -213,6 +219,7 @@ struct DecisionMemory {
   int homing_count = 0;        ///< entries into Homing after the start
   int replans = 0;
   int motion_timeouts = 0;
+  int suction_timeouts = 0;  ///< in a row, in this Suction Liquid visit (max_suction_timeouts)
 };
 
 struct DecisionOutput {

@@ -818,6 +818,34 @@ TEST(DecisionUnit, WaitsForMotionThenActsAnyway) {
   EXPECT_EQ(m.motion_timeouts, 1);
 }
 
+// A tip the phantom holds (its stages stall) times out motion after motion in Suction
+// Liquid: after max_suction_timeouts in a row the visit fails and the tube goes home.
+TEST(DecisionUnit, RepeatedTimeoutsInSuctionEndTheVisit) {
+  DecisionConfig c;
+  c.max_wait_frames = 2;
+  c.max_suction_timeouts = 2;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  Observation o = InLiquid(false, false);
+  o.motion_done = false;
+  DecisionOutput out;
+  for (int timeout = 1; timeout <= c.max_suction_timeouts; ++timeout) {
+    for (int i = 0; i < c.max_wait_frames; ++i) ASSERT_EQ(Decide(c, o, m).command.kind, CommandKind::kHold);
+    out = Decide(c, o, m);
+    if (timeout < c.max_suction_timeouts) EXPECT_EQ(out.state, ControlState::kSuctionLiquid) << out.reason;
+  }
+  EXPECT_EQ(out.state, ControlState::kHoming);
+  EXPECT_NE(out.reason.find("timed out in Suction Liquid"), std::string::npos) << out.reason;
+  EXPECT_EQ(m.motion_timeouts, c.max_suction_timeouts);
+  // A motion that completes in between starts the count again.
+  DecisionMemory m2 = InState(ControlState::kSuctionLiquid);
+  for (int i = 0; i <= c.max_wait_frames; ++i) Decide(c, o, m2);
+  Observation done = o;
+  done.motion_done = true;
+  Decide(c, done, m2);
+  for (int i = 0; i <= c.max_wait_frames; ++i) out = Decide(c, o, m2);
+  EXPECT_EQ(m2.suction_timeouts, 1);
+}
+
 // Short waits and three homing timeouts, and a frame away from home whose motion has
 // not finished (liquid in view: no other rule may end Homing meanwhile).
 DecisionConfig ShortHomingWaits() {
