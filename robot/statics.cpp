@@ -204,8 +204,8 @@ StaticsResult SolveStatics(const CtcrModel& model, const Joints& q, const std::v
   std::vector<double> s;
   std::vector<Eigen::Vector3d> F;
   PointsOf(loads, {}, &s, &F);
-  LoadedLayout L;
-  detail::MakeLoadedLayout(model, q, s, &L);
+  LoadedLayout L;  // the no-force path needs it only to place its loads' points
+  if (loaded || !loads.empty()) detail::MakeLoadedLayout(model, q, s, &L);
   if (!loaded) {
     // Warm from the last solution, loaded or not: the unloaded shooting may
     // have other roots, and the released rod takes the one nearest its shape.

@@ -1,5 +1,6 @@
 #include "robot/tools/fk_rows.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -53,35 +54,41 @@ std::string CountError(const std::string& expected, std::size_t got) {
 
 }  // namespace
 
-std::optional<FkRow> ParseFkRow(const std::string& line) {
+namespace {
+
+// The line's numbers when it holds one of `counts` finite ones; nullopt for blank
+// lines and comments; `error` says why not otherwise.
+std::optional<std::vector<double>> ParseCounted(const std::string& line, std::initializer_list<std::size_t> counts,
+                                                const std::string& expected, std::string* error) {
   const auto tokens = Fields(line);
   if (!tokens) return std::nullopt;
-  FkRow row;
-  if (tokens->size() != 6 && tokens->size() != 9) {
-    row.error = CountError("6 or 9", tokens->size());
-    return row;
-  }
   std::vector<double> v;
-  row.error = Numbers(*tokens, &v);
+  if (std::find(counts.begin(), counts.end(), tokens->size()) == counts.end())
+    *error = CountError(expected, tokens->size());
+  else
+    *error = Numbers(*tokens, &v);
+  return v;
+}
+
+}  // namespace
+
+std::optional<FkRow> ParseFkRow(const std::string& line) {
+  FkRow row;
+  const auto v = ParseCounted(line, {6, 9}, "6 or 9", &row.error);
+  if (!v) return std::nullopt;
   if (!row.error.empty()) return row;
-  for (int k = 0; k < 6; ++k) row.joints_rad_mm[k] = v[k];
-  if (v.size() == 9) row.tip_force_N = Eigen::Vector3d(v[6], v[7], v[8]);
+  for (int k = 0; k < 6; ++k) row.joints_rad_mm[k] = (*v)[k];
+  if (v->size() == 9) row.tip_force_N = Eigen::Vector3d((*v)[6], (*v)[7], (*v)[8]);
   row.ok = true;
   return row;
 }
 
 std::optional<Row<3>> ParseTargetRow(const std::string& line) {
-  const auto tokens = Fields(line);
-  if (!tokens) return std::nullopt;
   Row<3> row;
-  if (tokens->size() != 3) {
-    row.error = CountError("3", tokens->size());
-    return row;
-  }
-  std::vector<double> v;
-  row.error = Numbers(*tokens, &v);
+  const auto v = ParseCounted(line, {3}, "3", &row.error);
+  if (!v) return std::nullopt;
   if (!row.error.empty()) return row;
-  for (int k = 0; k < 3; ++k) row.values[k] = v[k];
+  for (int k = 0; k < 3; ++k) row.values[k] = (*v)[k];
   row.ok = true;
   return row;
 }
