@@ -361,6 +361,7 @@ LiquidAccount World::liquid() const {
   a.initial_particles = s.initial_count + s.emitted_count;
   a.present_particles = s.size();
   a.removed_particles = s.removed_count;
+  a.spilled_particles = s.spilled_count;
   a.particle_volume_m3 = parts_->fluid_model->particle_volume_m3();
   if (parts_->film_model) {
     const fluid::WallFilmState& f = parts_->film_state;

@@ -43,11 +43,12 @@ struct WorldStepInfo {
 
 /// Liquid accounting in particles, and with the wall film on in parcels (M =
 /// parcels_per_particle to a particle): M initial + film seeded == M present + film +
-/// M removed + film removed, always. With the film off every film count is 0 and M is 1.
+/// M removed + M spilled + film removed, always. With the film off every film count is 0 and M is 1.
 struct LiquidAccount {
   std::int64_t initial_particles = 0;     ///< the fill and what a bleeding point added
   std::int64_t present_particles = 0;
   std::int64_t removed_particles = 0;
+  std::int64_t spilled_particles = 0;     ///< splashed out of the phantom and fell off it
   std::int64_t film_seeded_parcels = 0;   ///< the film the walls started with
   std::int64_t film_parcels = 0;          ///< on the walls and waiting to rejoin the pool
   std::int64_t film_removed_parcels = 0;  ///< drawn by the sink
@@ -56,6 +57,7 @@ struct LiquidAccount {
   std::int64_t initial_parcels() const { return parcels_per_particle * initial_particles + film_seeded_parcels; }
   /// All the liquid there was, the initial film included.
   double initial_mL() const { return double(initial_parcels()) * particle_volume_m3 / parcels_per_particle * 1e6; }
+  double spilled_mL() const { return double(spilled_particles) * particle_volume_m3 * 1e6; }
   double film_mL() const { return double(film_parcels) * particle_volume_m3 / parcels_per_particle * 1e6; }
   double removed_fraction() const {
     const std::int64_t entered = initial_parcels();

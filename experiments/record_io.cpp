@@ -105,6 +105,7 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
   j["liquid_mL"] = r.liquid_mL;
   j["removed_percent"] = r.removed_percent;
   if (r.film_mL) j["film_mL"] = *r.film_mL;
+  if (r.spilled_mL) j["spilled_mL"] = *r.spilled_mL;
   j["execution_time_s"] = r.execution_time_s;
   j["actions"] = r.actions;
   j["homing_count"] = r.homing_count;
@@ -182,6 +183,7 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
     r.liquid_mL = Num(j, "liquid_mL");
     r.removed_percent = Num(j, "removed_percent");
     if (j.contains("film_mL")) r.film_mL = Num(j, "film_mL");
+    if (j.contains("spilled_mL")) r.spilled_mL = Num(j, "spilled_mL");
     r.execution_time_s = Num(j, "execution_time_s");
     r.actions = j.at("actions").get<int>();
     r.homing_count = j.at("homing_count").get<int>();

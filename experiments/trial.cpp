@@ -345,6 +345,7 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   rec.liquid_mL = end.initial_mL();
   rec.removed_percent = 100.0 * end.removed_fraction();
   if (world.config().film.enabled) rec.film_mL = end.film_mL();
+  rec.spilled_mL = end.spilled_mL();
   rec.load_cell_removed_g = load_cell.RemovedGrams();
   rec.sink_removed_g = SinkRemovedGrams(world);
   rec.execution_time_s = world.time_s();

@@ -111,6 +111,9 @@ struct TrialRecord {
   double removed_percent = 0.0;   ///< of liquid_mL (the film the sink drew counts)
   /// Liquid left as wall film at the end, mL (its share of liquid_mL); only with the film on.
   std::optional<double> film_mL;
+  /// Liquid that splashed out of the phantom and fell off it, mL (fluid::FluidParams::
+  /// spill_depth_m): not removed, and no longer in the phantom. Empty in records before it.
+  std::optional<double> spilled_mL;
   double execution_time_s = 0.0;  ///< simulated time to Finish Suction (or the cap)
   int actions = 0;                ///< commands issued by the decision unit
   int homing_count = 0;

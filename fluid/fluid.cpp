@@ -680,6 +680,7 @@ class Solver {
   int64_t Integrate(double dt, const Poses& end, double step_dt);  // returns the projected count
   int64_t SinkRemove(double dt);
   int64_t Emit(double dt);
+  int64_t Spill();
   void AddLoads(const std::vector<double>& qv, double dt, double scale);
   void AddImpulse(int id, const Eigen::Vector3d& J, const Eigen::Vector3d& p_W);
 
@@ -1856,6 +1857,41 @@ int64_t Solver::Emit(double dt) {
   return total;
 }
 
+// A particle past the lowest corner of every body's box along gravity, by spill_depth_m,
+// has fallen off the phantom: nothing below could stop it or bring it back, and its free
+// fall would set every later sub-step by CFL until it reads as a blow-up.
+int64_t Solver::Spill() {
+  const double g = g_.norm();
+  const int nb = m_.body_count();
+  if (nb == 0 || g == 0.0) return 0;
+  const Eigen::Vector3d down = g_ / g;
+  double floor_depth = -std::numeric_limits<double>::infinity();  // along `down`, m
+  for (int b = 0; b < nb; ++b) {
+    const Eigen::Isometry3d X = in_.bodies.empty() ? Eigen::Isometry3d::Identity() : in_.bodies[b].X_W_body;
+    const BakedSdf& sdf = *m_.bodies_[b];
+    double deepest = -std::numeric_limits<double>::infinity();
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner_B((c & 1) ? sdf.hi.x() : sdf.lo.x(), (c & 2) ? sdf.hi.y() : sdf.lo.y(),
+                                     (c & 4) ? sdf.hi.z() : sdf.lo.z());
+      deepest = std::max(deepest, down.dot(X * corner_B));
+    }
+    floor_depth = std::max(floor_depth, deepest);
+  }
+  const double limit = floor_depth + p_.spill_depth_m;
+  std::vector<char> remove;
+  int64_t count = 0;
+  for (int64_t i = 0; i < N(); ++i) {
+    if (down.x() * s_.x[i] + down.y() * s_.y[i] + down.z() * s_.z[i] <= limit) continue;
+    if (remove.empty()) remove.assign(N(), 0);
+    remove[i] = 1;
+    ++count;
+  }
+  if (count == 0) return 0;
+  ExchangeParticles(s_, remove, {});
+  s_.spilled_count += count;
+  return count;
+}
+
 StepResult Solver::Run() {
   StepResult res;
   const double T = in_.dt_s;
@@ -1926,6 +1962,7 @@ StepResult Solver::Run() {
                     std::to_string(p_.blowup_speed_m_per_s) + " at t = " + std::to_string(s_.time_s) + " s";
     }
   }
+  if (res.status == FluidStatus::kOk) res.spilled_this_step = Spill();
   EndWorldStep(nb, s_, in_);
   res.particles = N();
   res.removed_total = s_.removed_count;

@@ -10,7 +10,7 @@
 //
 // Volume convention: every particle holds spacing^3 of liquid, so
 // volume_m3 = particles * model.particle_volume_m3(). Mass accounting is exact
-// in particles: initial + emitted == present + removed.
+// in particles: initial + emitted == present + removed + spilled.
 // Particle order changes every sub-step (particles are sorted by grid cell).
 // Results are bit-identical for any thread_count.
 
@@ -147,6 +147,7 @@ struct FluidState {
   int64_t initial_count = 0;       // particles at MakeState
   int64_t emitted_count = 0;       // particles added by sources
   int64_t removed_count = 0;       // particles removed by sinks
+  int64_t spilled_count = 0;       // particles that fell off every body (FluidParams::spill_depth_m)
   int64_t step_count = 0;          // world steps taken
   int64_t substep_count = 0;       // fluid sub-steps taken
   int64_t warning_count = 0;       // solves (divergence or density) that ended unconverged
@@ -194,6 +195,7 @@ struct StepResult {
   int64_t particles = 0;
   int64_t removed_this_step = 0;
   int64_t removed_total = 0;
+  int64_t spilled_this_step = 0;       // fell off every body (FluidParams::spill_depth_m)
   int64_t emitted_this_step = 0;
   int substeps = 0;
   int64_t particle_substeps = 0;       // particles summed over sub-steps (each at its start)

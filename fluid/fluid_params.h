@@ -47,6 +47,11 @@ struct FluidParams {
   double sleep_after_s = 0.1;
   std::array<double, 3> gravity_m_per_s2 = {0.0, 0.0, -9.81};  // m/s^2, world frame
   double blowup_speed_m_per_s = 50.0;       // m/s; a faster particle flags status blowup
+  // A particle this far past the lowest corner of every body's box (along gravity) has
+  // fallen off the phantom and leaves as spilled (FluidState::spilled_count): a splash
+  // that leaves the cavity falls to the table. Simulated on, its free fall would bound
+  // every later sub-step by CFL and end as a blow-up (README).
+  double spill_depth_m = 0.01;
   // Particles are kept >= factor * spacing off walls. 0.15 (was 0.25): the projection held
   // the first layer where the wall pressure should; Bowl at 1 ms 1.9% -> 0.38% max error (README).
   double wall_clearance_factor = 0.15;
@@ -107,6 +112,8 @@ struct FluidParams {
       "How long a pool stays that slow before it sleeps");
     a("gravity_m_per_s2", gravity_m_per_s2, -1.0e3, 1.0e3, "Gravity in the world frame");
     a("blowup_speed_m_per_s", blowup_speed_m_per_s, 1.0e-3, 1.0e6, "Speed that flags a blow-up");
+    a("spill_depth_m", spill_depth_m, 0.0, 10.0,
+      "How far below every body's box a falling particle leaves as spilled");
     a("wall_clearance_factor", wall_clearance_factor, 0.0, 1.0, "Minimum wall distance / spacing");
     a("wall_slope_ratio", wall_slope_ratio, 0.0, 4.0, "Wall volume slope at the first layer / its missing density gradient (0 = off)");
     a("wall_barrier", wall_barrier, 0.0, 1.0, "Wall volume a barrier adds at the wall, fading out at 1.5 clearances (0 = off)");

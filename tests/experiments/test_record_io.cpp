@@ -104,21 +104,25 @@ TEST(RecordIo, WarningsRoundTripAndRecordsWithoutThemStillLoad) {
   EXPECT_FALSE(RecordFromJson(j.dump(1), "old.json").record.warnings.has_value());
 }
 
-TEST(RecordIo, LoadCellAndSinkMassesRoundTripAndOldRecordsLeaveThemEmpty) {
+TEST(RecordIo, LoadCellSinkAndSpilledMassesRoundTripAndOldRecordsLeaveThemEmpty) {
   TrialRecord r = Sample();
   r.load_cell_removed_g = 1.4871;
   r.sink_removed_g = 1.4932;
+  r.spilled_mL = 0.002;
   const std::string text = RecordToJson(r, ConfigToJson(Defaults()), 1.25);
   const StoredRecord back = RecordFromJson(text, "mem");
   EXPECT_EQ(back.record.load_cell_removed_g, 1.4871);
   EXPECT_EQ(back.record.sink_removed_g, 1.4932);
+  EXPECT_EQ(back.record.spilled_mL, 0.002);
   EXPECT_EQ(RecordToJson(back.record, back.config_json, back.wall_s), text);
   nlohmann::json j = nlohmann::json::parse(text);
   j.erase("load_cell_removed_g");  // a record written before the load cell
   j.erase("sink_removed_g");
+  j.erase("spilled_mL");
   const StoredRecord old = RecordFromJson(j.dump(1), "old.json");
   EXPECT_FALSE(old.record.load_cell_removed_g.has_value());
   EXPECT_FALSE(old.record.sink_removed_g.has_value());
+  EXPECT_FALSE(old.record.spilled_mL.has_value());
 }
 
 // A contact's duration counts its steps (a one-step touch lasts dt); records written
