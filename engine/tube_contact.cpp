@@ -387,7 +387,7 @@ TubeContactResult SolveTubeContact(const robot::CtcrModel& plant, const TubeCont
   RememberShape(shape, q, X_W_P, st);
   // With contact off the tube passes through the phantom: only the statics can fail.
   const double limit = cfg.max_penetration_mm * kMm;
-  res.converged = !cfg.enabled || (res.max_penetration_m <= limit && tunnel <= limit);
+  res.converged = !cfg.enabled || (res.max_penetration_m <= limit && tunnel <= cfg.tunnel_depth_mm * kMm);
   if (!res.converged)
     res.failure = res.max_penetration_m > limit
                       ? "contact unresolved after " + std::to_string(res.outer_iterations) +

@@ -27,11 +27,16 @@ struct TubeContactConfig {
   double friction_coefficient = 0.2;
   double margin_mm = 0.1;              ///< capsules nearer the surface are candidate contacts, mm
   double penetration_tol_mm = 0.02;    ///< the solve ends once no capsule penetrates deeper, mm
-  /// A shape that still penetrates deeper after max_outer_iterations, or whose
-  /// backbone passed deeper through the solid since the last step (a release
-  /// or snap across a thin wall), is not accepted (World: the actuators stall
-  /// instead). The bound. mm
+  /// A shape that still penetrates deeper after max_outer_iterations is not
+  /// accepted (World: the actuators stall instead). The bound. mm
   double max_penetration_mm = 0.05;
+  /// Nor is one whose backbone passed deeper than this through the solid since
+  /// the last step (a release or snap across a wall), measured on the straight
+  /// chord from each point's last position. A snapping rod sweeps an arc, and
+  /// its chord cuts the corners it passes (0.15 mm on a 9.5 mm snap of a coarse
+  /// Terrain Curved trial); a chord through a wall reaches half its thickness,
+  /// 1.5 mm at the thinnest in the scenes (Two Spheres). mm
+  double tunnel_depth_mm = 0.5;
   int max_outer_iterations = 8;
   int pgs_sweeps = 60;
 
@@ -43,6 +48,8 @@ struct TubeContactConfig {
     a("penetration_tol_mm", penetration_tol_mm, 1e-4, 1.0, "The solve ends once no capsule penetrates deeper, mm");
     a("max_penetration_mm", max_penetration_mm, 1e-4, 10.0,
       "A shape penetrating deeper after the last iteration is refused (the actuators stall), mm");
+    a("tunnel_depth_mm", tunnel_depth_mm, 1e-4, 10.0,
+      "A shape whose backbone went deeper through the solid since the last step is refused, mm");
     a("max_outer_iterations", max_outer_iterations, 1, 100,
       "Statics re-solves and contact detections per world step");
     a("pgs_sweeps", pgs_sweeps, 1, 10000, "Projected Gauss-Seidel sweeps per outer iteration");

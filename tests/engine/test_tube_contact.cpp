@@ -193,5 +193,55 @@ TEST(TubeContact, BelowTheConeItSticksOnItItSlides) {
   EXPECT_GT(slide.surface_travel_m, 20 * kStickTravelM);
 }
 
+// A solid box, centre c and half sizes h, as 12 exact triangles and its exact SDF.
+PhantomCollider BoxCollider(const Eigen::Vector3d& c, const Eigen::Vector3d& h) {
+  scenes::TriangleMesh m;
+  for (int i = 0; i < 8; ++i)
+    m.vertices.emplace_back(c.x() + ((i & 1) ? h.x() : -h.x()), c.y() + ((i & 2) ? h.y() : -h.y()),
+                            c.z() + ((i & 4) ? h.z() : -h.z()));
+  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& t : f) m.triangles.emplace_back(t[0], t[1], t[2]);
+  return PhantomCollider(m, [c, h](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = (p - c).cwiseAbs() - h;
+    return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+  });
+}
+
+// The whole robot turned 60 deg about its base axis in one step (all three tubes
+// alike: a rigid turn), its tip swinging past a cube that neither shape touches,
+// centred on the tip's chord or beside it: the chord passes through the cube
+// `chord_depth` deep.
+TubeContactResult SwingPastCube(double chord_depth) {
+  const robot::CtcrModel model;
+  const robot::Joints q0 = model.Home();
+  robot::Joints q1 = q0;
+  q1.head<3>().array() += 60.0 * std::acos(-1.0) / 180.0;
+  const Eigen::Vector3d p0 = robot::SolveFk(model, q0, nullptr).X_B_tip.translation();
+  const Eigen::Vector3d p1 = robot::SolveFk(model, q1, nullptr).X_B_tip.translation();
+  EXPECT_GT((p1 - p0).norm(), 6 * kMm);  // so a 2 mm cube between them touches neither
+  const double half = 1.0 * kMm;
+  // Off the chord sideways (away from the base axis, toward the arc the tip
+  // really sweeps) until the chord is only chord_depth inside.
+  const Eigen::Vector3d mid = 0.5 * (p0 + p1);
+  const Eigen::Vector3d out = Eigen::Vector3d(mid.x(), mid.y(), 0.0).normalized();
+  const PhantomCollider cube = BoxCollider(mid + (half - chord_depth) * out, Eigen::Vector3d::Constant(half));
+  TubeContactState st;
+  const TubeContactResult start = SolveTubeContact(model, TubeContactConfig{}, q0, kX_W_B, cube, &st);
+  EXPECT_TRUE(start.converged) << start.failure;
+  EXPECT_TRUE(start.contacts.empty());
+  return SolveTubeContact(model, TubeContactConfig{}, q1, kX_W_B, cube, &st);
+}
+
+TEST(TubeContact, AStepAcrossASolidIsRefusedACornerCutIsNot) {
+  const double limit = TubeContactConfig{}.tunnel_depth_mm * kMm;
+  const TubeContactResult through = SwingPastCube(2.0 * limit);
+  EXPECT_FALSE(through.converged);
+  EXPECT_NE(through.failure.find("would pass"), std::string::npos) << through.failure;
+  const TubeContactResult corner = SwingPastCube(0.5 * limit);
+  EXPECT_TRUE(corner.converged) << corner.failure;
+  EXPECT_TRUE(corner.contacts.empty());
+}
+
 }  // namespace
 }  // namespace ctcr::engine
