@@ -129,8 +129,8 @@ TEST(RecordIo, LoadCellSinkAndSpilledMassesRoundTripAndOldRecordsLeaveThemEmpty)
 // before the field get it from their world step and the step times.
 TEST(RecordIo, ContactDurationsRoundTripAndOldRecordsGetThemFromTheWorldStep) {
   TrialRecord r = Sample();
-  r.collisions = {{1.000, 1.000, 2e-4, "inner", "homing", 0.004},
-                  {2.000, 2.012, 3e-4, "outer", "suction_liquid", 0.016}};
+  r.collisions = {{1.000, 1.000, 2e-4, "inner", "homing", 0.004, std::nullopt, std::nullopt},
+                  {2.000, 2.012, 3e-4, "outer", "suction_liquid", 0.016, std::nullopt, std::nullopt}};
   const std::string text = RecordToJson(r, ConfigToJson(Defaults()), 1.25);
   StoredRecord back = RecordFromJson(text, "mem");
   ASSERT_EQ(back.record.collisions.size(), 2u);

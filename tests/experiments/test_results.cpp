@@ -78,9 +78,9 @@ TEST(Results, TrialsCsvHasTheIssueColumnsAndQuotesReasons) {
 
 TEST(Results, CollisionsCsvGivesDurationAndDepthInMm) {
   StoredRecord r = Rec("bowl", 0, "finished", 99, 20);
-  r.record.collisions.push_back({1.5, 2.0, 0.0003, "outer", "homing", 0.504});
-  r.record.collisions.push_back({3.0, 3.0, 0.0001, "inner", "homing", 0.004});  // one step
-  r.record.collisions.push_back({4.0, 4.5, 0.0002, "inner", "homing", std::nullopt});  // no duration: end - start
+  r.record.collisions.push_back({1.5, 2.0, 0.0003, "outer", "homing", 0.504, std::nullopt, std::nullopt});
+  r.record.collisions.push_back({3.0, 3.0, 0.0001, "inner", "homing", 0.004, std::nullopt, std::nullopt});  // one step
+  r.record.collisions.push_back({4.0, 4.5, 0.0002, "inner", "homing", std::nullopt, std::nullopt, std::nullopt});  // no duration: end - start
   r.record.collisions[0].peak_force_N = 0.25;
   r.record.collisions[0].impulse_N_s = 0.0625;
   std::string csv = CollisionsCsv({r});
