@@ -9,7 +9,7 @@ add_library(ctcr_experiments_core STATIC
 add_library(ctcr::experiments_core ALIAS ctcr_experiments_core)
 target_include_directories(ctcr_experiments_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctcr_experiments_core
-  PUBLIC ctcr::config Threads::Threads
+  PUBLIC ctcr::config ctcr::scenes Threads::Threads
          Eigen3::Eigen  # trial_config.h reaches robot/engine/controller config headers
   PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
 

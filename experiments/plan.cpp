@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "scenes/scenario.h"
 #include "tools/config/config.h"
 
 namespace ctcr::experiments {
@@ -15,8 +16,9 @@ using config::Reader;
 
 namespace {
 
-// The paper runs 4 placements per scenario (paper.md, "Trials").
-constexpr int kMaxPlacement = 3;
+// A bound for the YAML layer only: each placement is then checked against its scenario's
+// own placements (scenes/data/<scenario>.yaml; the paper's have 4, a user may add more).
+constexpr int kMaxPlacement = 1 << 20;
 // Seeds stay exactly representable through the YAML layer's double path.
 constexpr double kMaxSeed = 9007199254740992.0;  // 2^53
 
@@ -114,8 +116,16 @@ void LoadRecursive(const fs::path& path, const std::vector<Node>& overrides,
   // Overrides from including files, innermost first; absent keys keep values.
   for (const Node& o : overrides) Reader::ReadStruct(o, "trial", plan.trial);
 
+  const int scenario_placements =
+      static_cast<int>(scenes::LoadScenario(plan.scenario).placements.size());
   std::set<std::string> ids;
   auto add = [&](int placement, std::uint64_t seed, const Node& where, const std::string& key) {
+    if (placement >= scenario_placements)
+      config::detail::Fail(where, key,
+                           "placement " + std::to_string(placement) + " is out of range [0, " +
+                               std::to_string(scenario_placements - 1) + "]: scenario '" +
+                               plan.scenario + "' has " + std::to_string(scenario_placements) +
+                               " placements (scenes/data/" + plan.scenario + ".yaml)");
     TrialSpec s;
     s.plan_name = plan.name;
     s.scenario = plan.scenario;
@@ -127,10 +137,10 @@ void LoadRecursive(const fs::path& path, const std::vector<Node>& overrides,
     plan.trials.push_back(s);
   };
   for (int p : placements)
-    for (std::uint64_t s : seeds) add(p, s, root.Child("seeds"), "seeds");
+    for (std::uint64_t s : seeds) add(p, s, root.Child("placements"), "placements");
   for (std::size_t i = 0; i < entries.size(); ++i)
-    add(entries[i].placement, entries[i].seed, root.Child("trials").At(i),
-        "trials[" + std::to_string(i) + "]");
+    add(entries[i].placement, entries[i].seed, root.Child("trials").At(i).Child("placement"),
+        "trials[" + std::to_string(i) + "].placement");
   if (plan.trials.empty())
     config::detail::Fail(root, "trials", "the plan has no trials (give placements + seeds or trials)");
   out.push_back(std::move(plan));

@@ -139,12 +139,19 @@ TEST(Plan, OutOfRangeValueNamesFileKeyValueAndRange) {
   EXPECT_NE(e.find("[1, 3600]"), std::string::npos) << e;
 }
 
-TEST(Plan, PlacementOutsideThePapersFourIsRejected) {
+// A placement is bounded by its scenario's own placements (the Bowl's four), not by a
+// constant: a fifth that a user adds to scenes/data is then accepted.
+TEST(Plan, PlacementOutsideTheScenariosOwnIsRejected) {
   TempDir d;
   WriteText(d / "p.yaml", "scenario: bowl\ntrials:\n  - {placement: 4, seed: 1}\n");
   std::string e = ErrorOf(d / "p.yaml");
   EXPECT_NE(e.find("'trials[0].placement'"), std::string::npos) << e;
   EXPECT_NE(e.find("[0, 3]"), std::string::npos) << e;
+  EXPECT_NE(e.find("'bowl' has 4 placements"), std::string::npos) << e;
+  WriteText(d / "q.yaml", "scenario: bowl\nplacements: [0, 7]\nseeds: [1]\n");
+  e = ErrorOf(d / "q.yaml");
+  EXPECT_NE(e.find("'placements'"), std::string::npos) << e;
+  EXPECT_NE(e.find("placement 7"), std::string::npos) << e;
 }
 
 TEST(Plan, UnknownScenarioListsTheChoices) {
