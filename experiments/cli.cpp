@@ -16,6 +16,7 @@
 #include <system_error>
 
 #include "experiments/child_process.h"
+#include "experiments/cost.h"
 #include "experiments/plan.h"
 #include "experiments/record_io.h"
 #include "experiments/report.h"
@@ -35,11 +36,35 @@ struct Selection {
   std::vector<std::string> plans;
   std::string trials;
   std::string shard = "0/1";
+  std::vector<std::string> costs_from;  ///< earlier run directories (measured wall times)
 };
 
+// --costs-from must not name the directory being written: the shards of one array job
+// would then read different costs as records appear, and split the trials differently.
+void CheckCostsFrom(const Selection& s, const std::string& out_dir) {
+  for (const auto& d : s.costs_from)
+    if (!out_dir.empty() && fs::exists(out_dir) && fs::equivalent(d, out_dir))
+      throw std::invalid_argument("--costs-from " + d + " is the --out directory itself; name a "
+                                  "finished earlier run (the shards must all see the same costs)");
+}
+
+// The selected trials of this shard, longest first (cost.h): the order the workers take them.
 std::vector<PlannedTrial> Select(const Selection& s) {
-  auto all = ExpandTrials(LoadPlans(s.plans));
-  return ApplyShard(SelectTrials(all, s.trials), ParseShard(s.shard));
+  const auto selected = SelectTrials(ExpandTrials(LoadPlans(s.plans)), s.trials);
+  const auto costs = TrialCosts(selected, MeasuredWallSeconds(s.costs_from));
+  const Shard shard = ParseShard(s.shard);
+  const std::vector<int> shard_of = AssignShards(costs, shard.count);
+  std::vector<PlannedTrial> out;
+  for (std::size_t i : LongestFirst(costs))
+    if (shard_of[i] == shard.index) out.push_back(selected[i]);
+  return out;
+}
+
+void AddCostsFrom(CLI::App* app, Selection& s) {
+  app->add_option("--costs-from", s.costs_from,
+                  "Earlier run directories whose records' wall times set the trials' costs for "
+                  "--shard and the order of --jobs (default: particles x sim-time cap)")
+      ->check(CLI::ExistingDirectory);
 }
 
 ProgressStyle StyleFromName(const std::string& name) {
@@ -158,7 +183,9 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
   run->add_option("--jobs", req.jobs, "Trials in parallel (threads); results do not depend on it")
       ->check(CLI::Range(1, 256));
   run->add_option("--shard", run_sel.shard,
-                  "K/N: run every N-th selected trial starting at K (0 <= K < N), for array jobs");
+                  "K/N: shard K of N (0 <= K < N) of the selected trials, split by cost, for "
+                  "array jobs");
+  AddCostsFrom(run, run_sel);
   run->add_flag("--resume", req.resume, "Skip trials whose record exists in --out");
   run->add_flag("--retry-failed", req.retry_failed, "With --resume: run failed trials again");
   run->add_flag("--frames", req.save_frames, "Save camera frames under --out/frames/<trial_id>");
@@ -184,6 +211,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
   dataset->add_option("--out", ds_out, "Dataset directory")->required();
   dataset->add_option("--trials", ds_sel.trials, "Selection, as for run");
   dataset->add_option("--shard", ds_sel.shard, "K/N, as for run");
+  AddCostsFrom(dataset, ds_sel);
   dataset->add_option("--jobs", ds_jobs, "Trials in parallel (threads)")->check(CLI::Range(1, 256));
   dataset->add_option("--frame-rate-hz", ds_req.frame_rate_hz, "Hz; 0 = every camera frame")
       ->check(CLI::Range(0.0, 1000.0));
@@ -201,6 +229,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
   list->add_option("plans", list_sel.plans, "Plan files (YAML)")->required()->check(CLI::ExistingFile);
   list->add_option("--trials", list_sel.trials, "Selection, as for run");
   list->add_option("--shard", list_sel.shard, "K/N, as for run");
+  AddCostsFrom(list, list_sel);
 
   // describe
   auto* describe = app.add_subcommand("describe", "Keys of a plan's trial: section");
@@ -213,6 +242,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
 
   try {
     if (*run) {
+      CheckCostsFrom(run_sel, req.out_dir);
       auto trials = Select(run_sel);
       std::string started = UtcNow();
       RunResult res;
@@ -234,6 +264,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
                              {"build", CTCR_BUILD_ID},
                              {"cpu", CpuModel()},
                              {"wall_s", res.wall_s}};
+      if (!run_sel.costs_from.empty()) info["costs_from"] = run_sel.costs_from;
       WriteFileAtomic((fs::path(req.out_dir) / "run.json").string(), info.dump(1) + "\n");
       WriteFileAtomic((fs::path(req.out_dir) / "report.txt").string(), FormatReport(records));
       out << FormatTable2(records);
@@ -300,7 +331,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
     if (*notebook) return Notebook(hooks, nb_dir, !nb_no_exec, err);
     if (*list) {
       auto all = ExpandTrials(LoadPlans(list_sel.plans));
-      auto chosen = ApplyShard(SelectTrials(all, list_sel.trials), ParseShard(list_sel.shard));
+      const auto chosen = Select(list_sel);
       for (std::size_t i = 0; i < all.size(); ++i) {
         bool in = false;
         for (const auto& c : chosen) in = in || c.spec.trial_id == all[i].spec.trial_id;

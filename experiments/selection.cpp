@@ -2,11 +2,14 @@
 
 #include <fnmatch.h>
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <limits>
 #include <stdexcept>
 #include <system_error>
+
+#include "experiments/cost.h"
 
 namespace ctcr::experiments {
 
@@ -92,11 +95,28 @@ Shard ParseShard(const std::string& text) {
   return s;
 }
 
-std::vector<PlannedTrial> ApplyShard(const std::vector<PlannedTrial>& trials, const Shard& shard) {
+std::vector<int> AssignShards(const std::vector<double>& costs, int shard_count) {
+  if (shard_count < 1)
+    throw std::invalid_argument("--shard: N = " + std::to_string(shard_count) + " must be >= 1");
+  std::vector<double> load(static_cast<std::size_t>(shard_count), 0.0);
+  std::vector<int> shard_of(costs.size(), 0);
+  for (std::size_t i : LongestFirst(costs)) {
+    const auto least = std::min_element(load.begin(), load.end()) - load.begin();
+    shard_of[i] = static_cast<int>(least);
+    load[static_cast<std::size_t>(least)] += costs[i];
+  }
+  return shard_of;
+}
+
+std::vector<PlannedTrial> ApplyShard(const std::vector<PlannedTrial>& trials, const Shard& shard,
+                                     const std::vector<double>& costs) {
+  if (costs.size() != trials.size())
+    throw std::invalid_argument("ApplyShard: " + std::to_string(costs.size()) + " costs for " +
+                                std::to_string(trials.size()) + " trials");
+  const std::vector<int> shard_of = AssignShards(costs, shard.count);
   std::vector<PlannedTrial> out;
   for (std::size_t i = 0; i < trials.size(); ++i)
-    if (static_cast<int>(i % static_cast<std::size_t>(shard.count)) == shard.index)
-      out.push_back(trials[i]);
+    if (shard_of[i] == shard.index) out.push_back(trials[i]);
   return out;
 }
 

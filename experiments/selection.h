@@ -26,8 +26,16 @@ struct Shard {
 /// Parses "K/N" with 0 <= K < N. @throws std::invalid_argument otherwise.
 Shard ParseShard(const std::string& text);
 
-/// Trials i with i % count == index (round robin, so shards stay balanced
-/// across scenarios).
-std::vector<PlannedTrial> ApplyShard(const std::vector<PlannedTrial>& trials, const Shard& shard);
+/// The trials of shard `shard.index` when `trials` are split into `shard.count` shards by
+/// cost (cost.h, one per trial): longest first, each to the shard with the least cost so
+/// far (the lowest index among equals). Every task of an array job computes the same
+/// split from the same plans and costs. Order stays that of `trials`.
+/// @throws std::invalid_argument when costs and trials differ in size.
+std::vector<PlannedTrial> ApplyShard(const std::vector<PlannedTrial>& trials, const Shard& shard,
+                                     const std::vector<double>& costs);
+
+/// The shard of every trial (ApplyShard's split), in the order of `trials`.
+/// @throws std::invalid_argument when costs and trials differ in size.
+std::vector<int> AssignShards(const std::vector<double>& costs, int shard_count);
 
 }  // namespace ctcr::experiments

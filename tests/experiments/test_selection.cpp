@@ -5,6 +5,8 @@
 
 #include <map>
 
+#include "experiments/cost.h"
+
 namespace ctcr::experiments {
 namespace {
 
@@ -48,13 +50,26 @@ TEST(Selection, BadSelectionsSayWhy) {
 
 TEST(Selection, ShardsPartitionTheTrialsExactlyOnce) {
   auto all = Trials();
+  const std::vector<double> costs = TrialCosts(all);
   constexpr int kShards = 3;
   std::map<std::string, int> seen;
   for (int k = 0; k < kShards; ++k)
-    for (const auto& id : Ids(ApplyShard(all, ParseShard(std::to_string(k) + "/3")))) ++seen[id];
+    for (const auto& id : Ids(ApplyShard(all, ParseShard(std::to_string(k) + "/3"), costs)))
+      ++seen[id];
   ASSERT_EQ(seen.size(), all.size());
   for (const auto& [id, n] : seen) EXPECT_EQ(n, 1) << id;
-  EXPECT_EQ(ApplyShard(all, ParseShard("0/3")).size(), 6u);  // 16 = 6 + 5 + 5
+}
+
+// Longest first, each to the least loaded shard: {1, 5, 3, 4, 2, 3} over 2 shards is
+// 5+3+1 = 9 and 4+3+2 = 9; round robin gave 1+3+2 = 6 and 5+4+3 = 12.
+TEST(Selection, ShardsTakeTrialsByCostLongestFirst) {
+  const std::vector<double> costs = {1, 5, 3, 4, 2, 3};
+  EXPECT_EQ(AssignShards(costs, 2), (std::vector<int>{0, 0, 1, 1, 1, 0}));
+  const std::vector<PlannedTrial> all = Trials();
+  const std::vector<PlannedTrial> six(all.begin(), all.begin() + 6);
+  EXPECT_EQ(Ids(ApplyShard(six, ParseShard("1/2"), costs)),
+            (std::vector<std::string>{"bowl-p1-s1", "bowl-p1-s2", "bowl-p2-s1"}));  // plan order
+  EXPECT_THROW(ApplyShard(six, ParseShard("0/2"), {1.0}), std::invalid_argument);
 }
 
 TEST(Selection, ShardSyntaxIsChecked) {
