@@ -1,11 +1,14 @@
 #include "experiments/record_io.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -289,9 +292,7 @@ void WriteFileAtomic(const std::string& path, const std::string& text) {
   static std::atomic<unsigned long> counter{0};
   fs::path target(path);
   if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  std::ostringstream tmp_name;
-  tmp_name << path << ".tmp." << ::getpid() << "." << counter++;
-  const std::string tmp = tmp_name.str();
+  const std::string tmp = TempFileName(path, counter++);
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot write " + tmp + ": " + ErrnoText());
   std::size_t done = 0;
@@ -320,6 +321,72 @@ void WriteFileAtomic(const std::string& path, const std::string& text) {
     throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + why);
   }
   SyncFolder(target.parent_path());
+}
+
+namespace {
+
+std::string HostName() {
+  char buf[256] = "";
+  if (::gethostname(buf, sizeof buf - 1) != 0 || buf[0] == '\0') return "unknown-host";
+  std::string h = buf;
+  for (char& c : h)  // a file name, whatever the host calls itself
+    if (c == '/' || c == '\\' || std::isspace(static_cast<unsigned char>(c))) c = '_';
+  return h;
+}
+
+const std::string& ThisHost() {
+  static const std::string host = HostName();
+  return host;
+}
+
+bool ProcessRuns(long pid) {
+  return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
+}
+
+// Splits "<x>.tmp.<host>.<pid>.<n>" (the host may hold dots); false for other names.
+bool ParseTempName(const std::string& name, std::string& host, long& pid) {
+  const auto at = name.find(".tmp.");
+  if (at == std::string::npos) return false;
+  const std::string rest = name.substr(at + 5);
+  const auto last = rest.rfind('.');
+  if (last == std::string::npos || last == 0) return false;
+  const auto mid = rest.rfind('.', last - 1);
+  if (mid == std::string::npos || mid == 0) return false;
+  const std::string pid_text = rest.substr(mid + 1, last - mid - 1);
+  const std::string n_text = rest.substr(last + 1);
+  const auto digits = [](const std::string& t) {
+    return !t.empty() && std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (!digits(pid_text) || !digits(n_text) || pid_text.size() > 18) return false;
+  host = rest.substr(0, mid);
+  pid = std::stol(pid_text);
+  return true;
+}
+
+}  // namespace
+
+std::string TempFileName(const std::string& path, unsigned long n) {
+  return path + ".tmp." + ThisHost() + "." + std::to_string(::getpid()) + "." + std::to_string(n);
+}
+
+int RemoveStaleTempFiles(const std::string& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return 0;
+  int removed = 0;
+  const auto now = fs::file_time_type::clock::now();
+  for (const auto& e : fs::directory_iterator(folder, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.find(".tmp.") == std::string::npos || !e.is_regular_file(ec)) continue;
+    const auto mtime = fs::last_write_time(e.path(), ec);
+    if (ec) continue;  // gone meanwhile: renamed by its writer
+    const double age_s = std::chrono::duration<double>(now - mtime).count();
+    std::string host;
+    long pid = 0;
+    const bool ours = ParseTempName(name, host, pid) && host == ThisHost();
+    const bool stale = ours ? !ProcessRuns(pid) : age_s > kStaleTempFileAgeS;
+    if (stale && fs::remove(e.path(), ec)) ++removed;
+  }
+  return removed;
 }
 
 std::string ReadFile(const std::string& path) {

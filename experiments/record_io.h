@@ -27,11 +27,25 @@ std::string RecordToJson(const TrialRecord& record, const std::string& config_js
 /// @throws std::invalid_argument if `text` is not a record (names `source`).
 StoredRecord RecordFromJson(const std::string& text, const std::string& source);
 
-/// Writes `text` to `path` atomically: a unique temp file in the same folder,
-/// flushed, then renamed over `path`, and the folder flushed so that the rename
-/// lasts. A reader sees the old or the new file.
+/// Writes `text` to `path` atomically: a unique temp file in the same folder
+/// (TempFileName), flushed, then renamed over `path`, and the folder flushed so that the
+/// rename lasts. A reader sees the old or the new file.
 /// @throws std::runtime_error on an I/O error.
 void WriteFileAtomic(const std::string& path, const std::string& text);
+
+/// The temp file WriteFileAtomic writes before its rename:
+/// `<path>.tmp.<host>.<pid>.<n>`. The host name keeps the tasks of an array job on a
+/// shared file system apart, where pids of two nodes can be equal.
+std::string TempFileName(const std::string& path, unsigned long n);
+
+/// A temp file left behind by a writer that died: this host's, of a process that no
+/// longer runs, or (any host's, or a name that is not TempFileName's) older than this.
+/// Another task's fresh temp file is never stale: it may be renamed any moment.
+inline constexpr double kStaleTempFileAgeS = 3600.0;
+
+/// Removes the stale temp files (above) directly in `folder`; returns how many.
+/// Leaves everything else alone, and a folder that does not exist.
+int RemoveStaleTempFiles(const std::string& folder);
 
 /// Reads a whole file. @throws std::runtime_error if it cannot.
 std::string ReadFile(const std::string& path);

@@ -192,6 +192,10 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
                                 std::to_string(existing.size()) + " selected trial(s), e.g. " +
                                 existing.front() + "; pass --resume or use another --out");
   fs::create_directories(fs::path(request.out_dir) / "trials");
+  // What a killed writer left; other tasks' fresh temp files stay (record_io.h).
+  for (const fs::path& folder : {fs::path(request.out_dir), fs::path(request.out_dir) / "trials"})
+    if (const int n = RemoveStaleTempFiles(folder.string()); n > 0)
+      display.Note("removed " + std::to_string(n) + " stale temp file(s) in " + folder.string());
 
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 
@@ -223,6 +226,40 @@ TEST(RecordIo, AtomicWriteReplacesAndLeavesNoTempFile) {
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(d / "x")) (void)e, ++files;
   EXPECT_EQ(files, 1);
+}
+
+// On a shared file system the tasks of an array job write into one folder: temp names
+// carry the host as well as the pid, and only a dead writer's temp files are removed.
+TEST(RecordIo, TempNamesCarryHostAndPid) {
+  char host[256] = "";
+  ASSERT_EQ(::gethostname(host, sizeof host - 1), 0);
+  const std::string name = TempFileName("/d/a.json", 7);
+  EXPECT_EQ(name, "/d/a.json.tmp." + std::string(host) + "." + std::to_string(::getpid()) + ".7");
+}
+
+TEST(RecordIo, StaleTempFilesGoOtherTasksFreshOnesStay) {
+  TempDir d;
+  namespace fs = std::filesystem;
+  // A pid above any pid_max (2^22) never runs.
+  const std::string dead = fs::path(TempFileName(d / "a.json", 0)).filename().string();
+  const std::string dead_name =
+      dead.substr(0, dead.rfind('.', dead.rfind('.') - 1)) + ".99999999.0";
+  const std::string mine = fs::path(TempFileName(d / "b.json", 0)).filename().string();
+  WriteText(d / dead_name, "x");                                // this host, a dead writer
+  WriteText(d / mine, "x");                                     // this process: running
+  WriteText(d / "c.json.tmp.node-7.cluster.1234.0", "x");      // another host, fresh
+  WriteText(d / "e.json.tmp.node-8.cluster.1234.0", "x");      // another host, old
+  fs::last_write_time(d / "e.json.tmp.node-8.cluster.1234.0",
+                      fs::file_time_type::clock::now() -
+                          std::chrono::seconds(static_cast<int>(2 * kStaleTempFileAgeS)));
+  WriteText(d / "f.json", "x");
+  EXPECT_EQ(RemoveStaleTempFiles(d.path()), 2);
+  EXPECT_FALSE(fs::exists(d / dead_name));
+  EXPECT_TRUE(fs::exists(d / mine));
+  EXPECT_TRUE(fs::exists(d / "c.json.tmp.node-7.cluster.1234.0"));
+  EXPECT_FALSE(fs::exists(d / "e.json.tmp.node-8.cluster.1234.0"));
+  EXPECT_TRUE(fs::exists(d / "f.json"));
+  EXPECT_EQ(RemoveStaleTempFiles(d / "missing"), 0);
 }
 
 TEST(RecordIo, LoadRecordsSkipsTempAndBrokenFilesAndSortsBySpec) {
