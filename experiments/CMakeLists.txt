@@ -5,7 +5,7 @@
 # the real trial (trial.cpp, wiring engine/ and controller/).
 add_library(ctcr_experiments_core STATIC
   plan.cpp selection.cpp cost.cpp record_io.cpp results.cpp paper_table2.cpp
-  progress_display.cpp runner.cpp report.cpp cli.cpp job_thread.cpp child_process.cpp)
+  progress_display.cpp runner.cpp report.cpp merge.cpp cli.cpp job_thread.cpp child_process.cpp)
 add_library(ctcr::experiments_core ALIAS ctcr_experiments_core)
 target_include_directories(ctcr_experiments_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctcr_experiments_core

@@ -17,6 +17,7 @@
 
 #include "experiments/child_process.h"
 #include "experiments/cost.h"
+#include "experiments/merge.h"
 #include "experiments/plan.h"
 #include "experiments/record_io.h"
 #include "experiments/report.h"
@@ -91,6 +92,11 @@ std::string CpuModel() {
       return start == std::string::npos ? "" : line.substr(start);
     }
   return "";
+}
+
+std::string HostName() {
+  char buf[256] = "";
+  return ::gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string();
 }
 
 int Spawn(const std::vector<std::string>& args, std::ostream& err) {
@@ -223,6 +229,16 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
   notebook->add_option("dir", nb_dir, "Run directory")->required()->check(CLI::ExistingDirectory);
   notebook->add_flag("--no-execute", nb_no_exec, "Only write the .ipynb");
 
+  // merge
+  MergeRequest merge_req;
+  auto* merge = app.add_subcommand(
+      "merge", "Combine run directories (an array job's shards) into OUT and rebuild its tables");
+  merge->add_option("out", merge_req.out_dir, "Result directory (created; may be one of DIR)")
+      ->required();
+  merge->add_option("dirs", merge_req.sources, "Run directories to combine")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+
   // list
   Selection list_sel;
   auto* list = app.add_subcommand("list", "List the trials of plans with their indices");
@@ -263,9 +279,11 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
                              {"shard", run_sel.shard},
                              {"build", CTCR_BUILD_ID},
                              {"cpu", CpuModel()},
+                             {"host", HostName()},
+                             {"pid", static_cast<long>(::getpid())},
                              {"wall_s", res.wall_s}};
       if (!run_sel.costs_from.empty()) info["costs_from"] = run_sel.costs_from;
-      WriteFileAtomic((fs::path(req.out_dir) / "run.json").string(), info.dump(1) + "\n");
+      RecordInvocation(req.out_dir, info.dump());
       WriteFileAtomic((fs::path(req.out_dir) / "report.txt").string(), FormatReport(records));
       out << FormatTable2(records);
       char buf[160];
@@ -329,6 +347,15 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
       return failed ? 1 : 0;
     }
     if (*notebook) return Notebook(hooks, nb_dir, !nb_no_exec, err);
+    if (*merge) {
+      const MergeResult res = MergeRunDirs(merge_req);
+      for (const auto& n : res.notes) err << "note: " << n << "\n";
+      out << FormatTable2(LoadRecords(merge_req.out_dir));
+      out << "\nmerged " << res.records << " trial records from " << merge_req.sources.size()
+          << " director" << (merge_req.sources.size() == 1 ? "y" : "ies") << " into "
+          << merge_req.out_dir << "\n";
+      return 0;
+    }
     if (*list) {
       auto all = ExpandTrials(LoadPlans(list_sel.plans));
       const auto chosen = Select(list_sel);
