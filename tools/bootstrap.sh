@@ -16,6 +16,8 @@ PACKAGES=(
   # notebooks (run under Debian's own python3)
   python3 python3-nbformat python3-nbconvert jupyter-nbconvert python3-ipykernel
   python3-matplotlib python3-pandas
+  # the Slurm array job's test (tests/experiments/test_slurm.sh starts its own daemons)
+  slurmctld slurmd munge slurm-client
 )
 
 missing=()

@@ -44,3 +44,13 @@ add_test(NAME test_closed_loop_determinism
 ctcr_scaled_timeout(_timeout_test_closed_loop_determinism 900)
 set_tests_properties(test_closed_loop_determinism PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_closed_loop_determinism}
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# The array job of experiments/slurm/ on a real single-node Slurm that the test starts and
+# stops itself (test_slurm.sh); skipped (77) when not root.
+add_test(NAME test_slurm
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh $<TARGET_FILE:ctcr-suction>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_short.yaml ${CMAKE_CURRENT_BINARY_DIR}/slurm
+          ${PROJECT_SOURCE_DIR})
+ctcr_scaled_timeout(_timeout_test_slurm 900)
+set_tests_properties(test_slurm PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_slurm}
+  SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
