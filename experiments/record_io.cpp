@@ -109,6 +109,8 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
   j["removed_percent"] = r.removed_percent;
   if (r.film_mL) j["film_mL"] = *r.film_mL;
   j["execution_time_s"] = r.execution_time_s;
+  if (r.world_steps) j["world_steps"] = *r.world_steps;
+  if (r.world_dt_s) j["world_dt_s"] = *r.world_dt_s;
   j["actions"] = r.actions;
   j["homing_count"] = r.homing_count;
   j["ik_table_fallbacks"] = r.ik_table_fallbacks;
@@ -127,6 +129,7 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
          {"solver_iterations", v.solver_iterations},
          {"world_step_wall_s", v.world_step_wall_s}};
     if (v.fluid_particle_substeps) w["fluid_particle_substeps"] = *v.fluid_particle_substeps;
+    if (v.world_steps) w["world_steps"] = *v.world_steps;
     if (v.fluid_asleep_s > 0.0) w["fluid_asleep_s"] = v.fluid_asleep_s;  // only where it slept
   }
   if (r.warnings)
@@ -144,6 +147,8 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
     if (c.duration_s) col.back()["duration_s"] = *c.duration_s;
     if (c.peak_force_N) col.back()["peak_force_N"] = *c.peak_force_N;
     if (c.impulse_N_s) col.back()["impulse_N_s"] = *c.impulse_N_s;
+    if (c.start_step) col.back()["start_step"] = *c.start_step;
+    if (c.end_step) col.back()["end_step"] = *c.end_step;
   }
   j["collisions"] = col;
   json tl = json::array();
@@ -154,7 +159,8 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
               {"p_W_tip_m", {s.p_W_tip_m[0], s.p_W_tip_m[1], s.p_W_tip_m[2]}},
               {"min_clearance_m", s.min_clearance_m},
               {"decision", s.decision}};
-    if (s.liquid_px >= 0) e["liquid_px"] = s.liquid_px;  // not recorded: left out, as read
+    if (s.step >= 0) e["step"] = s.step;                // not recorded: left out, as read
+    if (s.liquid_px >= 0) e["liquid_px"] = s.liquid_px;
     if (s.liquid_px_around_tip >= 0) e["liquid_px_around_tip"] = s.liquid_px_around_tip;
     if (s.contact_force_N >= 0) e["contact_force_N"] = s.contact_force_N;
     tl.push_back(std::move(e));
@@ -186,6 +192,8 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
     r.removed_percent = Num(j, "removed_percent");
     if (j.contains("film_mL")) r.film_mL = Num(j, "film_mL");
     r.execution_time_s = Num(j, "execution_time_s");
+    if (j.contains("world_steps")) r.world_steps = j.at("world_steps").get<std::int64_t>();
+    if (j.contains("world_dt_s")) r.world_dt_s = Num(j, "world_dt_s");
     r.actions = j.at("actions").get<int>();
     r.homing_count = j.at("homing_count").get<int>();
     r.ik_table_fallbacks = j.at("ik_table_fallbacks").get<int>();
@@ -208,6 +216,9 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
                 ? std::optional(v.at("fluid_particle_substeps").get<std::int64_t>())
                 : std::nullopt;
         w.world_step_wall_s = Num(v, "world_step_wall_s");
+        w.world_steps = v.contains("world_steps")  // records before it have none
+                            ? std::optional(v.at("world_steps").get<std::int64_t>())
+                            : std::nullopt;
         if (v.contains("fluid_asleep_s")) w.fluid_asleep_s = Num(v, "fluid_asleep_s");
       }
     if (j.contains("warnings")) {  // records before them have none
@@ -243,6 +254,8 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
       }
       if (c.contains("peak_force_N")) e.peak_force_N = Num(c, "peak_force_N");
       if (c.contains("impulse_N_s")) e.impulse_N_s = Num(c, "impulse_N_s");
+      if (c.contains("start_step")) e.start_step = c.at("start_step").get<std::int64_t>();
+      if (c.contains("end_step")) e.end_step = c.at("end_step").get<std::int64_t>();
       r.collisions.push_back(e);
     }
     for (const auto& t : j.at("timeline")) {
@@ -256,6 +269,7 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
                                             : p.at(k).get<double>();
       s2.min_clearance_m = Num(t, "min_clearance_m");
       s2.decision = t.value("decision", std::string());  // records before it have none
+      s2.step = t.value("step", std::int64_t{-1});       // nor this
       s2.liquid_px = t.value("liquid_px", -1);         // nor these
       s2.liquid_px_around_tip = t.value("liquid_px_around_tip", -1);
       s2.contact_force_N = t.contains("contact_force_N") ? Num(t, "contact_force_N") : -1.0;

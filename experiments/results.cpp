@@ -121,14 +121,15 @@ std::vector<ScenarioSummary> Summarize(const std::vector<StoredRecord>& records)
 std::string TrialsCsv(const std::vector<StoredRecord>& records) {
   std::ostringstream o;
   o << "trial_id,plan,scenario,placement,seed,liquid_particles,liquid_mL,removed_percent,"
-       "execution_time_s,actions,homing_count,ik_table_fallbacks,collision_events,"
+       "execution_time_s,world_steps,actions,homing_count,ik_table_fallbacks,collision_events,"
        "max_penetration_mm,max_contact_force_N,load_cell_removed_g,controller_rate_hz,status,reason\n";
   for (const auto& sr : records) {
     const TrialRecord& r = sr.record;
     o << Csv(r.spec.trial_id) << ',' << Csv(r.spec.plan_name) << ',' << Csv(r.spec.scenario) << ','
       << r.spec.placement << ',' << r.spec.seed << ',' << r.liquid_particles << ','
       << Fmt(r.liquid_mL) << ',' << Fmt(r.removed_percent) << ',' << Fmt(r.execution_time_s)
-      << ',' << r.actions << ',' << r.homing_count << ',' << r.ik_table_fallbacks << ','
+      << ',' << (r.world_steps ? std::to_string(*r.world_steps) : std::string()) << ','
+      << r.actions << ',' << r.homing_count << ',' << r.ik_table_fallbacks << ','
       << r.collisions.size() << ',' << Fmt(r.max_penetration_m * kMmPerM) << ','
       << (r.max_contact_force_N ? Fmt(*r.max_contact_force_N) : std::string()) << ','
       << (r.load_cell_removed_g ? Fmt(*r.load_cell_removed_g) : std::string()) << ','
@@ -154,14 +155,15 @@ std::string CollisionsCsv(const std::vector<StoredRecord>& records) {
 std::string TimelineCsv(const TrialRecord& r) {
   std::ostringstream o;
   o << "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm,liquid_px,"
-       "liquid_px_around_tip,decision,contact_force_N\n";
+       "liquid_px_around_tip,decision,contact_force_N,step\n";
   const auto count = [](int px) { return px >= 0 ? std::to_string(px) : std::string(); };  // empty: not recorded
   for (const auto& s : r.timeline)
     o << Fmt(s.t_s) << ',' << Csv(s.state) << ',' << Fmt(s.removed_fraction * 100.0) << ','
       << Fmt(s.p_W_tip_m[0] * kMmPerM) << ',' << Fmt(s.p_W_tip_m[1] * kMmPerM) << ','
       << Fmt(s.p_W_tip_m[2] * kMmPerM) << ',' << Fmt(s.min_clearance_m * kMmPerM) << ','
       << count(s.liquid_px) << ',' << count(s.liquid_px_around_tip) << ',' << Csv(s.decision) << ','
-      << (s.contact_force_N >= 0 ? Fmt(s.contact_force_N) : std::string()) << '\n';
+      << (s.contact_force_N >= 0 ? Fmt(s.contact_force_N) : std::string()) << ','
+      << (s.step >= 0 ? std::to_string(s.step) : std::string()) << '\n';
   return o.str();
 }
 

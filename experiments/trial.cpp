@@ -110,11 +110,10 @@ class FrameThread {
   std::unique_ptr<engine::render::Renderer> renderer_;
 };
 
-/// One world step's work and length, kept aside until the controller state they belong
-/// to is known.
+/// One world step's work (its length is StateWork::world_steps = 1), kept aside until
+/// the controller state it belongs to is known.
 struct StepCount {
   StateWork work;
-  double dt_s = 0.0;
 };
 
 /// The removed liquid as the phantom mount's load cell weighs it: its mean reading over
@@ -222,10 +221,11 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   std::optional<PendingFrame> pending;
   // After everything its jobs touch: unwinding waits here for the job in flight.
   FrameThread frames(config.world.render);
-  auto count_step = [&](const StepCount& c) {
-    rec.state_work[state] += c.work;
-    rec.state_durations_s[state] += c.dt_s;
-  };
+  auto count_step = [&](const StepCount& c) { rec.state_work[state] += c.work; };
+  // Simulated time is counted in world steps (world.time_s() sums dt, 15.135999999998777 s
+  // for 3,784 steps of 4 ms); the record's times are steps x dt.
+  std::int64_t world_steps = 0;
+  const double dt_s = world.dt_s();
   // Takes the pending frame's decision into the loop; true once the suction finished.
   auto complete_frame = [&] {
     if (!pending) return false;
@@ -261,7 +261,8 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
       pending.emplace();
       pending->t_s = t;
       TimelineSample& s = pending->sample;
-      s.t_s = t;
+      s.step = world_steps;
+      s.t_s = StepsToSeconds(world_steps, dt_s);
       s.removed_fraction = world.liquid().removed_fraction();
       const Eigen::Vector3d tip = world.p_W_tip();
       for (int i = 0; i < 3; ++i) s.p_W_tip_m[i] = tip[i];
@@ -292,13 +293,14 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
     }
     const auto s0 = Clock::now();
     const engine::WorldStepInfo& info = world.Step();
+    ++world_steps;
     warnings.fluid_unconverged_solves += info.fluid.max_solver_iterations_hit;
     const StepCount c{{.fluid_substeps = info.fluid.substeps,
                        .fluid_particle_substeps = info.fluid.particle_substeps,
                        .solver_iterations = info.fluid.solver_iterations,
                        .fluid_asleep_s = info.fluid.asleep ? world.dt_s() : 0.0,
-                       .world_step_wall_s = std::chrono::duration<double>(Clock::now() - s0).count()},
-                      world.dt_s()};
+                       .world_step_wall_s = std::chrono::duration<double>(Clock::now() - s0).count(),
+                       .world_steps = 1}};
     const engine::LiquidAccount account = world.liquid();
     load_cell.Add(world.load_cell_N(), account.removed_particles + account.film_removed_parcels > 0);
     if (pending)
@@ -330,8 +332,10 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   };
   for (const auto& e : world.contact_log().events()) {
     CollisionEvent c;
-    c.t_start_s = e.start_s;
-    c.t_end_s = e.end_s;
+    c.start_step = std::llround(e.start_s / dt_s);
+    c.end_step = std::llround(e.end_s / dt_s);
+    c.t_start_s = StepsToSeconds(*c.start_step, dt_s);
+    c.t_end_s = StepsToSeconds(*c.end_step, dt_s);
     c.max_depth_m = e.max_depth_m;
     c.duration_s = e.duration_s;
     c.peak_force_N = e.peak_force_N;
@@ -347,7 +351,11 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   if (world.config().film.enabled) rec.film_mL = end.film_mL();
   rec.load_cell_removed_g = load_cell.RemovedGrams();
   rec.sink_removed_g = SinkRemovedGrams(world);
-  rec.execution_time_s = world.time_s();
+  rec.world_steps = world_steps;
+  rec.world_dt_s = dt_s;
+  rec.execution_time_s = StepsToSeconds(world_steps, dt_s);
+  for (const auto& [name, work] : rec.state_work)
+    rec.state_durations_s[name] = StepsToSeconds(work.world_steps.value_or(0), dt_s);
   rec.actions = ctrl.memory().actions;
   rec.homing_count = ctrl.memory().homing_count;
   rec.ik_table_fallbacks = ctrl.status().ik_table_fallbacks;

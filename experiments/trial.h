@@ -3,6 +3,7 @@
 // closed-loop simulation (experiments/trial.cpp, which wires engine/ and
 // controller/ together). The runner sees only these types.
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -35,6 +36,9 @@ struct CollisionEvent {
   /// episode (engine::ContactEvent). Empty in records before contact forces.
   std::optional<double> peak_force_N;
   std::optional<double> impulse_N_s;
+  /// The first and last world steps in contact, as the steps taken when they ended
+  /// (t_start_s = start_step x the world step). Empty in records before the count.
+  std::optional<std::int64_t> start_step, end_step;
 };
 
 /// A contact's duration: duration_s, else (an event built without it) t_end - t_start.
@@ -44,7 +48,8 @@ inline double ContactSeconds(const CollisionEvent& c) {
 
 /// A sample of the trial's course, at the controller's decision times.
 struct TimelineSample {
-  double t_s = 0.0;
+  double t_s = 0.0;              ///< s, step x the world step (where step is recorded)
+  std::int64_t step = -1;        ///< world steps before the frame; -1: not recorded
   std::string state;
   double removed_fraction = 0.0;
   double p_W_tip_m[3] = {0.0, 0.0, 0.0};
@@ -68,10 +73,14 @@ struct StateWork {
   std::int64_t solver_iterations = 0;  ///< density + divergence, summed over sub-steps
   double fluid_asleep_s = 0.0;         ///< simulated s the fluid was held still (asleep)
   double world_step_wall_s = 0.0;      ///< wall-clock time in World::Step (not deterministic)
+  /// World steps in the state: its simulated time in steps (state_durations_s is this
+  /// times the world step). Empty in records written before the count.
+  std::optional<std::int64_t> world_steps;
 
-  /// Adds another's counts; a particle count adds only where `o` has one.
+  /// Adds another's counts; a particle or step count adds only where `o` has one.
   StateWork& operator+=(const StateWork& o) {
     fluid_substeps += o.fluid_substeps;
+    if (o.world_steps) world_steps = world_steps.value_or(0) + *o.world_steps;
     if (o.fluid_particle_substeps)
       fluid_particle_substeps = fluid_particle_substeps.value_or(0) + *o.fluid_particle_substeps;
     solver_iterations += o.solver_iterations;
@@ -112,6 +121,11 @@ struct TrialRecord {
   /// Liquid left as wall film at the end, mL (its share of liquid_mL); only with the film on.
   std::optional<double> film_mL;
   double execution_time_s = 0.0;  ///< simulated time to Finish Suction (or the cap)
+  /// The same as world steps: simulated time is counted in steps of world_dt_s, and
+  /// execution_time_s = StepsToSeconds(world_steps, world_dt_s), not a sum of dt
+  /// (15.135999999998777 s became 15.136 s). Both empty in records before the count.
+  std::optional<std::int64_t> world_steps;
+  std::optional<double> world_dt_s;
   int actions = 0;                ///< commands issued by the decision unit
   int homing_count = 0;
   int ik_table_fallbacks = 0;
@@ -134,6 +148,17 @@ struct TrialRecord {
   std::vector<CollisionEvent> collisions;
   std::vector<TimelineSample> timeline;
 };
+
+/// Simulated seconds of `steps` world steps of `dt_s`: steps over the step rate where that
+/// is a whole number of Hz (475 steps of 4 ms are 1.9 s, where 475 x 0.004 gives
+/// 1.9000000000000001), else steps x dt_s.
+inline double StepsToSeconds(std::int64_t steps, double dt_s) {
+  const double rate_hz = 1.0 / dt_s;
+  const double whole_hz = std::round(rate_hz);
+  constexpr double kWholeRel = 1e-9;  // 1 / 0.004 is 250 to within rounding
+  return std::abs(rate_hz - whole_hz) <= kWholeRel * rate_hz ? double(steps) / whole_hz
+                                                             : double(steps) * dt_s;
+}
 
 /// Live progress for the runner's display.
 struct Progress {

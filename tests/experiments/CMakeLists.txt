@@ -6,7 +6,7 @@ target_link_libraries(ctcr_experiments_fake PUBLIC ctcr::experiments_core)
 target_compile_definitions(ctcr_experiments_fake PUBLIC
   CTCR_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-foreach(unit plan selection cost record_io results runner report merge cli progress_display job_thread child_process)
+foreach(unit trial plan selection cost record_io results runner report merge cli progress_display job_thread child_process)
   add_project_test(test_${unit} SOURCES test_${unit}.cpp
     LIBS ctcr_experiments_fake nlohmann_json::nlohmann_json LABELS unit TIMEOUT 120)
 endforeach()

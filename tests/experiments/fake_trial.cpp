@@ -23,10 +23,12 @@ TrialRecord FakeTrial(const TrialConfig& config, const TrialSpec& spec, const Pr
   // The names real records hold (controller::ToString(ControlState)).
   const char* states[] = {"homing", "move_to_liquid", "suction_liquid", "finish_suction"};
   constexpr double kDecisionDtS = 0.2;  // 5 Hz decisions
+  constexpr double kWorldDtS = 0.004;   // the world step the step counts are of
   double removed = 0.0;
   for (double t = 0.0; t <= duration_s; t += kDecisionDtS) {
     TimelineSample s;
     s.t_s = t;
+    s.step = std::llround(t / kWorldDtS);
     double phase = t / duration_s;
     s.state = states[std::min(3, static_cast<int>(phase * 3.999))];
     removed = std::min(0.999, removed + (phase > 0.3 ? 0.03 * u(rng) : 0.0));
@@ -44,6 +46,7 @@ TrialRecord FakeTrial(const TrialConfig& config, const TrialSpec& spec, const Pr
                                    std::int64_t(12000.0 * (1.0 - removed)) * substeps;
     work.solver_iterations += 1500;
     work.world_step_wall_s += kDecisionDtS * 5.0 * u(rng);
+    work.world_steps = work.world_steps.value_or(0) + std::llround(kDecisionDtS / kWorldDtS);
     if (progress) progress({t, s.state, removed});
   }
   const char* tubes[] = {"inner", "middle", "outer"};
@@ -61,6 +64,8 @@ TrialRecord FakeTrial(const TrialConfig& config, const TrialSpec& spec, const Pr
   }
   r.removed_percent = 100.0 * removed;
   r.execution_time_s = r.timeline.back().t_s;
+  r.world_steps = r.timeline.back().step;
+  r.world_dt_s = kWorldDtS;
   r.actions = static_cast<int>(r.timeline.size()) / 2;
   r.homing_count = 1 + static_cast<int>(2 * u(rng));
   r.ik_table_fallbacks = static_cast<int>(3 * u(rng));

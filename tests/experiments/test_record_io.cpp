@@ -59,6 +59,28 @@ TEST(RecordIo, RoundTripIsExactIncludingNaN) {
             r.state_work.at("suction_liquid").fluid_substeps);
   EXPECT_EQ(back.record.state_work.at("suction_liquid").fluid_particle_substeps,
             r.state_work.at("suction_liquid").fluid_particle_substeps);
+  // Simulated time as step counts (issue 40): the trial's, each sample's, each state's.
+  ASSERT_TRUE(r.world_steps.has_value());
+  EXPECT_EQ(back.record.world_steps, r.world_steps);
+  EXPECT_EQ(back.record.world_dt_s, 0.004);
+  EXPECT_EQ(back.record.timeline[3].step, r.timeline[3].step);
+  EXPECT_EQ(back.record.state_work.at("homing").world_steps,
+            r.state_work.at("homing").world_steps);
+}
+
+// Records from before the step counts load with them empty (-1 in a sample) and are
+// written back without them.
+TEST(RecordIo, RecordsWithoutStepCountsStillLoad) {
+  nlohmann::json j = nlohmann::json::parse(RecordToJson(Sample(), ConfigToJson(Defaults()), 1.25));
+  j.erase("world_steps");
+  j.erase("world_dt_s");
+  for (auto& s : j.at("timeline")) s.erase("step");
+  for (auto& [state, work] : j.at("state_work").items()) work.erase("world_steps");
+  const StoredRecord old = RecordFromJson(j.dump(1), "old.json");
+  EXPECT_FALSE(old.record.world_steps.has_value());
+  EXPECT_EQ(old.record.timeline.front().step, -1);
+  EXPECT_FALSE(old.record.state_work.at("homing").world_steps.has_value());
+  EXPECT_EQ(RecordToJson(old.record, old.config_json, old.wall_s), j.dump(1) + "\n");
 }
 
 TEST(RecordIo, StateWorkWithoutParticleStepsStillLoads) {

@@ -66,7 +66,7 @@ TEST(Results, TrialsCsvHasTheIssueColumnsAndQuotesReasons) {
   std::string csv = TrialsCsv({r});
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "trial_id,plan,scenario,placement,seed,liquid_particles,liquid_mL,removed_percent,"
-            "execution_time_s,actions,homing_count,ik_table_fallbacks,collision_events,"
+            "execution_time_s,world_steps,actions,homing_count,ik_table_fallbacks,collision_events,"
             "max_penetration_mm,max_contact_force_N,load_cell_removed_g,controller_rate_hz,status,reason");
   // A record from before contact forces and the load cell leaves their columns empty.
   EXPECT_NE(csv.find(",2,1.25,,,0,failed,\"bad, \"\"very\"\"\"\n"), std::string::npos) << csv;
@@ -101,17 +101,19 @@ TEST(Results, TimelineCsvSpeaksMmAndPercent) {
   s.decision = "moving to the liquid, 2.1 mm to the approach point";  // a comma: quoted
   s.liquid_px = 1234;
   s.liquid_px_around_tip = 56;
+  s.step = 50;  // of 4 ms
   r.timeline.push_back(s);
   s.liquid_px = s.liquid_px_around_tip = -1;  // a record from before the counts
+  s.step = -1;
   s.decision = "";
   s.contact_force_N = 0.125;
   r.timeline.push_back(s);
   EXPECT_EQ(TimelineCsv(r),
             "t_s,state,removed_percent,tip_x_mm,tip_y_mm,tip_z_mm,min_clearance_mm,liquid_px,"
-            "liquid_px_around_tip,decision,contact_force_N\n"
+            "liquid_px_around_tip,decision,contact_force_N,step\n"
             "0.2,Move to Liquid,50,1,0,-2,1.5,1234,56,\"moving to the liquid, 2.1 mm to the approach "
-            "point\",\n"
-            "0.2,Move to Liquid,50,1,0,-2,1.5,,,,0.125\n");
+            "point\",,50\n"
+            "0.2,Move to Liquid,50,1,0,-2,1.5,,,,0.125,\n");
 }
 
 }  // namespace
