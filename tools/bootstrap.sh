@@ -18,6 +18,8 @@ PACKAGES=(
   python3-matplotlib python3-pandas
   # the Slurm array job's test (tests/experiments/test_slurm.sh starts its own daemons)
   slurmctld slurmd munge slurm-client
+  # the outputs' JSON Schemas, checked under Debian's python3 (tests/experiments/test_schemas.py)
+  python3-jsonschema
 )
 
 missing=()

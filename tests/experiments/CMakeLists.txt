@@ -54,3 +54,14 @@ add_test(NAME test_slurm
 ctcr_scaled_timeout(_timeout_test_slurm 900)
 set_tests_properties(test_slurm PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_slurm}
   SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# The JSON Schemas of experiments/schemas/ against a real run's record, summary.json and
+# frames manifest, and the fake results' records (Debian's python3-jsonschema).
+add_test(NAME test_schemas
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_schemas.py
+          ${PROJECT_SOURCE_DIR}/experiments/schemas $<TARGET_FILE:ctcr-suction>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_short.yaml ${CMAKE_CURRENT_BINARY_DIR}/schemas_run
+          ${_nb_dir})
+ctcr_scaled_timeout(_timeout_test_schemas 600)
+set_tests_properties(test_schemas PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_schemas}
+  FIXTURES_REQUIRED fake_results WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

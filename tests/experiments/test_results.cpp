@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "tests/experiments/fake_trial.h"
+#include "tests/experiments/test_support.h"
 
 namespace ctcr::experiments {
 namespace {
@@ -114,6 +116,27 @@ TEST(Results, TimelineCsvSpeaksMmAndPercent) {
             "0.2,Move to Liquid,50,1,0,-2,1.5,1234,56,\"moving to the liquid, 2.1 mm to the approach "
             "point\",,50\n"
             "0.2,Move to Liquid,50,1,0,-2,1.5,,,,0.125,\n");
+}
+
+// The CSV headers are documented in one place, experiments/schemas/csv_columns.md: the
+// line under each file's heading is the header the code writes.
+std::string DocumentedHeader(const std::string& heading) {
+  std::ifstream in(testing::SourceDir() + "/experiments/schemas/csv_columns.md");
+  bool in_section = false, in_block = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("## ", 0) == 0) in_section = line == "## " + heading;
+    else if (in_section && line == "```") in_block = !in_block;
+    else if (in_section && in_block) return line;
+  }
+  return "no header under '## " + heading + "'";
+}
+
+std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); }
+
+TEST(Results, CsvHeadersAreTheDocumentedOnes) {
+  EXPECT_EQ(FirstLine(TrialsCsv({})), DocumentedHeader("trials.csv"));
+  EXPECT_EQ(FirstLine(CollisionsCsv({})), DocumentedHeader("collisions.csv"));
+  EXPECT_EQ(FirstLine(TimelineCsv(TrialRecord{})), DocumentedHeader("trials/\\<id\\>.timeline.csv"));
 }
 
 }  // namespace
