@@ -10,6 +10,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -49,15 +50,23 @@ void CheckCostsFrom(const Selection& s, const std::string& out_dir) {
                                   "finished earlier run (the shards must all see the same costs)");
 }
 
+struct Selected {
+  std::vector<PlannedTrial> trials;     ///< this shard's, longest first
+  std::map<std::string, double> costs;  ///< by trial id (cost.h)
+};
+
 // The selected trials of this shard, longest first (cost.h): the order the workers take them.
-std::vector<PlannedTrial> Select(const Selection& s) {
+Selected Select(const Selection& s) {
   const auto selected = SelectTrials(ExpandTrials(LoadPlans(s.plans)), s.trials);
   const auto costs = TrialCosts(selected, MeasuredWallSeconds(s.costs_from));
   const Shard shard = ParseShard(s.shard);
   const std::vector<int> shard_of = AssignShards(costs, shard.count);
-  std::vector<PlannedTrial> out;
+  Selected out;
   for (std::size_t i : LongestFirst(costs))
-    if (shard_of[i] == shard.index) out.push_back(selected[i]);
+    if (shard_of[i] == shard.index) {
+      out.trials.push_back(selected[i]);
+      out.costs[selected[i].spec.trial_id] = costs[i];
+    }
   return out;
 }
 
@@ -259,11 +268,13 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
   try {
     if (*run) {
       CheckCostsFrom(run_sel, req.out_dir);
-      auto trials = Select(run_sel);
+      const Selected sel = Select(run_sel);
+      const auto& trials = sel.trials;
       std::string started = UtcNow();
       RunResult res;
       {
         ProgressDisplay display(err, StyleFromName(progress), static_cast<int>(trials.size()));
+        display.SetCosts(sel.costs);
         req.process_per_trial = hooks.process_per_trial;
         res = RunTrials(trials, hooks.trial, req, display);
       }
@@ -308,9 +319,11 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
       return 0;
     }
     if (*dataset) {
-      auto trials = Select(ds_sel);
+      const Selected sel = Select(ds_sel);
+      const auto& trials = sel.trials;
       ProgressDisplay display(err, DetectProgressStyle(STDERR_FILENO),
                               static_cast<int>(trials.size()));
+      display.SetCosts(sel.costs);
       std::atomic<std::size_t> next{0};
       std::atomic<int> failed{0};
       ChildProcesses children;
@@ -358,7 +371,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
     }
     if (*list) {
       auto all = ExpandTrials(LoadPlans(list_sel.plans));
-      const auto chosen = Select(list_sel);
+      const auto chosen = Select(list_sel).trials;
       for (std::size_t i = 0; i < all.size(); ++i) {
         bool in = false;
         for (const auto& c : chosen) in = in || c.spec.trial_id == all[i].spec.trial_id;

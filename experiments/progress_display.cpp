@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -18,6 +19,19 @@ constexpr int kBarWidth = 24;
 std::string Percent(double fraction) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%5.1f%%", 100.0 * fraction);
+  return buf;
+}
+
+// "42 s", "3 min 05 s", "1 h 02 min".
+std::string Duration(double s) {
+  const long t = std::lround(std::max(0.0, s));
+  char buf[48];
+  if (t < 60)
+    std::snprintf(buf, sizeof buf, "%ld s", t);
+  else if (t < 3600)
+    std::snprintf(buf, sizeof buf, "%ld min %02ld s", t / 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%ld h %02ld min", t / 3600, (t % 3600) / 60);
   return buf;
 }
 }  // namespace
@@ -44,7 +58,7 @@ ProgressStyle DetectProgressStyle(int fd) {
 }
 
 ProgressDisplay::ProgressDisplay(std::ostream& out, ProgressStyle style, int total)
-    : out_(out), style_(style), total_(total) {
+    : out_(out), style_(style), total_(total), total_cost_(total) {
   // A wrapped bar line would break the cursor-up redraw: clip to the width.
   winsize ws{};
   if (style_ == ProgressStyle::kBars && ::ioctl(STDERR_FILENO, TIOCGWINSZ, &ws) == 0 &&
@@ -82,7 +96,7 @@ void ProgressDisplay::RedrawLocked(bool force) {
     out_ << std::string(buf).substr(0, width_) << "\n";
     ++drawn_lines_;
   }
-  out_ << "trials " << done_ << "/" << total_ << " done\n";
+  out_ << "trials " << done_ << "/" << total_ << " done; " << TimeTextLocked() << "\n";
   ++drawn_lines_;
   out_.flush();
 }
@@ -128,10 +142,55 @@ void ProgressDisplay::Finish(const std::string& trial_id, const std::string& sum
                               [&](const Slot& s) { return s.id == trial_id; }),
                slots_.end());
   ++done_;
+  ran_cost_ += CostOf(trial_id);
   if (style_ == ProgressStyle::kBars) ClearBarsLocked();
-  out_ << "[" << trial_id << "] " << summary << "  (" << done_ << "/" << total_ << ")\n";
+  out_ << "[" << trial_id << "] " << summary << "  (" << done_ << "/" << total_ << "; "
+       << TimeTextLocked() << ")\n";
   if (style_ == ProgressStyle::kBars) RedrawLocked(true);
   out_.flush();
+}
+
+void ProgressDisplay::SetCosts(const std::map<std::string, double>& cost_by_trial) {
+  std::lock_guard<std::mutex> lock(mu_);
+  costs_ = cost_by_trial;
+  total_cost_ = 0.0;
+  for (const auto& [id, c] : costs_) total_cost_ += c;
+  // Trials without a cost count 1 each.
+  total_cost_ += std::max(0, total_ - static_cast<int>(costs_.size()));
+}
+
+double ProgressDisplay::CostOf(const std::string& id) const {
+  const auto it = costs_.find(id);
+  return it == costs_.end() ? 1.0 : it->second;
+}
+
+void ProgressDisplay::SetClockForTest(std::function<std::chrono::steady_clock::time_point()> now) {
+  std::lock_guard<std::mutex> lock(mu_);
+  now_ = std::move(now);
+  start_ = now_();
+}
+
+std::string ProgressDisplay::TimeText() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return TimeTextLocked();
+}
+
+std::string ProgressDisplay::TimeTextLocked() const {
+  const double elapsed_s = std::chrono::duration<double>(now_() - start_).count();
+  std::string s = Duration(elapsed_s) + " elapsed";
+  const double left_cost = total_cost_ - ran_cost_ - skipped_cost_;
+  if (done_ >= total_) return s;
+  if (ran_cost_ <= 0.0) return s + ", time left known after the first trial";
+  return s + ", about " + Duration(elapsed_s / ran_cost_ * std::max(0.0, left_cost)) + " left";
+}
+
+void ProgressDisplay::Skipped(const std::string& trial_id, const std::string& line) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++done_;
+    skipped_cost_ += CostOf(trial_id);
+  }
+  Note(line);
 }
 
 void ProgressDisplay::Note(const std::string& line) {

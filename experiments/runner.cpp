@@ -184,7 +184,8 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
       todo.push_back(&t);
     } else {
       result.skipped_ids.push_back(t.spec.trial_id);
-      display.Note("[" + t.spec.trial_id + "] skipped: record exists (" + old.record.status + ")");
+      display.Skipped(t.spec.trial_id,
+                      "[" + t.spec.trial_id + "] skipped: record exists (" + old.record.status + ")");
     }
   }
   if (!existing.empty())

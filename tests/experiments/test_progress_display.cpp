@@ -32,7 +32,7 @@ TEST(ProgressDisplay, LinesOnStartStateChangeEveryTenSimSecondsAndEnd) {
   EXPECT_NE(s.find("[bowl-p0-s1] start\n"), std::string::npos) << s;
   EXPECT_NE(s.find("[bowl-p0-s1] t=10.00 s state=Homing removed=  0.0%\n"), std::string::npos) << s;
   EXPECT_NE(s.find("t=11.00 s state=Suction Liquid removed= 25.0%"), std::string::npos) << s;
-  EXPECT_NE(s.find("[bowl-p0-s1] finished  (1/1)\n"), std::string::npos) << s;
+  EXPECT_NE(s.find("[bowl-p0-s1] finished  (1/1; "), std::string::npos) << s;
   EXPECT_EQ(s.find('\x1b'), std::string::npos) << "no escape codes off a terminal";
 }
 
@@ -50,8 +50,33 @@ TEST(ProgressDisplay, BarsRedrawInPlaceOnATerminal) {
   EXPECT_NE(s.find("[############............]  50.0% removed  t=   3.50 s  Move to Liquid"),
             std::string::npos) << s;
   EXPECT_NE(s.find("\x1b[1A\r\x1b[2K"), std::string::npos) << "bars are erased before a redraw";
-  EXPECT_NE(s.find("[a] finished  (1/2)\n"), std::string::npos) << s;
-  EXPECT_NE(s.find("trials 1/2 done"), std::string::npos) << s;
+  EXPECT_NE(s.find("[a] finished  (1/2; "), std::string::npos) << s;
+  EXPECT_NE(s.find("trials 1/2 done; "), std::string::npos) << s;
+}
+
+// The batch's elapsed wall time and the time left: wall time per cost of the finished
+// trials times the cost not yet run (a clock of the test's, so no timing is measured).
+TEST(ProgressDisplay, ElapsedAndTimeLeftFromTheFinishedTrialsCosts) {
+  std::ostringstream o;
+  auto t = std::chrono::steady_clock::time_point{};
+  ProgressDisplay d(o, ProgressStyle::kLines, 4);
+  d.SetClockForTest([&] { return t; });
+  d.SetCosts({{"big", 3.0}, {"a", 1.0}, {"b", 1.0}, {"old", 1.0}});
+  EXPECT_EQ(d.TimeText(), "0 s elapsed, time left known after the first trial");
+  d.Skipped("old", "[old] skipped");  // its cost leaves the estimate
+  d.Start("big");
+  t += std::chrono::seconds(90);
+  d.Finish("big", "finished");  // 90 s for a cost of 3: 30 s per unit, 2 left
+  EXPECT_NE(o.str().find("[big] finished  (2/4; 1 min 30 s elapsed, about 1 min 00 s left)\n"),
+            std::string::npos)
+      << o.str();
+  d.Start("a");
+  d.Start("b");
+  t += std::chrono::seconds(3600);
+  d.Finish("a", "finished");
+  EXPECT_EQ(d.TimeText(), "1 h 01 min elapsed, about 15 min 23 s left");  // 3690 s / 4 x 1 = 922.5 s
+  d.Finish("b", "finished");
+  EXPECT_EQ(d.TimeText(), "1 h 01 min elapsed");  // all done: nothing left to estimate
 }
 
 TEST(ProgressDisplay, QuietWritesNothing) {
