@@ -27,6 +27,15 @@ for p in munged slurmctld slurmd sbatch squeue scontrol; do
   fi
 done
 
+# Daemons a killed earlier run of this test left (its pid files, their own command names
+# checked, so that no other process is touched).
+for f in "$work/slurmctld.pid" "$work/slurmd.pid" "$work/munge/munged.pid"; do
+  [ -f "$f" ] || continue
+  pid=$(cat "$f")
+  case $(cat "/proc/$pid/comm" 2>/dev/null) in
+    slurmctld* | slurmd* | munged) echo "stopping pid $pid left by an earlier run"; kill "$pid" ;;
+  esac
+done
 rm -rf "$work"
 mkdir -p "$work"/{munge,state,spool,log,job}
 chmod 700 "$work/munge"
