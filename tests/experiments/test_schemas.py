@@ -3,9 +3,10 @@
 
 usage: test_schemas.py SCHEMAS RUNNER PLAN OUT [FAKE_RESULTS]
   Runs the first trial of PLAN with --frames through the real `ctcr-suction` into OUT and
-  checks its trial record, summary.json and the frames' dataset manifest, and every record
-  and summary.json of FAKE_RESULTS (a directory the fake trial made, failed trials
-  included), against their schemas; then that a broken record and summary are refused.
+  checks its trial record, summary.json and the frames' dataset manifest, the reference
+  tables' summary.json files (experiments/reference/*/), and every record and
+  summary.json of FAKE_RESULTS (a directory the fake trial made, failed trials included),
+  against their schemas; then that broken documents are refused.
 Runs under Debian's /usr/bin/python3 with python3-jsonschema (tools/bootstrap.sh).
 """
 import copy
@@ -55,6 +56,10 @@ def main():
     for p in manifests:
         check(manifest, p)
     checked = len(records) + 1 + len(manifests)
+    # The reference tables' summaries (experiments/reference/*/), made by earlier builds.
+    for p in sorted(schemas.parent.glob("reference/*/summary.json")):
+        check(summary, p)
+        checked += 1
     if fake:
         for p in sorted(fake.glob("trials/*.json")):
             check(record, p)
