@@ -53,16 +53,24 @@ json ParseObject(const std::string& text, const std::string& source) {
 }
 
 // Every invocation a run directory keeps, by file name: invocations/*.json, or for a
-// directory from before them its run.json as one invocation.
-std::map<std::string, json> Invocations(const fs::path& dir) {
+// directory from before them its run.json as one invocation. A file that is no JSON
+// object is skipped when `skipped` is given (listed there), else refused.
+std::map<std::string, json> Invocations(const fs::path& dir,
+                                        std::vector<std::string>* skipped = nullptr) {
   std::map<std::string, json> out;
   const fs::path inv = dir / kInvocationsDir;
   if (fs::is_directory(inv)) {
     for (const auto& e : fs::directory_iterator(inv))
       if (e.is_regular_file() && e.path().extension() == ".json" &&
-          e.path().filename().string().find(".tmp.") == std::string::npos)
-        out[e.path().filename().string()] =
-            ParseObject(ReadFile(e.path().string()), e.path().string());
+          e.path().filename().string().find(".tmp.") == std::string::npos) {
+        try {
+          out[e.path().filename().string()] =
+              ParseObject(ReadFile(e.path().string()), e.path().string());
+        } catch (const std::invalid_argument& ex) {
+          if (!skipped) throw;
+          skipped->push_back(ex.what());
+        }
+      }
   } else if (fs::exists(dir / "run.json")) {
     json j = ParseObject(ReadFile((dir / "run.json").string()), (dir / "run.json").string());
     j.erase("invocations");
@@ -124,7 +132,9 @@ void RecordInvocation(const std::string& run_dir, const std::string& info_json) 
   WriteFileAtomic((dir / kInvocationsDir / InvocationName(info)).string(), info.dump(1) + "\n");
   json run = info;
   run["invocations"] = json::object();
-  for (const auto& [name, j] : Invocations(dir)) run["invocations"][name] = j;
+  // A broken file of another invocation costs this run's run.json nothing.
+  std::vector<std::string> skipped;
+  for (const auto& [name, j] : Invocations(dir, &skipped)) run["invocations"][name] = j;
   WriteFileAtomic((dir / "run.json").string(), run.dump(1) + "\n");
 }
 

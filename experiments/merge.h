@@ -16,7 +16,7 @@ inline constexpr const char* kStateWallClockKeys[] = {"world_step_wall_s"};
 /// Keeps one invocation of `run` in `run_dir`: invocations/<started>-shard<K>of<N>-<host>-
 /// <pid>.json (atomic, so the shards of an array job writing one folder keep each their
 /// own), then run.json = `info_json` (an object) with "invocations": every file of
-/// invocations/ by name.
+/// invocations/ by name (one that does not parse is left out; merge refuses it).
 /// @throws std::invalid_argument if info_json is not a JSON object; std::runtime_error on I/O.
 void RecordInvocation(const std::string& run_dir, const std::string& info_json);
 

@@ -79,6 +79,15 @@ TEST(Merge, OneSharedFolderAndTheSameRecordTwice) {
   EXPECT_EQ(twice.copied, 4);
 }
 
+// A broken invocation file costs a later run nothing; merge refuses the folder.
+TEST(Merge, ABrokenInvocationFileIsLeftOutOfRunJsonAndRefusedByMerge) {
+  TempDir d;
+  testing::WriteText(d / "a/invocations/x.json", "{\"shard\": ");
+  ASSERT_EQ(Cli({"run", Plan("bowl.yaml"), "--out", d / "a", "--trials", "0", "--progress", "quiet"}), 0);
+  EXPECT_EQ(nlohmann::json::parse(ReadFile(d / "a/run.json")).at("invocations").size(), 1u);
+  EXPECT_THROW(MergeRunDirs({d / "m", {d / "a"}}), std::invalid_argument);
+}
+
 TEST(Merge, RefusesTwoDifferentRecordsOfOneTrial) {
   TempDir d;
   ASSERT_EQ(Cli({"run", Plan("bowl.yaml"), "--out", d / "a", "--trials", "0", "--progress", "quiet"}), 0);
