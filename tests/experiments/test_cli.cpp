@@ -100,6 +100,34 @@ TEST(Cli, BadPlanExitsWithTheConfigMessage) {
   EXPECT_EQ(cli.calls.calls, 0);
 }
 
+// --costs-from: an earlier run's wall times split the shards; the --out being written
+// is refused, since the tasks of an array job must all see the same costs.
+TEST(Cli, CostsFromAnEarlierRunSplitTheShardsButNotTheOutItself) {
+  TempDir d;
+  Cli cli;
+  ASSERT_EQ(cli.Run({"run", Plan("bowl.yaml"), "--out", d / "old", "--trials", "0-3",
+                     "--progress", "quiet"}),
+            0);
+  EXPECT_EQ(cli.Run({"run", Plan("bowl.yaml"), "--out", d / "old", "--trials", "0-3",
+                     "--costs-from", d / "old", "--resume", "--progress", "quiet"}),
+            2);
+  EXPECT_NE(cli.err.str().find("is the --out directory itself"), std::string::npos) << cli.err.str();
+  // Four equal estimates split 2 + 2; with bowl-p1-s1 measured at 10 s and the others at
+  // 1 s it takes shard 0 alone.
+  ASSERT_EQ(cli.Run({"list", Plan("bowl.yaml"), "--trials", "0-3", "--shard", "0/2"}), 0);
+  EXPECT_EQ(cli.out.str(), "0\tbowl-p0-s1\tbowl\tplacement 0\tseed 1\n"
+                           "2\tbowl-p1-s1\tbowl\tplacement 1\tseed 1\n");
+  for (const auto& r : LoadRecords(d / "old")) {
+    const double wall_s = r.record.spec.trial_id == "bowl-p1-s1" ? 10.0 : 1.0;
+    WriteFileAtomic(r.path, RecordToJson(r.record, r.config_json, wall_s));
+  }
+  ASSERT_EQ(cli.Run({"list", Plan("bowl.yaml"), "--trials", "0-3", "--shard", "0/2",
+                     "--costs-from", d / "old"}),
+            0)
+      << cli.err.str();
+  EXPECT_EQ(cli.out.str(), "2\tbowl-p1-s1\tbowl\tplacement 1\tseed 1\n");
+}
+
 TEST(Cli, ListShowsIndicesForTrials) {
   Cli cli;
   ASSERT_EQ(cli.Run({"list", Plan("table2.yaml"), "--trials", "8"}), 0);
