@@ -4,12 +4,12 @@
 # function, so tests drive it with a deterministic fake. The program links
 # the real trial (trial.cpp, wiring engine/ and controller/).
 add_library(ctcr_experiments_core STATIC
-  plan.cpp selection.cpp record_io.cpp results.cpp paper_table2.cpp
-  progress_display.cpp runner.cpp report.cpp cli.cpp job_thread.cpp child_process.cpp)
+  plan.cpp selection.cpp cost.cpp record_io.cpp results.cpp paper_table2.cpp
+  progress_display.cpp runner.cpp report.cpp merge.cpp cli.cpp job_thread.cpp child_process.cpp)
 add_library(ctcr::experiments_core ALIAS ctcr_experiments_core)
 target_include_directories(ctcr_experiments_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctcr_experiments_core
-  PUBLIC ctcr::config Threads::Threads
+  PUBLIC ctcr::config ctcr::scenes Threads::Threads
          Eigen3::Eigen  # trial_config.h reaches robot/engine/controller config headers
   PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
 

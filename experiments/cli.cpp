@@ -10,12 +10,15 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <system_error>
 
 #include "experiments/child_process.h"
+#include "experiments/cost.h"
+#include "experiments/merge.h"
 #include "experiments/plan.h"
 #include "experiments/record_io.h"
 #include "experiments/report.h"
@@ -35,11 +38,43 @@ struct Selection {
   std::vector<std::string> plans;
   std::string trials;
   std::string shard = "0/1";
+  std::vector<std::string> costs_from;  ///< earlier run directories (measured wall times)
 };
 
-std::vector<PlannedTrial> Select(const Selection& s) {
-  auto all = ExpandTrials(LoadPlans(s.plans));
-  return ApplyShard(SelectTrials(all, s.trials), ParseShard(s.shard));
+// --costs-from must not name the directory being written: the shards of one array job
+// would then read different costs as records appear, and split the trials differently.
+void CheckCostsFrom(const Selection& s, const std::string& out_dir) {
+  for (const auto& d : s.costs_from)
+    if (!out_dir.empty() && fs::exists(out_dir) && fs::equivalent(d, out_dir))
+      throw std::invalid_argument("--costs-from " + d + " is the --out directory itself; name a "
+                                  "finished earlier run (the shards must all see the same costs)");
+}
+
+struct Selected {
+  std::vector<PlannedTrial> trials;     ///< this shard's, longest first
+  std::map<std::string, double> costs;  ///< by trial id (cost.h)
+};
+
+// The selected trials of this shard, longest first (cost.h): the order the workers take them.
+Selected Select(const Selection& s) {
+  const auto selected = SelectTrials(ExpandTrials(LoadPlans(s.plans)), s.trials);
+  const auto costs = TrialCosts(selected, MeasuredWallSeconds(s.costs_from));
+  const Shard shard = ParseShard(s.shard);
+  const std::vector<int> shard_of = AssignShards(costs, shard.count);
+  Selected out;
+  for (std::size_t i : LongestFirst(costs))
+    if (shard_of[i] == shard.index) {
+      out.trials.push_back(selected[i]);
+      out.costs[selected[i].spec.trial_id] = costs[i];
+    }
+  return out;
+}
+
+void AddCostsFrom(CLI::App* app, Selection& s) {
+  app->add_option("--costs-from", s.costs_from,
+                  "Earlier run directories whose records' wall times set the trials' costs for "
+                  "--shard and the order of --jobs (default: particles x sim-time cap)")
+      ->check(CLI::ExistingDirectory);
 }
 
 ProgressStyle StyleFromName(const std::string& name) {
@@ -66,6 +101,11 @@ std::string CpuModel() {
       return start == std::string::npos ? "" : line.substr(start);
     }
   return "";
+}
+
+std::string HostName() {
+  char buf[256] = "";
+  return ::gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string();
 }
 
 int Spawn(const std::vector<std::string>& args, std::ostream& err) {
@@ -158,7 +198,9 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
   run->add_option("--jobs", req.jobs, "Trials in parallel (threads); results do not depend on it")
       ->check(CLI::Range(1, 256));
   run->add_option("--shard", run_sel.shard,
-                  "K/N: run every N-th selected trial starting at K (0 <= K < N), for array jobs");
+                  "K/N: shard K of N (0 <= K < N) of the selected trials, split by cost, for "
+                  "array jobs");
+  AddCostsFrom(run, run_sel);
   run->add_flag("--resume", req.resume, "Skip trials whose record exists in --out");
   run->add_flag("--retry-failed", req.retry_failed, "With --resume: run failed trials again");
   run->add_flag("--frames", req.save_frames, "Save camera frames under --out/frames/<trial_id>");
@@ -184,6 +226,7 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
   dataset->add_option("--out", ds_out, "Dataset directory")->required();
   dataset->add_option("--trials", ds_sel.trials, "Selection, as for run");
   dataset->add_option("--shard", ds_sel.shard, "K/N, as for run");
+  AddCostsFrom(dataset, ds_sel);
   dataset->add_option("--jobs", ds_jobs, "Trials in parallel (threads)")->check(CLI::Range(1, 256));
   dataset->add_option("--frame-rate-hz", ds_req.frame_rate_hz, "Hz; 0 = every camera frame")
       ->check(CLI::Range(0.0, 1000.0));
@@ -195,12 +238,23 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
   notebook->add_option("dir", nb_dir, "Run directory")->required()->check(CLI::ExistingDirectory);
   notebook->add_flag("--no-execute", nb_no_exec, "Only write the .ipynb");
 
+  // merge
+  MergeRequest merge_req;
+  auto* merge = app.add_subcommand(
+      "merge", "Combine run directories (an array job's shards) into OUT and rebuild its tables");
+  merge->add_option("out", merge_req.out_dir, "Result directory (created; may be one of DIR)")
+      ->required();
+  merge->add_option("dirs", merge_req.sources, "Run directories to combine")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+
   // list
   Selection list_sel;
   auto* list = app.add_subcommand("list", "List the trials of plans with their indices");
   list->add_option("plans", list_sel.plans, "Plan files (YAML)")->required()->check(CLI::ExistingFile);
   list->add_option("--trials", list_sel.trials, "Selection, as for run");
   list->add_option("--shard", list_sel.shard, "K/N, as for run");
+  AddCostsFrom(list, list_sel);
 
   // describe
   auto* describe = app.add_subcommand("describe", "Keys of a plan's trial: section");
@@ -213,11 +267,14 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
 
   try {
     if (*run) {
-      auto trials = Select(run_sel);
+      CheckCostsFrom(run_sel, req.out_dir);
+      const Selected sel = Select(run_sel);
+      const auto& trials = sel.trials;
       std::string started = UtcNow();
       RunResult res;
       {
         ProgressDisplay display(err, StyleFromName(progress), static_cast<int>(trials.size()));
+        display.SetCosts(sel.costs);
         req.process_per_trial = hooks.process_per_trial;
         res = RunTrials(trials, hooks.trial, req, display);
       }
@@ -233,8 +290,11 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
                              {"shard", run_sel.shard},
                              {"build", CTCR_BUILD_ID},
                              {"cpu", CpuModel()},
+                             {"host", HostName()},
+                             {"pid", static_cast<long>(::getpid())},
                              {"wall_s", res.wall_s}};
-      WriteFileAtomic((fs::path(req.out_dir) / "run.json").string(), info.dump(1) + "\n");
+      if (!run_sel.costs_from.empty()) info["costs_from"] = run_sel.costs_from;
+      RecordInvocation(req.out_dir, info.dump());
       WriteFileAtomic((fs::path(req.out_dir) / "report.txt").string(), FormatReport(records));
       out << FormatTable2(records);
       char buf[160];
@@ -259,9 +319,11 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
       return 0;
     }
     if (*dataset) {
-      auto trials = Select(ds_sel);
+      const Selected sel = Select(ds_sel);
+      const auto& trials = sel.trials;
       ProgressDisplay display(err, DetectProgressStyle(STDERR_FILENO),
                               static_cast<int>(trials.size()));
+      display.SetCosts(sel.costs);
       std::atomic<std::size_t> next{0};
       std::atomic<int> failed{0};
       ChildProcesses children;
@@ -298,9 +360,18 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
       return failed ? 1 : 0;
     }
     if (*notebook) return Notebook(hooks, nb_dir, !nb_no_exec, err);
+    if (*merge) {
+      const MergeResult res = MergeRunDirs(merge_req);
+      for (const auto& n : res.notes) err << "note: " << n << "\n";
+      out << FormatTable2(LoadRecords(merge_req.out_dir));
+      out << "\nmerged " << res.records << " trial records from " << merge_req.sources.size()
+          << " director" << (merge_req.sources.size() == 1 ? "y" : "ies") << " into "
+          << merge_req.out_dir << "\n";
+      return 0;
+    }
     if (*list) {
       auto all = ExpandTrials(LoadPlans(list_sel.plans));
-      auto chosen = ApplyShard(SelectTrials(all, list_sel.trials), ParseShard(list_sel.shard));
+      const auto chosen = Select(list_sel).trials;
       for (std::size_t i = 0; i < all.size(); ++i) {
         bool in = false;
         for (const auto& c : chosen) in = in || c.spec.trial_id == all[i].spec.trial_id;

@@ -1,11 +1,14 @@
 #include "experiments/record_io.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -107,6 +110,8 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
   if (r.film_mL) j["film_mL"] = *r.film_mL;
   if (r.spilled_mL) j["spilled_mL"] = *r.spilled_mL;
   j["execution_time_s"] = r.execution_time_s;
+  if (r.world_steps) j["world_steps"] = *r.world_steps;
+  if (r.world_dt_s) j["world_dt_s"] = *r.world_dt_s;
   j["actions"] = r.actions;
   j["homing_count"] = r.homing_count;
   j["ik_table_fallbacks"] = r.ik_table_fallbacks;
@@ -125,6 +130,7 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
          {"solver_iterations", v.solver_iterations},
          {"world_step_wall_s", v.world_step_wall_s}};
     if (v.fluid_particle_substeps) w["fluid_particle_substeps"] = *v.fluid_particle_substeps;
+    if (v.world_steps) w["world_steps"] = *v.world_steps;
     if (v.fluid_asleep_s > 0.0) w["fluid_asleep_s"] = v.fluid_asleep_s;  // only where it slept
   }
   if (r.warnings)
@@ -142,6 +148,8 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
     if (c.duration_s) col.back()["duration_s"] = *c.duration_s;
     if (c.peak_force_N) col.back()["peak_force_N"] = *c.peak_force_N;
     if (c.impulse_N_s) col.back()["impulse_N_s"] = *c.impulse_N_s;
+    if (c.start_step) col.back()["start_step"] = *c.start_step;
+    if (c.end_step) col.back()["end_step"] = *c.end_step;
   }
   j["collisions"] = col;
   json tl = json::array();
@@ -152,7 +160,8 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
               {"p_W_tip_m", {s.p_W_tip_m[0], s.p_W_tip_m[1], s.p_W_tip_m[2]}},
               {"min_clearance_m", s.min_clearance_m},
               {"decision", s.decision}};
-    if (s.liquid_px >= 0) e["liquid_px"] = s.liquid_px;  // not recorded: left out, as read
+    if (s.step >= 0) e["step"] = s.step;                // not recorded: left out, as read
+    if (s.liquid_px >= 0) e["liquid_px"] = s.liquid_px;
     if (s.liquid_px_around_tip >= 0) e["liquid_px_around_tip"] = s.liquid_px_around_tip;
     if (s.contact_force_N >= 0) e["contact_force_N"] = s.contact_force_N;
     tl.push_back(std::move(e));
@@ -185,6 +194,8 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
     if (j.contains("film_mL")) r.film_mL = Num(j, "film_mL");
     if (j.contains("spilled_mL")) r.spilled_mL = Num(j, "spilled_mL");
     r.execution_time_s = Num(j, "execution_time_s");
+    if (j.contains("world_steps")) r.world_steps = j.at("world_steps").get<std::int64_t>();
+    if (j.contains("world_dt_s")) r.world_dt_s = Num(j, "world_dt_s");
     r.actions = j.at("actions").get<int>();
     r.homing_count = j.at("homing_count").get<int>();
     r.ik_table_fallbacks = j.at("ik_table_fallbacks").get<int>();
@@ -207,6 +218,9 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
                 ? std::optional(v.at("fluid_particle_substeps").get<std::int64_t>())
                 : std::nullopt;
         w.world_step_wall_s = Num(v, "world_step_wall_s");
+        w.world_steps = v.contains("world_steps")  // records before it have none
+                            ? std::optional(v.at("world_steps").get<std::int64_t>())
+                            : std::nullopt;
         if (v.contains("fluid_asleep_s")) w.fluid_asleep_s = Num(v, "fluid_asleep_s");
       }
     if (j.contains("warnings")) {  // records before them have none
@@ -242,6 +256,8 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
       }
       if (c.contains("peak_force_N")) e.peak_force_N = Num(c, "peak_force_N");
       if (c.contains("impulse_N_s")) e.impulse_N_s = Num(c, "impulse_N_s");
+      if (c.contains("start_step")) e.start_step = c.at("start_step").get<std::int64_t>();
+      if (c.contains("end_step")) e.end_step = c.at("end_step").get<std::int64_t>();
       r.collisions.push_back(e);
     }
     for (const auto& t : j.at("timeline")) {
@@ -255,6 +271,7 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
                                             : p.at(k).get<double>();
       s2.min_clearance_m = Num(t, "min_clearance_m");
       s2.decision = t.value("decision", std::string());  // records before it have none
+      s2.step = t.value("step", std::int64_t{-1});       // nor this
       s2.liquid_px = t.value("liquid_px", -1);         // nor these
       s2.liquid_px_around_tip = t.value("liquid_px_around_tip", -1);
       s2.contact_force_N = t.contains("contact_force_N") ? Num(t, "contact_force_N") : -1.0;
@@ -291,9 +308,7 @@ void WriteFileAtomic(const std::string& path, const std::string& text) {
   static std::atomic<unsigned long> counter{0};
   fs::path target(path);
   if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  std::ostringstream tmp_name;
-  tmp_name << path << ".tmp." << ::getpid() << "." << counter++;
-  const std::string tmp = tmp_name.str();
+  const std::string tmp = TempFileName(path, counter++);
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot write " + tmp + ": " + ErrnoText());
   std::size_t done = 0;
@@ -322,6 +337,72 @@ void WriteFileAtomic(const std::string& path, const std::string& text) {
     throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + why);
   }
   SyncFolder(target.parent_path());
+}
+
+namespace {
+
+std::string HostName() {
+  char buf[256] = "";
+  if (::gethostname(buf, sizeof buf - 1) != 0 || buf[0] == '\0') return "unknown-host";
+  std::string h = buf;
+  for (char& c : h)  // a file name, whatever the host calls itself
+    if (c == '/' || c == '\\' || std::isspace(static_cast<unsigned char>(c))) c = '_';
+  return h;
+}
+
+const std::string& ThisHost() {
+  static const std::string host = HostName();
+  return host;
+}
+
+bool ProcessRuns(long pid) {
+  return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
+}
+
+// Splits "<x>.tmp.<host>.<pid>.<n>" (the host may hold dots); false for other names.
+bool ParseTempName(const std::string& name, std::string& host, long& pid) {
+  const auto at = name.find(".tmp.");
+  if (at == std::string::npos) return false;
+  const std::string rest = name.substr(at + 5);
+  const auto last = rest.rfind('.');
+  if (last == std::string::npos || last == 0) return false;
+  const auto mid = rest.rfind('.', last - 1);
+  if (mid == std::string::npos || mid == 0) return false;
+  const std::string pid_text = rest.substr(mid + 1, last - mid - 1);
+  const std::string n_text = rest.substr(last + 1);
+  const auto digits = [](const std::string& t) {
+    return !t.empty() && std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (!digits(pid_text) || !digits(n_text) || pid_text.size() > 18) return false;
+  host = rest.substr(0, mid);
+  pid = std::stol(pid_text);
+  return true;
+}
+
+}  // namespace
+
+std::string TempFileName(const std::string& path, unsigned long n) {
+  return path + ".tmp." + ThisHost() + "." + std::to_string(::getpid()) + "." + std::to_string(n);
+}
+
+int RemoveStaleTempFiles(const std::string& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return 0;
+  int removed = 0;
+  const auto now = fs::file_time_type::clock::now();
+  for (const auto& e : fs::directory_iterator(folder, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.find(".tmp.") == std::string::npos || !e.is_regular_file(ec)) continue;
+    const auto mtime = fs::last_write_time(e.path(), ec);
+    if (ec) continue;  // gone meanwhile: renamed by its writer
+    const double age_s = std::chrono::duration<double>(now - mtime).count();
+    std::string host;
+    long pid = 0;
+    const bool ours = ParseTempName(name, host, pid) && host == ThisHost();
+    const bool stale = ours ? !ProcessRuns(pid) : age_s > kStaleTempFileAgeS;
+    if (stale && fs::remove(e.path(), ec)) ++removed;
+  }
+  return removed;
 }
 
 std::string ReadFile(const std::string& path) {

@@ -6,7 +6,7 @@ target_link_libraries(ctcr_experiments_fake PUBLIC ctcr::experiments_core)
 target_compile_definitions(ctcr_experiments_fake PUBLIC
   CTCR_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-foreach(unit plan selection record_io results runner report cli progress_display job_thread child_process)
+foreach(unit trial plan selection cost record_io results runner report merge cli progress_display job_thread child_process)
   add_project_test(test_${unit} SOURCES test_${unit}.cpp
     LIBS ctcr_experiments_fake nlohmann_json::nlohmann_json LABELS unit TIMEOUT 120)
 endforeach()
@@ -44,3 +44,24 @@ add_test(NAME test_closed_loop_determinism
 ctcr_scaled_timeout(_timeout_test_closed_loop_determinism 900)
 set_tests_properties(test_closed_loop_determinism PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_closed_loop_determinism}
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# The array job of experiments/slurm/ on a real single-node Slurm that the test starts and
+# stops itself (test_slurm.sh); skipped (77) when not root.
+add_test(NAME test_slurm
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh $<TARGET_FILE:ctcr-suction>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_short.yaml ${CMAKE_CURRENT_BINARY_DIR}/slurm
+          ${PROJECT_SOURCE_DIR})
+ctcr_scaled_timeout(_timeout_test_slurm 900)
+set_tests_properties(test_slurm PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_slurm}
+  SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# The JSON Schemas of experiments/schemas/ against a real run's record, summary.json and
+# frames manifest, and the fake results' records (Debian's python3-jsonschema).
+add_test(NAME test_schemas
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_schemas.py
+          ${PROJECT_SOURCE_DIR}/experiments/schemas $<TARGET_FILE:ctcr-suction>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_short.yaml ${CMAKE_CURRENT_BINARY_DIR}/schemas_run
+          ${_nb_dir})
+ctcr_scaled_timeout(_timeout_test_schemas 600)
+set_tests_properties(test_schemas PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_schemas}
+  FIXTURES_REQUIRED fake_results WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
