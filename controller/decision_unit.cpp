@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
 namespace ctcr::controller {
 
@@ -56,6 +57,16 @@ void StartMove(DecisionMemory& m) {
   m.move_stuck_steps = 0;
 }
 
+/// A new Suction Liquid visit: its progress is measured afresh from its first fresh frame.
+void StartVisitWatch(DecisionMemory& m) {
+  m.visit_best_tip_px = -1;
+  m.visit_best_liquid_px = -1;
+  m.visit_first_liquid_px = -1;
+  m.visit_unproductive_frames = 0;
+  m.visit_cycles = 0;
+  m.visit_last_step_sign = 0;
+}
+
 void ResetForHoming(DecisionMemory& m) {
   m.state = ControlState::kHoming;
   ++m.homing_count;
@@ -67,6 +78,7 @@ void ResetForHoming(DecisionMemory& m) {
   m.lost_marker_streak = 0;
   m.have_target = false;
   m.stalled_hold_streak = 0;
+  StartVisitWatch(m);
 }
 
 /// Enters Homing; the first command lifts the tip out of the liquid when asked.
@@ -107,6 +119,8 @@ DecisionOutput MoveTowardTarget(const DecisionConfig& c, const Observation& o, D
     m.stall_lifts_done = 0;
     m.visit_drained = false;
     m.stalled_hold_streak = 0;  // a visit without homing first (rehome_between_regions off)
+    StartVisitWatch(m);
+    m.visit_last_step_sign = 1;  // the step below is the visit's first, down
     return Step(m, o.down_B, c.suction_down_step_mm * 1e-3,
                 prefix + "above the liquid target (" + Mm(dist) + " off): descending");
   }
@@ -324,6 +338,55 @@ DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMe
               "yellow ring not visible: too deep, moving up");
 }
 
+/// On each fresh frame of a Suction Liquid visit, before anything else decides:
+/// the reason when the visit has stopped removing liquid, whatever it commands
+/// (max_unproductive_suction_frames, max_suction_cycles), else nullopt.
+std::optional<std::string> VisitStopped(const DecisionConfig& c, const Observation& o,
+                                        DecisionMemory& m) {
+  if (m.visit_best_tip_px < 0) {  // the visit's first fresh frame: nothing to compare yet
+    m.visit_best_tip_px = o.liquid_px_around_tip;
+    m.visit_best_liquid_px = m.visit_first_liquid_px = o.liquid_px;
+    m.visit_unproductive_frames = 0;
+    m.visit_cycles = 0;
+    return std::nullopt;
+  }
+  bool progress = false;
+  if (o.liquid_px_around_tip <= m.visit_best_tip_px - c.min_suction_progress_px) {
+    m.visit_best_tip_px = o.liquid_px_around_tip;
+    progress = true;
+  }
+  const double min_drop_px = c.min_suction_progress_fraction * m.visit_first_liquid_px;
+  if (o.liquid_px < m.visit_best_liquid_px - min_drop_px) {
+    m.visit_best_liquid_px = o.liquid_px;
+    progress = true;
+  }
+  if (progress) {
+    m.visit_unproductive_frames = 0;
+    m.visit_cycles = 0;
+    return std::nullopt;
+  }
+  ++m.visit_unproductive_frames;
+  const std::string lows = " (fewest " + std::to_string(m.visit_best_tip_px) +
+                           " liquid px around the tip, " + std::to_string(m.visit_best_liquid_px) +
+                           " in view)";
+  if (c.max_unproductive_suction_frames > 0 &&
+      m.visit_unproductive_frames >= c.max_unproductive_suction_frames)
+    return "visit removed nothing: the liquid around the tip and in view reached no new low in " +
+           std::to_string(m.visit_unproductive_frames) + " fresh frames" + lows;
+  if (c.max_suction_cycles > 0 && m.visit_cycles >= c.max_suction_cycles)
+    return "visit removed nothing: " + std::to_string(m.visit_cycles) +
+           " down/up command cycles without the liquid shrinking" + lows;
+  return std::nullopt;
+}
+
+/// Counts a step up after a step down of the visit (VisitStopped reads it on the next frame).
+void NoteSuctionStep(const Observation& o, const DecisionOutput& out, DecisionMemory& m) {
+  if (out.state != ControlState::kSuctionLiquid || out.command.kind != CommandKind::kStep) return;
+  const int sign = out.command.direction_B.dot(o.down_B) > 0.0 ? 1 : -1;
+  if (sign < 0 && m.visit_last_step_sign > 0) ++m.visit_cycles;
+  m.visit_last_step_sign = sign;
+}
+
 }  // namespace
 
 DecisionOutput Decide(const DecisionConfig& c, const Observation& o, DecisionMemory& m) {
@@ -357,6 +420,14 @@ DecisionOutput Decide(const DecisionConfig& c, const Observation& o, DecisionMem
   m.missing_streak = 0;
   m.bad_streak = 0;
   if (o.motion_done) m.suction_timeouts = 0;
+  if (m.state == ControlState::kSuctionLiquid) {
+    if (const std::optional<std::string> stopped = VisitStopped(c, o, m)) {
+      ++m.unproductive_visits;
+      m.wait_streak = 0;
+      const std::string why = *stopped + NoteFailedVisit(c, m);
+      return EnterHoming(c, o, m, true, why);
+    }
+  }
   if (!o.motion_done) {
     if (++m.wait_streak <= c.max_wait_frames)
       return Hold(m, "waiting for the previous motion to finish");
@@ -380,7 +451,11 @@ DecisionOutput Decide(const DecisionConfig& c, const Observation& o, DecisionMem
   switch (m.state) {
     case ControlState::kHoming: return Homing(c, o, m);
     case ControlState::kMoveToLiquid: return MoveToLiquid(c, o, m);
-    case ControlState::kSuctionLiquid: return Suction(c, o, m);
+    case ControlState::kSuctionLiquid: {
+      DecisionOutput out = Suction(c, o, m);
+      NoteSuctionStep(o, out, m);
+      return out;
+    }
     case ControlState::kFinishSuction: break;
   }
   return Hold(m, "suction finished");

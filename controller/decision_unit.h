@@ -82,6 +82,24 @@ struct DecisionConfig {
   /// of the first view's 13,600-13,800 px, chased to the 150 s cap). 0: never.
   int max_visits_without_progress = 0;
   double min_progress_fraction = 0.02;
+  /// A Suction Liquid visit that stops removing liquid, whatever it commands, fails
+  /// (a failed visit at its target; lift, Homing). Progress is a new low of the
+  /// liquid pixels around the tip by min_suction_progress_px, or of the liquid
+  /// pixels in view by min_suction_progress_fraction of what the visit first saw
+  /// (a pool wider than the tip window drains with the window full: Terrain Curved
+  /// at 1 mm, 318 frames). Without it a tip in the floor went down and up every
+  /// 0.1 s for 130 s to the time cap (Terrain Flat at 0.5 mm turned by an angle no
+  /// plan had, issue 39), the hold-stall rule never firing as no hold lasted.
+  /// Fresh frames of a visit without progress before it fails (0 = never). The
+  /// longest such run in the coarse and 0.5 mm reference timelines is 143 frames
+  /// (a tip held by the phantom, which max_suction_timeouts sends home first).
+  int max_unproductive_suction_frames = 240;
+  int min_suction_progress_px = 5;
+  double min_suction_progress_fraction = 0.02;
+  /// Command cycles since the visit's last progress before it fails: a step up
+  /// after a step down (0 = never). The reference timelines have no step up in
+  /// Suction Liquid at all; the loop of issue 39 made one every 0.1 s.
+  int max_suction_cycles = 5;
   bool rehome_between_regions = true;   ///< paper: home after each region; false: go straight on
 
   template <class A>
@@ -142,6 +160,17 @@ struct DecisionConfig {
     a("min_progress_fraction", min_progress_fraction, 0.0, 1.0,
       "Shrinkage of the liquid seen from home that counts as progress (fraction of the first "
       "view)");
+    a("max_unproductive_suction_frames", max_unproductive_suction_frames, 0, 1000000,
+      "Fresh frames of a Suction Liquid visit, whatever it commands, in which the liquid "
+      "around the tip and in view reach no new low before the visit fails (0 = never)");
+    a("min_suction_progress_px", min_suction_progress_px, 1, 1000000,
+      "New low of the liquid pixels around the tip that counts as a visit's progress (px)");
+    a("min_suction_progress_fraction", min_suction_progress_fraction, 0.0, 1.0,
+      "New low of the liquid pixels in view that counts as a visit's progress (fraction of "
+      "what the visit first saw)");
+    a("max_suction_cycles", max_suction_cycles, 0, 100000,
+      "Steps up after a step down in a Suction Liquid visit since its last progress before "
+      "it fails (0 = never)");
     a("rehome_between_regions", rehome_between_regions,
       "Go home after each region (paper); false: lift and go straight to the next region");
   }
@@ -206,6 +235,17 @@ struct DecisionMemory {
   bool target_hidden = false;
   int hidden_descent_steps = 0;  ///< this visit's steps down to a hidden target's surface
   bool home_commanded = false; ///< the last motion command was go-home
+  /// This Suction visit's progress (max_unproductive_suction_frames): the fewest
+  /// liquid px around the tip and in view so far (-1: not yet seen), the px in view
+  /// its first fresh frame saw, its fresh frames since the last new low, its steps
+  /// up after a step down since then, and the last step's direction along down_B
+  /// (+1 down, -1 up, 0 none yet).
+  int visit_best_tip_px = -1;
+  int visit_best_liquid_px = -1;
+  int visit_first_liquid_px = -1;
+  int visit_unproductive_frames = 0;
+  int visit_cycles = 0;
+  int visit_last_step_sign = 0;
   std::vector<Eigen::Vector3d> failed_visits_B;  ///< targets of visits that failed, m
   std::vector<Eigen::Vector3d> given_up_B;       ///< places given up (TargetExclusion), m
   /// Liquid px seen from home at the start of the first visit and the fewest at
@@ -220,6 +260,8 @@ struct DecisionMemory {
   int replans = 0;
   int motion_timeouts = 0;
   int suction_timeouts = 0;  ///< in a row, in this Suction Liquid visit (max_suction_timeouts)
+  /// Suction visits ended by max_unproductive_suction_frames or max_suction_cycles.
+  int unproductive_visits = 0;
 };
 
 struct DecisionOutput {

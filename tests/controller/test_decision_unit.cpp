@@ -702,6 +702,127 @@ TEST(DecisionUnit, FailedVisitsAtDifferentPlacesAreNotGivenUp) {
   EXPECT_TRUE(m.given_up_B.empty());
 }
 
+// The loop of issue 39: a tip in the floor went down (green ring seen) and up (no
+// ring: too deep) every 0.1 s for 130 s, nothing removed. No hold lasts, so the
+// hold-stall rule never fires; the visit's command cycles end it.
+TEST(DecisionUnit, ADownUpCycleThatRemovesNothingFailsTheVisit) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  DecisionOutput out;
+  int ups = 0;
+  for (int frame = 0; frame < 100; ++frame) {
+    out = Decide(c, InLiquid(frame % 2 == 0, false), m);  // down, up, down, up ...
+    if (out.state != ControlState::kSuctionLiquid) break;
+    ASSERT_EQ(out.command.kind, CommandKind::kStep) << out.reason;
+    if (out.command.direction_B.dot(InLiquid(false, false).down_B) < 0.0) ++ups;
+  }
+  // The frame after the max_suction_cycles-th step up ends the visit: lift, Homing.
+  EXPECT_EQ(ups, c.max_suction_cycles);
+  EXPECT_EQ(out.state, ControlState::kHoming);
+  ASSERT_EQ(out.command.kind, CommandKind::kStep);
+  EXPECT_LT(out.command.direction_B.dot(InLiquid(false, false).down_B), 0.0);
+  EXPECT_NE(out.reason.find("down/up command cycles"), std::string::npos) << out.reason;
+  EXPECT_EQ(m.unproductive_visits, 1);
+  ASSERT_EQ(m.failed_visits_B.size(), 1u);  // a failed visit at its target
+  EXPECT_TRUE(m.given_up_B.empty());
+}
+
+// The same pattern while the liquid around the tip keeps draining is a visit at work.
+TEST(DecisionUnit, ADownUpCycleThatDrainsTheLiquidGoesOn) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  int around = 400;
+  for (int frame = 0; frame < 60; ++frame) {
+    if (frame % 2 == 0) around -= c.min_suction_progress_px;  // one new low a cycle
+    const DecisionOutput out = Decide(c, InLiquid(frame % 2 == 0, false, around), m);
+    ASSERT_EQ(out.state, ControlState::kSuctionLiquid) << "frame " << frame << ": " << out.reason;
+  }
+  EXPECT_EQ(m.unproductive_visits, 0);
+}
+
+// Any pattern of commands: here steps down, waits for their motions and holds,
+// none of which lets a hold stall, with nothing removed. The window ends it.
+TEST(DecisionUnit, AVisitThatRemovesNothingFailsWhateverItCommands) {
+  DecisionConfig c;
+  c.max_suction_cycles = 0;  // the window alone
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  auto frame_of = [](int frame) {
+    Observation o = InLiquid(frame % 4 == 0, true);
+    o.liquid_px = 5000;
+    o.motion_done = frame % 4 != 1 && frame % 4 != 2;
+    return o;
+  };
+  DecisionOutput out;
+  int frames = 0;
+  do {
+    out = Decide(c, frame_of(frames), m);
+    ++frames;
+  } while (out.state == ControlState::kSuctionLiquid &&
+           frames < 10 * c.max_unproductive_suction_frames);
+  // The first fresh frame sets the visit's lows; each one after it without a new low counts.
+  EXPECT_EQ(frames, c.max_unproductive_suction_frames + 1);
+  EXPECT_EQ(out.state, ControlState::kHoming);
+  EXPECT_NE(out.reason.find("reached no new low in 240 fresh frames"), std::string::npos)
+      << out.reason;
+  EXPECT_EQ(m.unproductive_visits, 1);
+  EXPECT_EQ(m.wait_streak, 0);  // the next Homing waits afresh
+  // Missing frames are no frames of the visit: they neither count nor end it.
+  DecisionMemory m2 = InState(ControlState::kSuctionLiquid);
+  Decide(c, frame_of(0), m2);
+  Observation missing = frame_of(0);
+  missing.frame_status = FrameStatus::kMissing;
+  Decide(c, missing, m2);
+  EXPECT_EQ(m2.visit_unproductive_frames, 0);
+}
+
+// A pool wider than the window drains with the window full: the liquid in view
+// shrinking is progress too (Terrain Curved at 1 mm: 318 such frames).
+TEST(DecisionUnit, LiquidShrinkingInViewIsAVisitsProgress) {
+  DecisionConfig c;
+  c.max_suction_cycles = 0;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  const int first_px = 10000;
+  const int frames = 3 * c.max_unproductive_suction_frames;
+  for (int frame = 0; frame < frames; ++frame) {
+    Observation o = InLiquid(frame % 2 == 0, true);  // down, hold, down, hold ...
+    // One new low of more than min_suction_progress_fraction every 100 frames.
+    o.liquid_px = first_px - (frame / 100) * static_cast<int>(
+                                 1.5 * c.min_suction_progress_fraction * first_px);
+    const DecisionOutput out = Decide(c, o, m);
+    ASSERT_EQ(out.state, ControlState::kSuctionLiquid) << "frame " << frame << ": " << out.reason;
+  }
+}
+
+TEST(DecisionUnit, TwoVisitsThatRemoveNothingGiveThePlaceUp) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  for (int visit = 0; visit < 2; ++visit) {
+    m.state = ControlState::kSuctionLiquid;
+    m.have_target = true;
+    m.p_B_target = Eigen::Vector3d(0.016, 0.0, 0.095);
+    DecisionOutput out;
+    for (int frame = 0; frame < 100 && m.state == ControlState::kSuctionLiquid; ++frame)
+      out = Decide(c, InLiquid(frame % 2 == 0, false), m);
+    ASSERT_EQ(out.state, ControlState::kHoming);
+    if (visit == 1) {
+      EXPECT_NE(out.reason.find("place given up"), std::string::npos) << out.reason;
+    }
+  }
+  EXPECT_EQ(m.unproductive_visits, 2);
+  EXPECT_EQ(m.given_up_B.size(), 1u);
+}
+
+TEST(DecisionUnit, TheVisitWatchCanBeTurnedOff) {
+  DecisionConfig c;
+  c.max_unproductive_suction_frames = 0;
+  c.max_suction_cycles = 0;
+  c.max_lost_marker_frames = 1000;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  for (int frame = 0; frame < 1000; ++frame)
+    ASSERT_EQ(Decide(c, InLiquid(frame % 2 == 0, false), m).state, ControlState::kSuctionLiquid);
+  EXPECT_EQ(m.unproductive_visits, 0);
+}
+
 TEST(DecisionUnit, SuctionOnlyYellowHoldsAndSucks) {
   DecisionConfig c;
   DecisionMemory m = InState(ControlState::kSuctionLiquid);
