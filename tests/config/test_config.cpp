@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <fstream>
 
 namespace ctcr::config {
@@ -14,6 +15,15 @@ struct Inner {
   template <class A> void Serialize(A& a) {
     a("length_mm", length_mm, 0.0, 500.0, "Tube length");
     a("samples", samples, 1, 1000, "Samples along the tube");
+  }
+};
+
+struct Seeded {
+  std::uint64_t seed = 0;
+  long long offset = 0;
+  template <class A> void Serialize(A& a) {
+    a("seed", seed, 0.0, 18446744073709551615.0, "A seed");
+    a("offset", offset, -9007199254740992.0, 9007199254740992.0, "Within +-2^53");
   }
 };
 
@@ -45,6 +55,52 @@ std::string ErrorOf(const std::string& yaml) {
     return e.what();
   }
   return "";
+}
+
+// yaml-cpp keeps both entries of a repeated key and a lookup reads the first: a second
+// `sim_time_cap_s:` was never checked. Both lines are named, at any depth.
+TEST(Config, ADuplicateKeyIsRefusedNamingBothLines) {
+  std::string e = ErrorOf("name: a\nenabled: true\nname: b\n");
+  EXPECT_NE(e.find("plan.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("'name' appears twice"), std::string::npos) << e;
+  EXPECT_NE(e.find("lines 1 and 3"), std::string::npos) << e;
+  e = ErrorOf("more:\n  - {samples: 2}\n  - samples: 3\n    length_mm: 1\n    samples: 0\n");
+  EXPECT_NE(e.find("lines 3 and 5"), std::string::npos) << e;
+  EXPECT_NE(e.find("'samples'"), std::string::npos) << e;
+  // The same key in two different maps is no duplicate.
+  EXPECT_EQ(ErrorOf("inner: {samples: 2}\nmore: [{samples: 3}, {samples: 4}]\n"), "");
+}
+
+TEST(Config, NestingDeeperThanAnyKeyIsRefusedClearly) {
+  std::string deep;
+  for (int i = 0; i < 10000; ++i) deep += "[";
+  for (int i = 0; i < 10000; ++i) deep += "]";
+  std::string e = ErrorOf("more: " + deep + "\n");  // beyond yaml-cpp's own limit (2,000)
+  EXPECT_NE(e.find("plan.yaml:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("nested deeper than"), std::string::npos) << e;
+  std::string hundred;  // within yaml-cpp's limit, beyond ours (64)
+  for (int i = 0; i < 100; ++i) hundred += "[";
+  for (int i = 0; i < 100; ++i) hundred += "]";
+  e = ErrorOf("more: " + hundred + "\n");
+  EXPECT_NE(e.find("nested deeper than 64 levels"), std::string::npos) << e;
+}
+
+// Integers are read and bounded as integers: 2^53 + 1 became 2^53 through a double
+// and passed a bound of 2^53.
+TEST(Config, IntegersAreExact) {
+  const Seeded big = LoadYamlString<Seeded>("seed: 9007199254740993\n", "plan.yaml");
+  EXPECT_EQ(big.seed, 9007199254740993ULL);
+  const Seeded top = LoadYamlString<Seeded>("seed: 9223372036854775807\n", "plan.yaml");
+  EXPECT_EQ(top.seed, 9223372036854775807ULL);
+  std::string e;
+  try {
+    LoadYamlString<Seeded>("offset: 9007199254740993\n", "plan.yaml");
+  } catch (const std::invalid_argument& x) {
+    e = x.what();
+  }
+  EXPECT_NE(e.find("value 9007199254740993 is out of range"), std::string::npos) << e;
+  EXPECT_EQ(LoadYamlString<Seeded>("offset: -9007199254740992\n", "plan.yaml").offset,
+            -9007199254740992LL);
 }
 
 TEST(Config, DefaultsSurviveAnEmptyDocument) {
@@ -113,6 +169,15 @@ TEST(Config, SyntaxErrorAndMissingFileAreClear) {
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/plan.yaml"), std::string::npos);
+  }
+  // A folder (an include: naming one) ended in basic_filebuf::underflow.
+  try {
+    LoadYamlFile<Outer>(::testing::TempDir());
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("is a folder, not a configuration file"),
+              std::string::npos)
+        << e.what();
   }
 }
 

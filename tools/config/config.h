@@ -74,6 +74,8 @@ namespace detail {
 bool ParseDouble(const std::string& s, double* out);
 bool ParseInt(const std::string& s, long long* out);
 bool ParseBool(const std::string& s, bool* out);
+/// Whether lo <= i <= hi exactly (no rounding of i to a double on the way).
+bool IntegerInRange(long long i, double lo, double hi);
 std::string FormatNumber(double v);
 std::string Join(const std::vector<std::string>& v);
 [[noreturn]] void Fail(const Node& n, const std::string& key_path, const std::string& what);
@@ -183,21 +185,26 @@ class Reader {
   template <class T>
   static T ReadNumber(const Node& n, const std::string& path, double lo, double hi) {
     if (!n.IsScalar()) detail::Fail(n, path, "expected a number");
-    double d = 0.0;
-    if constexpr (std::is_integral_v<T>) {
-      long long i = 0;
-      if (!detail::ParseInt(n.Scalar(), &i))
-        detail::Fail(n, path, "expected an integer, got '" + n.Scalar() + "'");
-      d = static_cast<double>(i);
-    } else {
-      if (!detail::ParseDouble(n.Scalar(), &d))
-        detail::Fail(n, path, "expected a number, got '" + n.Scalar() + "'");
-    }
-    if (!(d >= lo && d <= hi))
+    const auto out_of_range = [&] {
       detail::Fail(n, path,
                    "value " + n.Scalar() + " is out of range [" + detail::FormatNumber(lo) + ", " +
                        detail::FormatNumber(hi) + "]");
-    return static_cast<T>(d);
+    };
+    if constexpr (std::is_integral_v<T>) {
+      // Exact: compared and returned as the integer read, never through a double
+      // (9007199254740993 became ...992 so, and passed a 2^53 bound).
+      long long i = 0;
+      if (!detail::ParseInt(n.Scalar(), &i))
+        detail::Fail(n, path, "expected an integer, got '" + n.Scalar() + "'");
+      if (!detail::IntegerInRange(i, lo, hi)) out_of_range();
+      return static_cast<T>(i);
+    } else {
+      double d = 0.0;
+      if (!detail::ParseDouble(n.Scalar(), &d))
+        detail::Fail(n, path, "expected a number, got '" + n.Scalar() + "'");
+      if (!(d >= lo && d <= hi)) out_of_range();
+      return static_cast<T>(d);
+    }
   }
 
   Node node_;

@@ -1,4 +1,5 @@
 // yaml-cpp behind the type-erased config::Node.
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -6,7 +7,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
+#include <utility>
+#include <vector>
 
 #include "tools/config/config.h"
 
@@ -24,17 +30,67 @@ struct NodeAccess {
 };
 
 namespace {
+
+// Deeper than any configuration of ours (the deepest plan key, trial.world.render.sensor.*,
+// is 5 levels); the walk below and yaml-cpp's own parser recurse per level.
+constexpr int kMaxNestingDepth = 64;
+
+/// Refuses a map that holds a key twice, naming both lines (yaml-cpp keeps both, and
+/// Node::Child reads the first: `sim_time_cap_s: 5` then `0` ran 5 unchecked), and
+/// nesting deeper than kMaxNestingDepth. Iterative, so no depth overflows its stack.
+void CheckKeysUniqueAndDepth(const YAML::Node& root, const std::string& source) {
+  std::vector<std::pair<YAML::Node, int>> todo{{root, 1}};
+  while (!todo.empty()) {
+    auto [n, depth] = todo.back();
+    todo.pop_back();
+    if (!n.IsMap() && !n.IsSequence()) continue;
+    if (depth > kMaxNestingDepth)
+      throw std::invalid_argument(source + ":" + std::to_string(n.Mark().line + 1) +
+                                  ": YAML nested deeper than " + std::to_string(kMaxNestingDepth) +
+                                  " levels (no configuration key is that deep)");
+    if (n.IsSequence()) {
+      for (const auto& child : n) todo.emplace_back(child, depth + 1);
+      continue;
+    }
+    std::map<std::string, int> lines;  // key -> 1-based line of its first occurrence
+    for (const auto& kv : n) {
+      if (kv.first.IsScalar()) {
+        const int line = kv.first.Mark().line + 1;
+        const auto [it, inserted] = lines.emplace(kv.first.Scalar(), line);
+        if (!inserted)
+          throw std::invalid_argument(source + ":" + std::to_string(line) + ": key '" +
+                                      kv.first.Scalar() + "' appears twice in one map (lines " +
+                                      std::to_string(it->second) + " and " +
+                                      std::to_string(line) + "); keep one");
+      }
+      todo.emplace_back(kv.second, depth + 1);
+    }
+  }
+}
+
 Node ParseWith(const std::string& text, const std::string& source) {
+  YAML::Node root;
   try {
-    return NodeAccess::Make(YAML::Load(text), std::make_shared<const std::string>(source));
+    root = YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {  // its own message reads "bad file"
+    throw std::invalid_argument(source + ":" + std::to_string(e.mark.line + 1) +
+                                ": YAML nested deeper than " + std::to_string(e.depth()) +
+                                " levels, more than the parser takes (no configuration key is "
+                                "that deep)");
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(source + ":" + std::to_string(e.mark.line + 1) +
                                 ": YAML syntax error: " + e.msg);
   }
+  CheckKeysUniqueAndDepth(root, source);
+  return NodeAccess::Make(std::move(root), std::make_shared<const std::string>(source));
 }
 }  // namespace
 
 Node Node::ParseFile(const std::string& path) {
+  // A folder opens as a stream on Linux and then fails in basic_filebuf::underflow.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw std::invalid_argument(path + ": is a folder, not a configuration file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::invalid_argument(path + ": cannot open configuration file");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -101,6 +157,14 @@ bool ParseInt(const std::string& s, long long* out) {
   if (*b == '+') ++b;
   auto r = std::from_chars(b, e, *out);
   return r.ec == std::errc() && r.ptr == e;
+}
+
+bool IntegerInRange(long long i, double lo, double hi) {
+  // long double holds every long long exactly on x86-64 (64-bit significand), and
+  // every double bound too.
+  static_assert(std::numeric_limits<long double>::digits >= 64, "long double must hold a long long");
+  const long double x = static_cast<long double>(i);
+  return x >= static_cast<long double>(lo) && x <= static_cast<long double>(hi);
 }
 
 bool ParseBool(const std::string& s, bool* out) {
