@@ -241,13 +241,23 @@ int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std:
       std::snprintf(buf, sizeof buf, "\nran %zu, skipped %zu, failed %d; wall %.1f s; results in ",
                     res.ran_ids.size(), res.skipped_ids.size(), res.failed, res.wall_s);
       out << buf << req.out_dir << "\n";
-      if (run_notebook) return Notebook(hooks, req.out_dir, true, err);
-      return 0;
+      // A batch job sees only the exit status: failed trials (a killed child, an
+      // unwritable cache) and an empty selection are not success.
+      const int status = res.failed > 0 || trials.empty() ? 1 : 0;
+      if (trials.empty()) err << "error: no trial selected\n";
+      if (!run_notebook) return status;
+      const int notebook_status = Notebook(hooks, req.out_dir, true, err);
+      return status != 0 ? status : notebook_status;
     }
     if (*report) {
       std::vector<std::string> unreadable;
       auto records = LoadRecords(report_dir, &unreadable);
       for (const auto& u : unreadable) err << "warning: skipped " << u << "\n";
+      // Pointed at a folder of something else (the system's temporary folder), it wrote
+      // tables into it.
+      if (records.empty())
+        throw std::invalid_argument(report_dir + " holds no trial records (" + report_dir +
+                                    "/trials/*.json): not a run directory; nothing written");
       std::string text = FormatReport(records);
       if (!report_no_write) {
         // Shards of one run directory each wrote tables of what they saw;

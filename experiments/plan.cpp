@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <set>
 #include <stdexcept>
 
@@ -20,13 +21,27 @@ constexpr int kMaxPlacement = 3;
 // Seeds stay exactly representable through the YAML layer's double path.
 constexpr double kMaxSeed = 9007199254740992.0;  // 2^53
 
+// Both keys of a trial entry are required: `{placement: 1}` ran seed 0, a trial
+// nobody asked for. The defaults lie outside the keys' ranges, so only an absent
+// key leaves one.
+constexpr int kNoPlacement = -1;
+constexpr std::uint64_t kNoSeed = std::numeric_limits<std::uint64_t>::max();
+// A plan's trials at most: a million seeds took `list` 10 GB, and no run of ours comes
+// near it (Table II has 32; a 16-task array job of the 0.5 mm plan 2 each).
+constexpr std::size_t kMaxTrialsPerPlan = 10000;
+
 struct TrialEntry {
-  int placement = 0;
-  std::uint64_t seed = 0;
+  int placement = kNoPlacement;
+  std::uint64_t seed = kNoSeed;
   template <class A>
   void Serialize(A& a) {
     a("placement", placement, 0, kMaxPlacement, "Index into the scenario's placements");
     a("seed", seed, 0, kMaxSeed, "Seed of every random draw of the trial");
+  }
+  std::string Check() const {
+    if (placement == kNoPlacement) return "placement: missing (required)";
+    if (seed == kNoSeed) return "seed: missing (required)";
+    return "";
   }
 };
 
@@ -111,6 +126,11 @@ void LoadRecursive(const fs::path& path, const std::vector<Node>& overrides,
     config::detail::Fail(root.Child(placements.empty() ? "seeds" : "placements"),
                          placements.empty() ? "seeds" : "placements",
                          "placements and seeds go together (every placement x every seed)");
+  if (placements.size() * seeds.size() + entries.size() > kMaxTrialsPerPlan)
+    config::detail::Fail(root, "<root>",
+                         std::to_string(placements.size() * seeds.size() + entries.size()) +
+                             " trials in one plan; at most " + std::to_string(kMaxTrialsPerPlan) +
+                             " (split it into plans)");
   // Overrides from including files, innermost first; absent keys keep values.
   for (const Node& o : overrides) Reader::ReadStruct(o, "trial", plan.trial);
 

@@ -48,12 +48,14 @@ std::vector<PlannedTrial> SelectTrials(const std::vector<PlannedTrial>& trials,
   if (Trim(selection).empty()) return trials;
   std::vector<bool> keep(trials.size(), false);
   std::size_t start = 0;
+  bool any_token = false;
   while (start <= selection.size()) {
     std::size_t comma = selection.find(',', start);
     if (comma == std::string::npos) comma = selection.size();
     std::string token = Trim(selection.substr(start, comma - start));
     start = comma + 1;
     if (token.empty()) continue;
+    any_token = true;
     std::size_t dash = token.find('-');
     if (AllDigits(token)) {
       keep[ParseIndex(token, trials.size(), token)] = true;
@@ -71,6 +73,11 @@ std::vector<PlannedTrial> SelectTrials(const std::vector<PlannedTrial>& trials,
         throw std::invalid_argument("--trials: '" + token + "' matches no trial id of the plans");
     }
   }
+  // `--trials ,` selected nothing and ran nothing, with exit status 0.
+  if (!any_token)
+    throw std::invalid_argument("--trials: '" + selection +
+                                "' names no trial (give indices, ranges or id patterns; leave "
+                                "--trials out for all)");
   std::vector<PlannedTrial> out;
   for (std::size_t i = 0; i < trials.size(); ++i)
     if (keep[i]) out.push_back(trials[i]);

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
+#include <stdexcept>
 
 #include "experiments/record_io.h"
 #include "tests/experiments/fake_trial.h"
@@ -23,6 +24,7 @@ struct Cli {
   std::ostringstream out, err;
   bool process_per_trial = false;
   DatasetFn dataset;  ///< replaces the default fake when set
+  TrialFn trial;      ///< replaces FakeTrial when set
   int Run(std::vector<std::string> args) {
     out.str("");
     err.str("");
@@ -41,6 +43,7 @@ struct Cli {
       return d;
     };
     if (dataset) hooks.dataset = dataset;
+    if (trial) hooks.trial = trial;
     hooks.process_per_trial = process_per_trial;
     return RunCli(static_cast<int>(argv.size()), argv.data(), hooks, out, err);
   }
@@ -98,6 +101,41 @@ TEST(Cli, BadPlanExitsWithTheConfigMessage) {
   EXPECT_NE(cli.err.str().find("bad.yaml:4: key 'trial.sim_time_cap_s'"), std::string::npos)
       << cli.err.str();
   EXPECT_EQ(cli.calls.calls, 0);
+}
+
+// A batch job sees only the exit status (issue 39): failed trials and a selection of
+// nothing were exit 0.
+TEST(Cli, RunExitsNonZeroWhenATrialFailedOrNothingWasSelected) {
+  TempDir d;
+  Cli cli;
+  cli.trial = [&cli](const TrialConfig& c, const TrialSpec& s, const ProgressFn& p) {
+    if (s.trial_id == "bowl-p0-s2") throw std::runtime_error("cache not writable");
+    return testing::FakeTrial(c, s, p, &cli.calls);
+  };
+  EXPECT_EQ(cli.Run({"run", Plan("bowl.yaml"), "--out", d / "a", "--trials", "0-2",
+                     "--progress", "quiet"}),
+            1)
+      << cli.err.str();
+  EXPECT_EQ(LoadRecords(d / "a").size(), 3u);  // the failed one recorded, the others ran
+  EXPECT_NE(cli.out.str().find("failed 1"), std::string::npos) << cli.out.str();
+  EXPECT_EQ(cli.Run({"run", Plan("bowl.yaml"), "--out", d / "b", "--trials", ",",
+                     "--progress", "quiet"}),
+            2);
+  EXPECT_NE(cli.err.str().find("names no trial"), std::string::npos) << cli.err.str();
+  EXPECT_EQ(cli.Run({"run", Plan("bowl.yaml"), "--out", d / "c", "--trials", "0",
+                     "--progress", "quiet"}),
+            0)
+      << cli.err.str();
+}
+
+TEST(Cli, ReportRefusesAFolderWithoutRecords) {
+  TempDir d;
+  testing::WriteText(d / "notes.txt", "someone else's folder\n");
+  Cli cli;
+  EXPECT_EQ(cli.Run({"report", d.path()}), 2);
+  EXPECT_NE(cli.err.str().find("holds no trial records"), std::string::npos) << cli.err.str();
+  EXPECT_FALSE(std::filesystem::exists(d / "trials.csv"));
+  EXPECT_FALSE(std::filesystem::exists(d / "report.txt"));
 }
 
 TEST(Cli, ListShowsIndicesForTrials) {

@@ -196,6 +196,50 @@ TEST(Plan, ExplicitTrialsAndCrossProductCombineAndDuplicatesAreRejected) {
   EXPECT_NE(ErrorOf(d / "dup.yaml").find("duplicate trial dup-p0-s5"), std::string::npos);
 }
 
+// Wrong without looking wrong (issue 39): a missing seed read as 0, a seed past 2^53
+// rounded to its neighbour, a repeated key's second value never checked.
+TEST(Plan, ATrialEntryNeedsBothItsKeys) {
+  TempDir d;
+  WriteText(d / "p.yaml", "scenario: bowl\ntrials:\n  - {placement: 1}\n");
+  std::string e = ErrorOf(d / "p.yaml");
+  EXPECT_NE(e.find("'trials[0]'"), std::string::npos) << e;
+  EXPECT_NE(e.find("seed: missing (required)"), std::string::npos) << e;
+  WriteText(d / "q.yaml", "scenario: bowl\ntrials:\n  - {seed: 3}\n");
+  e = ErrorOf(d / "q.yaml");
+  EXPECT_NE(e.find("placement: missing (required)"), std::string::npos) << e;
+}
+
+TEST(Plan, SeedsAreExactAndPast2To53Refused) {
+  TempDir d;
+  WriteText(d / "p.yaml", "scenario: bowl\nplacements: [0]\nseeds: [9007199254740993]\n");
+  const std::string e = ErrorOf(d / "p.yaml");
+  EXPECT_NE(e.find("value 9007199254740993 is out of range"), std::string::npos) << e;
+  WriteText(d / "q.yaml", "scenario: bowl\nplacements: [0]\nseeds: [9007199254740991]\n");
+  EXPECT_EQ(LoadPlanFile(d / "q.yaml")[0].trials[0].seed, 9007199254740991ULL);
+}
+
+TEST(Plan, ARepeatedKeyIsRefusedNamingBothLines) {
+  TempDir d;
+  WriteText(d / "p.yaml",
+            "scenario: bowl\nplacements: [0]\nseeds: [1]\ntrial:\n  sim_time_cap_s: 5\n"
+            "  sim_time_cap_s: 0\n");
+  std::string e = ErrorOf(d / "p.yaml");
+  EXPECT_NE(e.find("'sim_time_cap_s' appears twice"), std::string::npos) << e;
+  EXPECT_NE(e.find("lines 5 and 6"), std::string::npos) << e;
+  WriteText(d / "q.yaml", "scenario: bowl\nscenario: two_spheres\nplacements: [0]\nseeds: [1]\n");
+  e = ErrorOf(d / "q.yaml");
+  EXPECT_NE(e.find("lines 1 and 2"), std::string::npos) << e;
+}
+
+TEST(Plan, APlanTooLargeIsRefusedBeforeItsTrialsAreMade) {
+  TempDir d;
+  std::string seeds = "seeds: [1";
+  for (int s = 2; s <= 2501; ++s) seeds += ", " + std::to_string(s);
+  WriteText(d / "p.yaml", "scenario: bowl\nplacements: [0, 1, 2, 3]\n" + seeds + "]\n");
+  const std::string e = ErrorOf(d / "p.yaml");
+  EXPECT_NE(e.find("10004 trials in one plan; at most 10000"), std::string::npos) << e;
+}
+
 TEST(Plan, IncludeCycleMissingFileAndMixedKindsAreRejected) {
   TempDir d;
   WriteText(d / "a.yaml", "include: [b.yaml]\n");

@@ -28,6 +28,19 @@ std::vector<std::string> Ids(const std::vector<PlannedTrial>& v) {
 
 TEST(Selection, EmptySelectsAll) { EXPECT_EQ(SelectTrials(Trials(), "").size(), 16u); }
 
+// `run --trials ,` ran nothing and exited 0: a selection of only commas names no trial.
+TEST(Selection, OnlyCommasAreRefused) {
+  for (const char* sel : {",", " , ,", ",,"}) {
+    try {
+      SelectTrials(Trials(), sel);
+      ADD_FAILURE() << "'" << sel << "' accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("names no trial"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(SelectTrials(Trials(), "0,").size(), 1u);  // a trailing comma is still fine
+}
+
 TEST(Selection, IndicesRangesIdsAndPatternsKeepPlanOrder) {
   auto v = Ids(SelectTrials(Trials(), "9, 0-1,bowl-p3-s2,two_spheres-p3-*"));
   EXPECT_EQ(v, (std::vector<std::string>{"bowl-p0-s1", "bowl-p0-s2", "bowl-p3-s2",
