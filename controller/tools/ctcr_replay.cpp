@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -85,6 +86,45 @@ Frame LoadFrame(const std::string& dir, const json& f, double depth_scale_m) {
   return frame;
 }
 
+/// IoU of a class, or nullopt where neither mask holds a pixel of it: an empty class
+/// is absent from the frame, not a perfect 1.0.
+std::optional<double> ClassIou(const ImageMask& found, const ImageMask& truth) {
+  if (found.Count() == 0 && truth.Count() == 0) return std::nullopt;
+  return ctcr::controller::IntersectionOverUnion(found, truth);
+}
+
+/// The frame's label image: 8-bit single-channel and the frame's size, else an error
+/// naming the file (a mismatched image was compared over the shorter one, a 16-bit one
+/// skipped without a word).
+cv::Mat LoadLabels(const std::string& path, const Frame& frame) {
+  const cv::Mat labels = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (labels.empty()) throw std::runtime_error("cannot read labels " + path);
+  if (labels.type() != CV_8UC1)
+    throw std::runtime_error(path + " is not an 8-bit single-channel label PNG (OpenCV type " +
+                             std::to_string(labels.type()) + ")");
+  if (labels.cols != frame.width || labels.rows != frame.height)
+    throw std::runtime_error(path + " is " + std::to_string(labels.cols) + "x" +
+                             std::to_string(labels.rows) + ", its frame " +
+                             std::to_string(frame.width) + "x" + std::to_string(frame.height));
+  return labels;
+}
+
+/// The manifest, or an error naming the file (a manifest that is not a JSON object
+/// said only "cannot use at() with number").
+json LoadManifest(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open " + path);
+  json manifest;
+  try {
+    manifest = json::parse(in);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(path + ": not JSON: " + e.what());
+  }
+  if (!manifest.is_object() || !manifest.contains("frames") || !manifest.at("frames").is_array())
+    throw std::runtime_error(path + ": expected a JSON object with a \"frames\" list");
+  return manifest;
+}
+
 ImageMask LabelMask(const cv::Mat& labels, int value) {
   ImageMask m = ImageMask::Zeros(labels.cols, labels.rows);
   for (int v = 0; v < labels.rows; ++v)
@@ -114,9 +154,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    std::ifstream in(dir + "/manifest.json");
-    if (!in) throw std::runtime_error("cannot open " + dir + "/manifest.json");
-    const json manifest = json::parse(in);
+    const json manifest = LoadManifest(dir + "/manifest.json");
     const double depth_scale_m = manifest.value("depth_scale_m", 1e-4);
     const json& frames = manifest.at("frames");
     if (frames.empty()) throw std::runtime_error(dir + "/manifest.json lists no frames");
@@ -148,18 +186,25 @@ int main(int argc, char** argv) {
       const ctcr::controller::Decision d = controller.Step(&frame, q);
       if (joints_mode == "commanded") q = d.q_target;
 
-      double iou_liquid = -1, iou_green = -1, iou_yellow = -1;
+      bool have_iou = false;
+      std::optional<double> iou_liquid, iou_green, iou_yellow;
       if (iou && f.contains("labels") && !f.at("labels").get<std::string>().empty()) {
-        const cv::Mat labels =
-            cv::imread(dir + "/" + f.at("labels").get<std::string>(), cv::IMREAD_UNCHANGED);
-        if (!labels.empty() && labels.type() == CV_8UC1) {
-          const auto blood = ctcr::controller::SegmentBlood(frame, calib, config.blood);
-          const auto masks = segmenter.Segment(frame);
-          iou_liquid = ctcr::controller::IntersectionOverUnion(blood.liquid, LabelMask(labels, 2));
-          iou_green = ctcr::controller::IntersectionOverUnion(masks.green, LabelMask(labels, 4));
-          iou_yellow = ctcr::controller::IntersectionOverUnion(masks.yellow, LabelMask(labels, 5));
-        }
+        const cv::Mat labels = LoadLabels(dir + "/" + f.at("labels").get<std::string>(), frame);
+        const auto blood = ctcr::controller::SegmentBlood(frame, calib, config.blood);
+        const auto masks = segmenter.Segment(frame);
+        iou_liquid = ClassIou(blood.liquid, LabelMask(labels, 2));
+        iou_green = ClassIou(masks.green, LabelMask(labels, 4));
+        iou_yellow = ClassIou(masks.yellow, LabelMask(labels, 5));
+        have_iou = true;
       }
+      const auto iou_json = [](const std::optional<double>& v) {
+        return v ? json(*v) : json(nullptr);  // null: the class is absent from the frame
+      };
+      const auto iou_text = [](const std::optional<double>& v) {
+        char b[16];
+        std::snprintf(b, sizeof b, "%.3f", v.value_or(0.0));
+        return v ? std::string(b) : std::string("absent");
+      };
       const auto& det = d.detections;
       if (as_json) {
         json o = {{"index", index},
@@ -184,7 +229,10 @@ int main(int argc, char** argv) {
                                      det.p_B_target.z() * 1e3}},
                   {"ik_converged", d.ik_converged},
                   {"reason", d.reason}};
-        if (iou_liquid >= 0) o["iou"] = {{"liquid", iou_liquid}, {"green", iou_green}, {"yellow", iou_yellow}};
+        if (have_iou)
+          o["iou"] = {{"liquid", iou_json(iou_liquid)},
+                      {"green", iou_json(iou_green)},
+                      {"yellow", iou_json(iou_yellow)}};
         std::cout << o.dump() << "\n";
       } else {
         std::printf("%6d %9.3f %-15s %-8s dir=(%+.2f %+.2f %+.2f) step=%.2fmm liquid=%dpx/%d "
@@ -194,8 +242,9 @@ int main(int argc, char** argv) {
                     d.command.direction_B.z(), d.command.step_m * 1e3, det.liquid_px,
                     det.region_count, det.green_px, det.yellow_px, det.liquid_px_around_tip,
                     det.tip_source.c_str(), d.reason.c_str());
-        if (iou_liquid >= 0)
-          std::printf(" | IoU liquid %.3f green %.3f yellow %.3f", iou_liquid, iou_green, iou_yellow);
+        if (have_iou)
+          std::printf(" | IoU liquid %s green %s yellow %s", iou_text(iou_liquid).c_str(),
+                      iou_text(iou_green).c_str(), iou_text(iou_yellow).c_str());
         std::printf("\n");
       }
     }

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -120,6 +122,57 @@ TEST(Replay, MissingFolderFails) {
   while (std::fgets(buf, sizeof buf, p)) out += buf;
   EXPECT_NE(::pclose(p), 0);
   EXPECT_NE(out.find("manifest.json"), std::string::npos) << out;
+}
+
+/// Exit status and stdout + stderr of ctcr_replay.
+std::pair<int, std::string> RunReplay(const std::string& args) {
+  FILE* p = ::popen((g_replay + " " + args + " 2>&1").c_str(), "r");
+  if (!p) return {-1, ""};
+  char buf[8192];
+  std::string out;
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  return {::pclose(p), out};
+}
+
+// Issue 39: labels of another size were compared over the shorter buffer, 16-bit ones
+// skipped without a word; both now fail naming the file.
+TEST(Replay, LabelsOfAnotherSizeOrFormatAreRefused) {
+  const std::string dir = WriteDataset(true);
+  const std::string label = dir + "/labels/000002.png";
+  cv::imwrite(label, cv::Mat(100, 100, CV_8UC1, cv::Scalar(2)));
+  auto [status, out] = RunReplay(dir + " --json --iou --joints commanded");
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("000002.png is 100x100, its frame 540x540"), std::string::npos) << out;
+  cv::imwrite(label, cv::Mat(540, 540, CV_16UC1, cv::Scalar(2)));
+  std::tie(status, out) = RunReplay(dir + " --json --iou --joints commanded");
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("000002.png is not an 8-bit single-channel label PNG"), std::string::npos)
+      << out;
+  fs::remove_all(dir);
+}
+
+// A class that neither the labels nor the segmentation hold is absent (null), not IoU 1.
+TEST(Replay, AnEmptyClassIsAbsentNotPerfect) {
+  const std::string dir = WriteDataset(false);
+  const auto lines = Replay(dir + " --json --iou --joints commanded");
+  ASSERT_EQ(lines.size(), static_cast<std::size_t>(kFrames));
+  for (const json& l : lines) {
+    EXPECT_TRUE(l["iou"]["liquid"].is_null()) << l.dump();
+    EXPECT_TRUE(l["iou"]["green"].is_number()) << l.dump();  // the rings are in view
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Replay, AManifestThatIsNotAnObjectIsNamed) {
+  const std::string dir = WriteDataset(false);
+  std::ofstream(dir + "/manifest.json") << "5\n";
+  auto [status, out] = RunReplay(dir);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(out.find("manifest.json: expected a JSON object"), std::string::npos) << out;
+  std::ofstream(dir + "/manifest.json") << "{ not json\n";
+  std::tie(status, out) = RunReplay(dir);
+  EXPECT_NE(out.find("manifest.json: not JSON"), std::string::npos) << out;
+  fs::remove_all(dir);
 }
 
 }  // namespace
