@@ -313,23 +313,27 @@ DecisionOutput Suction(const DecisionConfig& c, const Observation& o, DecisionMe
   const Eigen::Vector3d& p_B_surface = o.local_surface_found ? o.p_B_local_surface : m.p_B_target;
   const double below_m =
       o.local_surface_found || m.have_target ? o.down_B.dot(o.p_B_tip - p_B_surface) : 0.0;
+  // Said where it happens: a depth hole at the tip (a sensor fault) moves the depth limit.
+  const std::string no_depth =
+      o.local_surface_found ? "" : "; depth missing at the tip: depth from the target's surface";
   if (o.green_visible) {
     m.lost_marker_streak = 0;
     if (below_m >= c.max_depth_below_surface_mm * 1e-3)
       return SuctionHold(c, o, m, "green ring visible but the tip is " + Mm(below_m) +
-                                      " below the surface (limit): holding and sucking");
+                                      " below the surface (limit): holding and sucking" + no_depth);
     const double step_m = c.suction_down_step_mm * 1e-3;
     if (m.stall_lifts_done > 0 && o.down_B.dot(o.p_B_tip) + step_m > m.max_tip_down_m)
       return SuctionHold(c, o, m, "green ring visible, at the depth a stalled hold left: holding" +
-                                      DepthNote(below_m));
+                                      DepthNote(below_m) + no_depth);
     m.stalled_hold_streak = 0;
     return Step(m, o.down_B, step_m,
-                "green ring visible with liquid around the tip: moving down" + DepthNote(below_m));
+                "green ring visible with liquid around the tip: moving down" + DepthNote(below_m) +
+                    no_depth);
   }
   if (o.yellow_visible) {
     m.lost_marker_streak = 0;
     return SuctionHold(c, o, m, "only the yellow ring visible: at depth, holding and sucking" +
-                                    (o.local_surface_found ? DepthNote(below_m) : ""));
+                                    (o.local_surface_found ? DepthNote(below_m) : no_depth));
   }
   if (++m.lost_marker_streak > c.max_lost_marker_frames)
     return EnterHoming(c, o, m, true,

@@ -13,7 +13,14 @@ target_link_libraries(ctcr_experiments_core
          Eigen3::Eigen  # trial_config.h reaches robot/engine/controller config headers
   PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
 
+# The fault injector of `trial: faults:` (faults.h), apart from the trial so that its
+# test needs no simulation.
+add_library(ctcr_experiments_faults STATIC faults.cpp)
+target_include_directories(ctcr_experiments_faults PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ctcr_experiments_faults PUBLIC Eigen3::Eigen)
+
 add_executable(ctcr-suction main.cpp trial.cpp)
+target_link_libraries(ctcr-suction PRIVATE ctcr_experiments_faults)
 target_link_libraries(ctcr-suction PRIVATE ctcr::engine ctcr::controller)
 target_link_libraries(ctcr-suction PRIVATE ctcr::experiments_core)
 target_compile_definitions(ctcr-suction PRIVATE

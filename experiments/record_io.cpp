@@ -131,6 +131,7 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
                      {"fluid_unconverged_solves", r.warnings->fluid_unconverged_solves},
                      {"controller_fk_failures", r.warnings->controller_fk_failures},
                      {"ik_failures", r.warnings->ik_failures}};
+  if (!r.faults.empty()) j["faults"] = r.faults;  // only where faults were injected
   json col = json::array();
   for (const auto& c : r.collisions) {
     col.push_back({{"t_start_s", c.t_start_s},
@@ -216,6 +217,7 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
       w.ik_failures = v.at("ik_failures").get<int>();
       r.warnings = w;
     }
+    if (j.contains("faults")) r.faults = j.at("faults").get<std::map<std::string, std::int64_t>>();
     // Records written before the contact duration get it from their world step (0: none
     // in the config).
     const json& cfg = j.at("config");

@@ -19,6 +19,7 @@
 #include "engine/render/dataset_writer.h"
 #include "engine/render/renderer.h"
 #include "engine/world.h"
+#include "experiments/faults.h"
 #include "experiments/job_thread.h"
 #include "experiments/run_trial.h"
 #include "robot/joint_limits.h"
@@ -75,6 +76,14 @@ engine::render::DatasetFrameInfo FrameInfo(const engine::World& w) {
   info.X_B_camera = w.X_B_camera();
   info.joints = JointArray(w.joints());
   return info;
+}
+
+/// The tip's pixel in the camera image (for the fault injector's hole at the tip), or
+/// nullopt behind the camera.
+std::optional<Eigen::Vector2d> TipPixel(const engine::World& w) {
+  const Eigen::Vector3d p_C = w.camera().X_W_camera.inverse() * w.p_W_tip();
+  if (!(p_C.z() > 0.0)) return std::nullopt;
+  return engine::render::Project(w.camera().intrinsics, p_C);
 }
 
 /// The scenario with the trial's seeded placement jitter applied.
@@ -191,6 +200,9 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
       world.nominal_model(), config.table,
       (fs::path(config.table_cache_dir) / ("table-" + key.str() + ".bin")).string()));
   controller::Controller ctrl(config.controller, Calibration(world), world.nominal_model(), table);
+  // Only with a fault on: a plan without faults runs the loop exactly as before.
+  std::optional<FaultInjector> faults;
+  if (config.faults.Any()) faults.emplace(config.faults, spec.seed);
 
   const double frame_period = 1.0 / config.world.camera_rate_hz;
   double next_frame_t = 0.0, next_progress_t = 0.0;
@@ -272,12 +284,20 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
       const bool overlap = !hooks.on_frame && !ctrl.may_finish_next_step();
       pending->done = frames.Run([&, scene = std::move(scene), t, q = world.joints(),
                                   K = world.camera().intrinsics,
-                                  X_W_camera = world.camera().X_W_camera] {
+                                  X_W_camera = world.camera().X_W_camera,
+                                  tip_px = faults ? TipPixel(world) : std::nullopt] {
         engine::render::RenderRequest req;
         req.labels = hooks.labels;
         engine::render::RenderOutput out = frames.renderer().Render(scene, K, X_W_camera, req);
         if (hooks.on_frame) hooks.on_frame(out, world);
-        const controller::Frame frame = ToFrame(std::move(out), t);
+        controller::Frame frame = ToFrame(std::move(out), t);
+        if (faults) {
+          FaultDelivery d = faults->Tick(std::move(frame), tip_px, q);
+          const auto w0 = Clock::now();
+          pending->decision = ctrl.Step(d.frame ? &*d.frame : nullptr, d.q_measured);
+          controller_wall_s += std::chrono::duration<double>(Clock::now() - w0).count();
+          return;
+        }
         const auto w0 = Clock::now();
         pending->decision = ctrl.Step(&frame, q);
         controller_wall_s += std::chrono::duration<double>(Clock::now() - w0).count();
@@ -357,6 +377,15 @@ TrialRecord RunLoop(const TrialConfig& cfg, const TrialSpec& spec, const Progres
   warnings.controller_fk_failures = ctrl.status().fk_failures;
   warnings.ik_failures = ctrl.status().ik_failures;
   rec.warnings = warnings;
+  if (faults) {
+    const FaultCounts& f = faults->counts();
+    rec.faults = {{"dropped_frames", f.dropped_frames},
+                  {"late_frames", f.late_frames},
+                  {"depth_hole_frames", f.depth_hole_frames},
+                  {"tip_hole_frames", f.tip_hole_frames},
+                  {"noisy_frames", f.noisy_frames},
+                  {"frozen_joint_frames", f.frozen_joint_frames}};
+  }
   rec.controller_rate_hz = controller_wall_s > 0 ? controller_steps / controller_wall_s : 0.0;
   if (progress) progress({world.time_s(), state, end.removed_fraction()});
   return rec;

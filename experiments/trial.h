@@ -131,6 +131,9 @@ struct TrialRecord {
   std::map<std::string, double> state_durations_s;
   std::map<std::string, StateWork> state_work;  ///< per controller state, as state_durations_s
   std::optional<TrialWarnings> warnings;  ///< empty in records written before them
+  /// The faults of `trial: faults:` the trial ran through, by kind (experiments/faults.h,
+  /// FaultCounts), in camera frames; empty when none was on.
+  std::map<std::string, std::int64_t> faults;
   std::vector<CollisionEvent> collisions;
   std::vector<TimelineSample> timeline;
 };

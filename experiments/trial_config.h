@@ -7,6 +7,7 @@
 
 #include "controller/controller_config.h"
 #include "engine/world_config.h"
+#include "experiments/fault_config.h"
 #include "robot/lookup_table.h"
 
 namespace ctcr::experiments {
@@ -22,6 +23,7 @@ struct TrialConfig {
   engine::WorldConfig world;
   controller::ControllerConfig controller;
   robot::LookupTableConfig table;
+  FaultConfig faults;  ///< injected between the world's sensors and the controller; off
 
   template <class A>
   void Serialize(A& a) {
@@ -37,6 +39,7 @@ struct TrialConfig {
     a("world", world, "The simulated world");
     a("controller", controller, "The vision controller");
     a("table", table, "The IK lookup table");
+    a("faults", faults, "Faults injected between the sensors and the controller (off by default)");
   }
   /// Empty when consistent, else a message naming the keys. The sensor noise seed is no
   /// setting here: each trial replaces it with its own seed (RunLoop, trial.cpp).

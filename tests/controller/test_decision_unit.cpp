@@ -823,6 +823,23 @@ TEST(DecisionUnit, TheVisitWatchCanBeTurnedOff) {
   EXPECT_EQ(m.unproductive_visits, 0);
 }
 
+// A depth hole at the tip (issue 39's faults) is said in the decision: the depth limit
+// then counts from the target's surface.
+TEST(DecisionUnit, SuctionSaysWhenTheDepthAtTheTipIsMissing) {
+  DecisionConfig c;
+  DecisionMemory m = InState(ControlState::kSuctionLiquid);
+  Observation o = InLiquid(true, true);
+  EXPECT_EQ(Decide(c, o, m).reason.find("depth missing"), std::string::npos);
+  o.local_surface_found = false;
+  const DecisionOutput out = Decide(c, o, m);
+  EXPECT_EQ(out.command.kind, CommandKind::kStep);
+  EXPECT_NE(out.reason.find("depth missing at the tip: depth from the target's surface"),
+            std::string::npos)
+      << out.reason;
+  o.green_visible = false;
+  EXPECT_NE(Decide(c, o, m).reason.find("depth missing at the tip"), std::string::npos);
+}
+
 TEST(DecisionUnit, SuctionOnlyYellowHoldsAndSucks) {
   DecisionConfig c;
   DecisionMemory m = InState(ControlState::kSuctionLiquid);

@@ -11,6 +11,8 @@ foreach(unit plan selection record_io results runner report cli progress_display
     LIBS ctcr_experiments_fake nlohmann_json::nlohmann_json LABELS unit TIMEOUT 120)
 endforeach()
 
+add_project_test(test_faults SOURCES test_faults.cpp LIBS ctcr_experiments_faults ctcr::config LABELS unit)
+
 # A results directory made by the real CLI with the fake trial, then the
 # notebook written and executed to HTML from it.
 add_executable(make_fake_results make_fake_results.cpp)
