@@ -95,6 +95,8 @@ scenes::ScenarioSpec JitteredScenario(const TrialConfig& cfg, const TrialSpec& s
                                 std::to_string(int(s.placements.size()) - 1) + "]");
   std::mt19937_64 rng(spec.seed);
   auto& p = s.placements[spec.placement];
+  p.yaw_deg += cfg.placement_yaw_deg;  // + 0.0 leaves a placement bit for bit
+  for (int i = 0; i < 2; ++i) p.offset_mm[i] += cfg.placement_offset_mm[i];
   for (int i = 0; i < 2; ++i)
     p.offset_mm[i] += cfg.placement_jitter_mm * (2.0 * robot::UniformUnit(rng) - 1.0);
   return s;

@@ -3,6 +3,7 @@
 // fluid, camera, renderer), the controller, the lookup table and the limits.
 // Loaded from a plan's `trial:` section.
 
+#include <array>
 #include <string>
 
 #include "controller/controller_config.h"
@@ -16,6 +17,10 @@ struct TrialConfig {
   double sim_time_cap_s = 120.0;       ///< s; a trial ends as "timeout" here
   double controller_latency_s = 0.05;  ///< s of sim time between a frame and its command
   double placement_jitter_mm = 0.5;    ///< seeded random shift added to the placement, mm
+  /// Added to the scenario's placement before the jitter: placements that no scenario
+  /// file holds (the generalisation plans of experiments/generalisation/). 0: its own.
+  double placement_yaw_deg = 0.0;                    ///< deg, about the vertical
+  std::array<double, 2> placement_offset_mm{0.0, 0.0};  ///< mm, horizontal, world frame
   double progress_interval_s = 0.5;    ///< s of sim time between progress reports
   std::string table_cache_dir = ".cache/ctcr";  ///< lookup-table cache (relative to the cwd)
   bool save_frames = false;            ///< filled by `run --frames`
@@ -32,6 +37,10 @@ struct TrialConfig {
       "Sim-time delay between a frame and the joint targets computed from it");
     a("placement_jitter_mm", placement_jitter_mm, 0.0, 2.0,
       "Seeded random horizontal shift of the phantom added to its placement");
+    a("placement_yaw_deg", placement_yaw_deg, -360.0, 360.0,
+      "Turn of the phantom added to its placement, about the vertical (deg; 0 = its own)");
+    a("placement_offset_mm", placement_offset_mm, -5.0, 5.0,
+      "Horizontal shift of the phantom added to its placement (mm; 0 = its own)");
     a("progress_interval_s", progress_interval_s, 0.01, 100.0, "Sim time between progress reports");
     a("table_cache_dir", table_cache_dir, "Directory of the lookup-table cache");
     a("save_frames", save_frames, "Save camera frames (run --frames sets it)");

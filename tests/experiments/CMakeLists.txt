@@ -39,6 +39,23 @@ add_test(NAME test_closed_loop_removal
 ctcr_scaled_timeout(_timeout_test_closed_loop_removal 900)
 set_tests_properties(test_closed_loop_removal PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_closed_loop_removal}
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+# Placements that no plan of the paper's has (issue 39): the coarse Terrain Flat turned
+# 37 deg in the default suite, the 16 trials of experiments/generalisation.yaml at 0.5 mm
+# under `slow`.
+add_test(NAME test_generalisation_coarse
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_closed_loop.py generalisation
+          $<TARGET_FILE:ctcr-suction> ${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_generalisation.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/generalisation_coarse)
+ctcr_scaled_timeout(_timeout_test_generalisation_coarse 900)
+set_tests_properties(test_generalisation_coarse PROPERTIES LABELS e2e
+  TIMEOUT ${_timeout_test_generalisation_coarse} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME test_generalisation
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_closed_loop.py generalisation
+          $<TARGET_FILE:ctcr-suction> ${PROJECT_SOURCE_DIR}/experiments/generalisation.yaml
+          ${CMAKE_CURRENT_BINARY_DIR}/generalisation)
+ctcr_scaled_timeout(_timeout_test_generalisation 14400)
+set_tests_properties(test_generalisation PROPERTIES LABELS slow
+  TIMEOUT ${_timeout_test_generalisation} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME test_closed_loop_determinism
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_closed_loop.py determinism
           $<TARGET_FILE:ctcr-suction> ${CMAKE_CURRENT_SOURCE_DIR}/data/e2e_short.yaml

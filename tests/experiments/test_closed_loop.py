@@ -7,6 +7,8 @@ usage: test_closed_loop.py removal RUNNER PLAN OUT   -- removed % >= 95, the tim
          within 2% of the sink's count
        test_closed_loop.py determinism RUNNER PLAN OUT -- records identical
          across two runs and across --jobs 1 / --jobs 2 (wall-clock fields aside)
+       test_closed_loop.py generalisation RUNNER PLAN OUT -- every trial finishes
+         (Finish Suction, not the cap) with >= 99.9% removed
 """
 import json
 import pathlib
@@ -15,6 +17,7 @@ import subprocess
 import sys
 
 MIN_REMOVED_PERCENT = 95.0  # issue 8: a short coarse Bowl trial removes at least 95%
+GENERAL_MIN_REMOVED_PERCENT = 99.9  # issue 39: placements no plan has, finished as the rest
 LOAD_CELL_REL = 0.02  # issue 37: the load cell's removed mass matches the sink's count within 2%
 WALL_CLOCK_KEYS = ("wall_s", "controller_rate_hz")  # measured, not simulated
 STATE_WALL_CLOCK_KEYS = ("world_step_wall_s",)  # per state in state_work, measured too
@@ -85,6 +88,18 @@ def main():
             if a[name] != c.get(name):
                 sys.exit(f"FAIL: {name} differs between --jobs 1 and --jobs 2")
         print(f"{len(a)} trial records identical across runs and --jobs")
+    elif mode == "generalisation":
+        records = run(runner, plan, out / "a", 2)
+        bad = []
+        for name, r in records.items():
+            print(f"{name}: status={r['status']} removed={r['removed_percent']:.2f}% "
+                  f"time={r['execution_time_s']:.1f}s homings={r['homing_count']} "
+                  f"reason={r['reason']}")
+            if r["status"] != "finished" or r["removed_percent"] < GENERAL_MIN_REMOVED_PERCENT:
+                bad.append(name)
+        if bad:
+            sys.exit(f"FAIL: {', '.join(bad)} did not finish with >= "
+                     f"{GENERAL_MIN_REMOVED_PERCENT}% removed")
     else:
         sys.exit(f"unknown mode {mode}")
     print("1 passed, 0 failed")
