@@ -103,6 +103,12 @@ TEST(Cli, BadPlanExitsWithTheConfigMessage) {
   EXPECT_EQ(cli.calls.calls, 0);
 }
 
+TEST(Cli, ListShowsIndicesForTrials) {
+  Cli cli;
+  ASSERT_EQ(cli.Run({"list", Plan("table2.yaml"), "--trials", "8"}), 0);
+  EXPECT_EQ(cli.out.str(), "8\ttwo_spheres-p0-s1\ttwo_spheres\tplacement 0\tseed 1\n");
+}
+
 // A batch job sees only the exit status (issue 39): failed trials and a selection of
 // nothing were exit 0.
 TEST(Cli, RunExitsNonZeroWhenATrialFailedOrNothingWasSelected) {
@@ -136,12 +142,6 @@ TEST(Cli, ReportRefusesAFolderWithoutRecords) {
   EXPECT_NE(cli.err.str().find("holds no trial records"), std::string::npos) << cli.err.str();
   EXPECT_FALSE(std::filesystem::exists(d / "trials.csv"));
   EXPECT_FALSE(std::filesystem::exists(d / "report.txt"));
-}
-
-TEST(Cli, ListShowsIndicesForTrials) {
-  Cli cli;
-  ASSERT_EQ(cli.Run({"list", Plan("table2.yaml"), "--trials", "8"}), 0);
-  EXPECT_EQ(cli.out.str(), "8\ttwo_spheres-p0-s1\ttwo_spheres\tplacement 0\tseed 1\n");
 }
 
 TEST(Cli, DatasetCallsTheHookPerTrialWithItsFolder) {

@@ -104,19 +104,6 @@ TEST(RecordIo, WarningsRoundTripAndRecordsWithoutThemStillLoad) {
   EXPECT_FALSE(RecordFromJson(j.dump(1), "old.json").record.warnings.has_value());
 }
 
-// The faults a trial ran through (trial: faults:) are written only where some were on,
-// so a record of a plan without them is the one it was before.
-TEST(RecordIo, FaultCountsRoundTripAndAreWrittenOnlyWhereFaultsWereOn) {
-  TrialRecord r = Sample();
-  EXPECT_FALSE(nlohmann::json::parse(RecordToJson(r, ConfigToJson(Defaults()), 1.25))
-                   .contains("faults"));  // the record's own key (its config has one too)
-  r.faults = {{"dropped_frames", 63}, {"late_frames", 56}};
-  const std::string text = RecordToJson(r, ConfigToJson(Defaults()), 1.25);
-  const StoredRecord back = RecordFromJson(text, "mem");
-  EXPECT_EQ(back.record.faults, r.faults);
-  EXPECT_EQ(RecordToJson(back.record, back.config_json, back.wall_s), text);
-}
-
 TEST(RecordIo, LoadCellAndSinkMassesRoundTripAndOldRecordsLeaveThemEmpty) {
   TrialRecord r = Sample();
   r.load_cell_removed_g = 1.4871;
@@ -180,6 +167,19 @@ TEST(RecordIo, ContactForcesRoundTripAndOldRecordsLoadWithout) {
   EXPECT_FALSE(old.record.collisions[0].peak_force_N);
   EXPECT_FALSE(old.record.max_contact_force_N);
   EXPECT_FALSE(old.record.actuator_stalls);
+}
+
+// The faults a trial ran through (trial: faults:) are written only where some were on,
+// so a record of a plan without them is the one it was before.
+TEST(RecordIo, FaultCountsRoundTripAndAreWrittenOnlyWhereFaultsWereOn) {
+  TrialRecord r = Sample();
+  EXPECT_FALSE(nlohmann::json::parse(RecordToJson(r, ConfigToJson(Defaults()), 1.25))
+                   .contains("faults"));  // the record's own key (its config has one too)
+  r.faults = {{"dropped_frames", 63}, {"late_frames", 56}};
+  const std::string text = RecordToJson(r, ConfigToJson(Defaults()), 1.25);
+  const StoredRecord back = RecordFromJson(text, "mem");
+  EXPECT_EQ(back.record.faults, r.faults);
+  EXPECT_EQ(RecordToJson(back.record, back.config_json, back.wall_s), text);
 }
 
 TEST(RecordIo, RecordsWithoutStateWorkStillLoad) {
