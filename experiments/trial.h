@@ -31,14 +31,14 @@ struct CollisionEvent {
   std::string controller_state;  ///< state when the contact started
   /// s, the steps in contact times the world step (engine::ContactEvent): a one-step touch
   /// lasts dt, not t_end - t_start = 0. Records before it: from their world dt_s.
-  std::optional<double> duration_s;
+  std::optional<double> duration_s = std::nullopt;
   /// N, the largest contact force on the tube in one step, and N s, its impulse over the
   /// episode (engine::ContactEvent). Empty in records before contact forces.
-  std::optional<double> peak_force_N;
-  std::optional<double> impulse_N_s;
+  std::optional<double> peak_force_N = std::nullopt;
+  std::optional<double> impulse_N_s = std::nullopt;
   /// The first and last world steps in contact, as the steps taken when they ended
   /// (t_start_s = start_step x the world step). Empty in records before the count.
-  std::optional<std::int64_t> start_step, end_step;
+  std::optional<std::int64_t> start_step = std::nullopt, end_step = std::nullopt;
 };
 
 /// A contact's duration: duration_s, else (an event built without it) t_end - t_start.

@@ -980,7 +980,9 @@ TEST(DecisionUnit, RepeatedTimeoutsInSuctionEndTheVisit) {
   for (int timeout = 1; timeout <= c.max_suction_timeouts; ++timeout) {
     for (int i = 0; i < c.max_wait_frames; ++i) ASSERT_EQ(Decide(c, o, m).command.kind, CommandKind::kHold);
     out = Decide(c, o, m);
-    if (timeout < c.max_suction_timeouts) EXPECT_EQ(out.state, ControlState::kSuctionLiquid) << out.reason;
+    if (timeout < c.max_suction_timeouts) {
+      EXPECT_EQ(out.state, ControlState::kSuctionLiquid) << out.reason;
+    }
   }
   EXPECT_EQ(out.state, ControlState::kHoming);
   EXPECT_NE(out.reason.find("timed out in Suction Liquid"), std::string::npos) << out.reason;
