@@ -416,6 +416,7 @@ TrialRecord RunTrial(const TrialConfig& config, const TrialSpec& spec, const Pro
   }
   TrialRecord rec = RunLoop(config, spec, progress, hooks);
   if (writer) {
+    writer->Flush();
     // The PNGs are the record and the video a convenience: a missing ffmpeg or
     // a failed encode is noted in the reason, never a lost trial.
     try {
@@ -442,6 +443,7 @@ DatasetResult WriteDataset(const TrialConfig& config, const TrialSpec& spec,
     writer.Add(out, FrameInfo(w));
   };
   const TrialRecord rec = RunLoop(config, spec, progress, hooks);
+  writer.Flush();
   result.status = rec.status == "failed" ? "failed" : "finished";
   result.reason = rec.reason;
   result.frames = writer.frame_count();

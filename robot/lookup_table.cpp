@@ -105,9 +105,12 @@ void LookupTable::Save(const std::string& path) const {
   const std::uint64_t sum = Fnv1a(samples_.data(), bytes, Fnv1a(&h, sizeof h));
   // Write beside and rename, so a crash never leaves a half file under the real name. The
   // temporary name is the writer's own: trials run in parallel build the same table, and a
-  // shared name let one writer rename the other's file away before it could.
+  // shared name let one writer rename the other's file away before it could. The host is
+  // in it too: cluster nodes may share the cache folder.
   static std::atomic<unsigned long> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." +
+  char host[256] = "host";
+  ::gethostname(host, sizeof host - 1);
+  const std::string tmp = path + ".tmp." + host + "." + std::to_string(::getpid()) + "." +
                           std::to_string(counter++);
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);

@@ -12,6 +12,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include <unistd.h>
+
 namespace ctcr::engine::render {
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -48,7 +50,11 @@ void WritePng(const fs::path& path, const cv::Mat& img) {
 
 }  // namespace
 
-DatasetWriter::DatasetWriter(std::string folder) : folder_(std::move(folder)) {
+DatasetWriter::DatasetWriter(std::string folder, int manifest_batch)
+    : folder_(std::move(folder)), batch_(manifest_batch) {
+  if (manifest_batch < 1)
+    throw std::invalid_argument("DatasetWriter: manifest_batch must be >= 1, got " +
+                                std::to_string(manifest_batch));
   std::error_code ec;
   for (const char* sub : {"rgb", "depth", "labels"}) {
     fs::create_directories(fs::path(folder_) / sub, ec);
@@ -90,7 +96,21 @@ void DatasetWriter::Add(const RenderOutput& f, const DatasetFrameInfo& info) {
     WritePng(fs::path(folder_) / rec.labels, lab);
   }
   manifest_.frames.push_back(rec);
+  if (manifest_.frames.size() % static_cast<std::size_t>(batch_) == 0) Flush();
+}
+
+DatasetWriter::~DatasetWriter() {
+  try {
+    Flush();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "DatasetWriter: %s\n", e.what());  // a destructor may not throw
+  }
+}
+
+void DatasetWriter::Flush() {
+  if (written_ == manifest_.frames.size()) return;
   WriteManifest();
+  written_ = manifest_.frames.size();
 }
 
 void DatasetWriter::WriteManifest() const {
@@ -117,7 +137,11 @@ void DatasetWriter::WriteManifest() const {
   }
   m["frames"] = frames;
   const fs::path final_path = fs::path(folder_) / "manifest.json";
-  const fs::path tmp = fs::path(folder_) / "manifest.json.tmp";
+  // Host and pid in the temporary name: writers on a shared file system never meet.
+  char host[256] = "host";
+  gethostname(host, sizeof host - 1);
+  const fs::path tmp = fs::path(folder_) / ("manifest.json.tmp." + std::string(host) + "." +
+                                            std::to_string(static_cast<long>(getpid())));
   {
     std::ofstream out(tmp);
     out << m.dump(1) << "\n";

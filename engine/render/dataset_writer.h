@@ -50,14 +50,23 @@ struct DatasetManifest {
 
 class DatasetWriter {
  public:
-  /// Creates `folder` and its rgb/, depth/, labels/ subfolders.
+  /// Creates `folder` and its rgb/, depth/, labels/ subfolders. manifest.json is
+  /// written after every `manifest_batch`-th frame, by Flush and on destruction:
+  /// rewritten whole after each frame, a long recording's writes grew with the
+  /// square of its frames. A run killed meanwhile leaves its last batch's PNGs
+  /// beside a manifest that lists the frames before them.
   /// @throws std::runtime_error if they cannot be created.
-  explicit DatasetWriter(std::string folder);
-  /// Writes the frame's PNGs (labels only when frame.labels is non-empty) and
-  /// rewrites manifest.json. Depth beyond 6.5535 m is stored as invalid.
+  /// @throws std::invalid_argument if manifest_batch < 1.
+  explicit DatasetWriter(std::string folder, int manifest_batch = 64);
+  ~DatasetWriter();
+  /// Writes the frame's PNGs (labels only when frame.labels is non-empty), and
+  /// the manifest at the end of a batch. Depth beyond 6.5535 m is stored as invalid.
   /// @throws std::invalid_argument if the buffers do not match width x height.
   /// @throws std::runtime_error on a write failure.
   void Add(const RenderOutput& frame, const DatasetFrameInfo& info);
+  /// Writes manifest.json with every frame added so far (nothing when it has them).
+  /// @throws std::runtime_error on a write failure.
+  void Flush();
   int frame_count() const { return static_cast<int>(manifest_.frames.size()); }
   const std::string& folder() const { return folder_; }
 
@@ -74,6 +83,8 @@ class DatasetWriter {
  private:
   void WriteManifest() const;
   std::string folder_;
+  int batch_;
+  std::size_t written_ = 0;  ///< frames the manifest on disk lists
   DatasetManifest manifest_;
 };
 

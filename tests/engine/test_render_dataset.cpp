@@ -43,7 +43,10 @@ TEST(DatasetWriter, WritesTheLayoutAndReadsItBack) {
   EXPECT_TRUE(fs::exists(dir / "rgb" / "000001.png"));
   EXPECT_TRUE(fs::exists(dir / "depth" / "000001.png"));
   EXPECT_TRUE(fs::exists(dir / "labels" / "000001.png"));
-  EXPECT_FALSE(fs::exists(dir / "manifest.json.tmp"));
+  EXPECT_FALSE(fs::exists(dir / "manifest.json"));  // fewer frames than a batch
+  writer.Flush();
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 
   // The JSON itself, as the controller's replay tool parses it.
   std::ifstream in(dir / "manifest.json");
@@ -76,6 +79,21 @@ TEST(DatasetWriter, WritesTheLayoutAndReadsItBack) {
     const double expect = orig.depth_m[i] > 6.5535f ? 0.0 : orig.depth_m[i];
     EXPECT_NEAR(img.depth_m[i], expect, 0.5 * kDepthQuantum_m + 1e-7) << i;
   }
+  fs::remove_all(dir);
+}
+
+// The manifest lists the frames of every finished batch, then all of them once the
+// writer flushes or goes.
+TEST(DatasetWriter, WritesTheManifestPerBatchAndAtTheEnd) {
+  const fs::path dir = fs::temp_directory_path() / "ctcr_test_render_dataset_batch";
+  fs::remove_all(dir);
+  {
+    DatasetWriter writer(dir.string(), 2);
+    for (int f = 0; f < 3; ++f) writer.Add(SyntheticFrame(4, 4, f), {});
+    EXPECT_EQ(ReadDatasetManifest(dir.string()).frames.size(), 2u);
+  }
+  EXPECT_EQ(ReadDatasetManifest(dir.string()).frames.size(), 3u);
+  EXPECT_THROW(DatasetWriter(dir.string(), 0), std::invalid_argument);
   fs::remove_all(dir);
 }
 
