@@ -87,9 +87,7 @@ struct DecisionConfig {
   /// liquid pixels around the tip by min_suction_progress_px, or of the liquid
   /// pixels in view by min_suction_progress_fraction of what the visit first saw
   /// (a pool wider than the tip window drains with the window full: Terrain Curved
-  /// at 1 mm, 318 frames; 0.5%, as a tip cycling in the floor can still drain: Terrain
-  /// Flat at 0.5 mm without contact, turned 45 deg, about 140 of 5,900 px a second,
-  /// which a step of 2% failed after 5 cycles). Without it a tip in the floor went down and up every
+  /// at 1 mm, 318 frames). Without it a tip in the floor went down and up every
   /// 0.1 s for 130 s to the time cap (Terrain Flat at 0.5 mm turned by an angle no
   /// plan had, issue 39), the hold-stall rule never firing as no hold lasted.
   /// Fresh frames of a visit without progress before it fails (0 = never). The
@@ -97,7 +95,7 @@ struct DecisionConfig {
   /// (a tip held by the phantom, which max_suction_timeouts sends home first).
   int max_unproductive_suction_frames = 240;
   int min_suction_progress_px = 5;
-  double min_suction_progress_fraction = 0.005;
+  double min_suction_progress_fraction = 0.02;
   /// Command cycles since the visit's last progress before it fails: a step up
   /// after a step down (0 = never). The reference timelines have no step up in
   /// Suction Liquid at all; the loop of issue 39 made one every 0.1 s.

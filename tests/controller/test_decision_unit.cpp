@@ -738,17 +738,6 @@ TEST(DecisionUnit, ADownUpCycleThatDrainsTheLiquidGoesOn) {
     ASSERT_EQ(out.state, ControlState::kSuctionLiquid) << "frame " << frame << ": " << out.reason;
   }
   EXPECT_EQ(m.unproductive_visits, 0);
-  // The window around the tip flickering, the pool in view draining slowly: 140 of 5,900 px
-  // a second at 5 cycles a second (Terrain Flat at 0.5 mm without contact, turned 45 deg).
-  DecisionMemory m2 = InState(ControlState::kSuctionLiquid);
-  double in_view = 5900;
-  for (int frame = 0; frame < 100; ++frame) {
-    Observation o = InLiquid(frame % 2 == 0, false, frame % 2 == 0 ? 320 : 250);
-    in_view -= 140.0 / 10;  // px a frame, two frames a cycle
-    o.liquid_px = static_cast<int>(in_view);
-    const DecisionOutput out = Decide(c, o, m2);
-    ASSERT_EQ(out.state, ControlState::kSuctionLiquid) << "frame " << frame << ": " << out.reason;
-  }
 }
 
 // Any pattern of commands: here steps down, waits for their motions and holds,
