@@ -26,5 +26,13 @@ int main(int argc, char** argv) {
                                    "bowl-p0-*,two_spheres-p1-*", "--progress", "lines"};
   std::vector<char*> cargs;
   for (auto& a : args) cargs.push_back(a.data());
-  return RunCli(static_cast<int>(cargs.size()), cargs.data(), hooks, std::cout, std::cerr);
+  // One trial fails on purpose, and `run` says so with exit status 1 (issue 39); any
+  // other status is a real failure.
+  const int status =
+      RunCli(static_cast<int>(cargs.size()), cargs.data(), hooks, std::cout, std::cerr);
+  if (status != 1) {
+    std::cerr << "make_fake_results: run exited " << status << ", expected 1 (one failed trial)\n";
+    return status == 0 ? 1 : status;
+  }
+  return 0;
 }
