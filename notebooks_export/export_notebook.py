@@ -224,14 +224,31 @@ else:
 '''
 
 FRAMES = r'''
-frames = sorted(p for p in (RESULTS / "frames").rglob("*") if p.suffix.lower() in (".png", ".jpg", ".jpeg")) if (RESULTS / "frames").exists() else []
-if frames:
+# Sample frames of the first trial saved with --frames: RGB, and its depth and labels beside it.
+rgb_dirs = sorted(p for p in (RESULTS / "frames").glob("*/rgb") if p.is_dir()) if (RESULTS / "frames").exists() else []
+if rgb_dirs:
+    import json as _json
     import matplotlib.image as mpimg
-    step = max(1, len(frames) // 6)
-    pick = frames[::step][:6]
-    fig, axes = plt.subplots(1, len(pick), figsize=(3 * len(pick), 3), squeeze=False)
-    for ax, p in zip(axes[0], pick):
-        ax.imshow(mpimg.imread(p)); ax.set_title(str(p.relative_to(RESULTS / "frames")), fontsize=6); ax.axis("off")
+    trial_dir = rgb_dirs[0].parent
+    manifest = trial_dir / "manifest.json"
+    depth_scale = _json.loads(manifest.read_text()).get("depth_scale_m", 1e-4) if manifest.exists() else 1e-4
+    frames = sorted(rgb_dirs[0].glob("*.png"))
+    pick = frames[::max(1, len(frames) // 4)][:4]
+    print(f"sample frames: {trial_dir.name}, {len(pick)} of {len(frames)}")
+    fig, axes = plt.subplots(len(pick), 3, figsize=(9, 2.6 * len(pick)), squeeze=False)
+    for row, p in zip(axes, pick):
+        row[0].imshow(mpimg.imread(p)); row[0].set_title(f"{trial_dir.name} {p.name}: RGB", fontsize=6)
+        d = trial_dir / "depth" / p.name
+        if d.exists():
+            depth_m = mpimg.imread(d) * 65535.0 * depth_scale  # 16-bit PNG read as [0, 1]
+            im = row[1].imshow(np.ma.masked_equal(depth_m, 0.0), cmap="viridis")
+            fig.colorbar(im, ax=row[1], fraction=0.046, label="m")
+            row[1].set_title("depth (invalid: blank)", fontsize=6)
+        lab = trial_dir / "labels" / p.name
+        if lab.exists():
+            row[2].imshow(np.rint(mpimg.imread(lab) * 255.0), cmap="tab10", vmin=0, vmax=9, interpolation="nearest")
+            row[2].set_title("labels", fontsize=6)
+        for ax in row: ax.axis("off")
     plt.tight_layout(); plt.show()
 else:
     print("no frames saved (run with --frames)")

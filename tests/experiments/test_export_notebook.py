@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """The notebook exporter on a small results directory (made by
-make_fake_results): it must execute headless without a cell error and the
-HTML must hold Table II with the paper's numbers and every figure section.
+make_fake_results, plus two synthetic frames saved as --frames saves them):
+it must execute headless without a cell error and the HTML must hold Table II
+with the paper's numbers and every figure section, the frames' among them.
 
 Usage: test_export_notebook.py EXPORTER RESULTS_DIR
 """
@@ -11,8 +12,27 @@ import sys
 from pathlib import Path
 
 # Figures the fake run yields: Table II boxes, removal, states, tips,
-# collision timeline, clearance histogram (no frames in a fake run).
-MIN_FIGURES = 6
+# collision timeline, clearance histogram, and the sample frames.
+MIN_FIGURES = 7
+
+
+def write_frames(results):
+    """Two frames of one trial in the --frames layout: rgb/, 16-bit depth/ (1e-4 m
+    units, 0 = invalid), labels/ (class ids) and the manifest's depth scale."""
+    from PIL import Image
+    import numpy as np
+    d = results / "frames" / "fake-p0-s1"
+    for sub in ("rgb", "depth", "labels"):
+        (d / sub).mkdir(parents=True, exist_ok=True)
+    for i in range(2):
+        name = f"{i:06d}.png"
+        rgb = np.zeros((6, 8, 3), np.uint8); rgb[..., 0] = 200; rgb[2:4, 2:5] = (250, 30, 30)
+        Image.fromarray(rgb).save(d / "rgb" / name)
+        depth = np.full((6, 8), 1500 + i, np.uint16); depth[0, 0] = 0
+        Image.fromarray(depth).save(d / "depth" / name)
+        labels = np.zeros((6, 8), np.uint8); labels[2:4, 2:5] = 2
+        Image.fromarray(labels).save(d / "labels" / name)
+    (d / "manifest.json").write_text(json.dumps({"depth_scale_m": 1e-4, "frames": []}))
 
 
 def fail(msg):
@@ -24,6 +44,7 @@ def main():
     exporter, results = sys.argv[1], Path(sys.argv[2])
     html = results / "notebook.html"
     html.unlink(missing_ok=True)
+    write_frames(results)
     rc = subprocess.run(["/usr/bin/python3", exporter, str(results)]).returncode
     if rc != 0:
         fail(f"exporter exited {rc}")
@@ -40,6 +61,8 @@ def main():
     for bad in ("Traceback", "output_error"):
         if bad in text:
             fail(f"a cell raised: '{bad}' in the HTML")
+    if "sample frames: fake-p0-s1, 2 of 2" not in text:
+        fail("the frames cell did not show the saved frames")
     figures = text.count("data:image/png;base64")
     if figures < MIN_FIGURES:
         fail(f"{figures} figures, expected at least {MIN_FIGURES}")
