@@ -83,4 +83,11 @@ add_test(NAME test_schemas
           ${_nb_dir})
 ctcr_scaled_timeout(_timeout_test_schemas 600)
 set_tests_properties(test_schemas PROPERTIES LABELS e2e TIMEOUT ${_timeout_test_schemas}
-  FIXTURES_REQUIRED fake_results WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  FIXTURES_REQUIRED fake_results FIXTURES_SETUP frames_run WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+# The notebook executed on that real `run --frames` directory.
+add_test(NAME test_export_notebook_frames
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_export_notebook.py --frames-run
+          ${PROJECT_SOURCE_DIR}/notebooks_export/export_notebook.py ${CMAKE_CURRENT_BINARY_DIR}/schemas_run)
+ctcr_scaled_timeout(_timeout_test_export_notebook_frames 240)
+set_tests_properties(test_export_notebook_frames PROPERTIES LABELS e2e
+  TIMEOUT ${_timeout_test_export_notebook_frames} FIXTURES_REQUIRED frames_run)

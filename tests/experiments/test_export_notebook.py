@@ -5,6 +5,7 @@ it must execute headless without a cell error and the HTML must hold Table II
 with the paper's numbers and every figure section, the frames' among them.
 
 Usage: test_export_notebook.py EXPORTER RESULTS_DIR
+       test_export_notebook.py --frames-run EXPORTER RUN_DIR   (a real `run --frames` output)
 """
 import json
 import subprocess
@@ -40,7 +41,26 @@ def fail(msg):
     sys.exit(1)
 
 
+def frames_run(exporter, results):
+    """A real `run --frames` directory: the frames cell shows its trial's frames."""
+    rc = subprocess.run(["/usr/bin/python3", exporter, str(results), "--name", "frames_nb"]).returncode
+    if rc != 0:
+        fail(f"exporter exited {rc} on the --frames run")
+    text = (results / "frames_nb.html").read_text()
+    trial = sorted(p.parent.name for p in (results / "frames").glob("*/rgb"))
+    if not trial:
+        fail("the --frames run saved no rgb/ frames")
+    if f"sample frames: {trial[0]}," not in text:
+        fail("the frames cell did not show the run's frames")
+    for bad in ("Traceback", "output_error"):
+        if bad in text:
+            fail(f"a cell raised: '{bad}' in the HTML")
+    print("ok: the --frames run's frames shown")
+
+
 def main():
+    if sys.argv[1] == "--frames-run":
+        return frames_run(sys.argv[2], Path(sys.argv[3]))
     exporter, results = sys.argv[1], Path(sys.argv[2])
     html = results / "notebook.html"
     html.unlink(missing_ok=True)
