@@ -1,7 +1,8 @@
 // ctcr_fk: tip pose for rows of joints.
 //   in : alpha_inner alpha_middle alpha_outer [rad] beta_inner beta_middle beta_outer [mm]
 //   out: x y z [mm] qw qx qy qz (base frame B; rotation = inner tube material frame)
-// Malformed rows are reported on stderr with their line number; the run goes
+// A row that fails is reported on stderr with its line number and answered by
+// "nan nan nan nan nan nan nan", so output row k answers input row k; the run goes
 // on and the exit code is 1 if any row failed.
 #include <CLI/CLI.hpp>
 #include <fstream>

@@ -3,6 +3,8 @@
 //   out: alpha_inner alpha_middle alpha_outer [rad] beta_inner beta_middle beta_outer [mm]
 //        residual [mm] converged(0/1)
 // Each row starts from the previous row's answer (a path); --from-home resets.
+// A malformed row is reported on stderr with its line number and answered by
+// "nan nan nan nan nan nan nan 0", so output row k answers input row k.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
@@ -19,8 +21,11 @@ int main(int argc, char** argv) {
   int table_samples = 0;
   app.add_option("input", input, "Target rows file ('-' or absent: standard input)");
   app.add_option("--tubes", tubes_path, "Tube-set YAML (default: Table I)");
-  app.add_option("--table-samples", table_samples, "Lookup table size N (0: WDLS only)");
-  app.add_option("--table-cache", cache_path, "Binary cache file for the lookup table");
+  // 72 bytes a sample: 5 million is 360 MB, more than a 2-core machine's table needs.
+  constexpr int kMaxTableSamples = 5'000'000;
+  auto* samples = app.add_option("--table-samples", table_samples, "Lookup table size N (0: WDLS only)")
+                      ->check(CLI::Range(0, kMaxTableSamples));
+  app.add_option("--table-cache", cache_path, "Binary cache file for the lookup table")->needs(samples);
   app.add_flag("--from-home", from_home, "Start every row from the home pose");
   CLI11_PARSE(app, argc, argv);
   try {
@@ -55,6 +60,7 @@ int main(int argc, char** argv) {
       if (!row) continue;
       if (!row->ok) {
         std::cerr << input << ":" << line_no << ": " << row->error << " (want: x y z [mm])\n";
+        std::printf("nan nan nan nan nan nan nan 0\n");
         ++failed;
         continue;
       }

@@ -99,6 +99,11 @@ int RunFk(const CtcrModel& model, std::istream& in, const std::string& source, s
   std::string line;
   FkState state;          // rows are often a path: warm starts help
   StaticsState loaded;    // the same for rows with a tip force
+  // Output row k answers input row k: a row that fails prints a placeholder.
+  const auto fail = [&]() {
+    out << kFkPlaceholderRow << "\n";
+    ++failed;
+  };
   for (int line_no = 1; std::getline(in, line); ++line_no) {
     const auto row = ParseFkRow(line);
     if (!row) continue;
@@ -106,14 +111,14 @@ int RunFk(const CtcrModel& model, std::istream& in, const std::string& source, s
     if (!row->ok) {
       err << where << row->error << " (want: alpha_inner alpha_middle alpha_outer [rad] "
           << "beta_inner beta_middle beta_outer [mm], optionally then a tip force fx fy fz [N])\n";
-      ++failed;
+      fail();
       continue;
     }
     const Joints q = JointsFromRadMm(row->joints_rad_mm);
     if (!IsValid(model, q, 1e-9)) {
       err << where << "joints violate the limits (beta_inner <= beta_middle <= beta_outer <= 0 <= "
           << "end_outer <= end_middle <= end_inner, strokes, alpha range)\n";
-      ++failed;
+      fail();
       continue;
     }
     Eigen::Isometry3d X_B_tip;
@@ -122,7 +127,7 @@ int RunFk(const CtcrModel& model, std::istream& in, const std::string& source, s
                                             FkOutput::kTipOnly);
       if (!st.converged) {
         err << where << "loaded statics did not converge: " << st.failure << "\n";
-        ++failed;
+        fail();
         continue;
       }
       X_B_tip = st.X_B_tip;
@@ -130,7 +135,7 @@ int RunFk(const CtcrModel& model, std::istream& in, const std::string& source, s
       const FkResult fk = SolveFk(model, q, &state, FkOutput::kTipOnly);
       if (!fk.converged) {
         err << where << "forward kinematics did not converge (residual " << fk.residual << " 1/m)\n";
-        ++failed;
+        fail();
         continue;
       }
       X_B_tip = fk.X_B_tip;

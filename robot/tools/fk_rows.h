@@ -34,10 +34,15 @@ std::optional<FkRow> ParseFkRow(const std::string& line);
 /// The same for ctcr_ik's rows of exactly 3 numbers.
 std::optional<Row<3>> ParseTargetRow(const std::string& line);
 
+/// What ctcr_fk prints for a row that fails (malformed, off the limits, unconverged),
+/// so that output row k answers input row k.
+inline constexpr const char* kFkPlaceholderRow = "nan nan nan nan nan nan nan";
+
 /// ctcr_fk's loop: rows "alpha_i alpha_m alpha_o [rad] beta_i beta_m beta_o [mm]",
 /// optionally followed by a tip force "fx fy fz [N]" in the base frame, in;
-/// "x y z [mm] qw qx qy qz" out. Errors go to `err` as "<source>:<line>: ...";
-/// the run goes on. Returns the number of rows that failed.
+/// "x y z [mm] qw qx qy qz" out, kFkPlaceholderRow for a row that fails. Errors go
+/// to `err` as "<source>:<line>: ..."; the run goes on. Blank and '#' lines give no
+/// row. Returns the number of rows that failed.
 int RunFk(const CtcrModel& model, std::istream& in, const std::string& source, std::ostream& out,
           std::ostream& err);
 

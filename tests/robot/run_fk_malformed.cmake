@@ -1,6 +1,6 @@
 # Runs ctcr_fk on a file with malformed rows and checks the contract:
-# exit code non-zero, each bad row named with its line number on stderr, the
-# good rows still printed in order.
+# exit code non-zero, each bad row named with its line number on stderr and
+# answered by a placeholder, the good rows printed in their places.
 execute_process(COMMAND ${FK} ${INPUT} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(rc EQUAL 0)
   message(FATAL_ERROR "ctcr_fk exited 0 despite malformed rows\nstderr:\n${err}")
@@ -17,11 +17,17 @@ foreach(line 2 6 7)
 endforeach()
 string(REGEX MATCHALL "[^\n]+" rows "${out}")
 list(LENGTH rows n)
-if(NOT n EQUAL 2)
-  message(FATAL_ERROR "expected 2 output rows, got ${n}:\n${out}")
+if(NOT n EQUAL 5)
+  message(FATAL_ERROR "expected 5 output rows (2 good, 3 placeholders), got ${n}:\n${out}")
 endif()
+foreach(k 1 2 3)
+  list(GET rows ${k} placeholder)
+  if(NOT placeholder STREQUAL "nan nan nan nan nan nan nan")
+    message(FATAL_ERROR "row ${k} is not a placeholder:\n${out}")
+  endif()
+endforeach()
 list(GET rows 0 first)
-list(GET rows 1 second)
+list(GET rows 4 second)
 if(NOT first MATCHES "^12\\.53" OR NOT second MATCHES "^-0\\.78")
   message(FATAL_ERROR "unexpected tips:\n${out}")
 endif()

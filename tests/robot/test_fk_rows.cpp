@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace ctcr::robot::tools {
 namespace {
@@ -45,17 +47,22 @@ TEST(FkRows, RunGoesOnAfterBadRowsAndNamesTheirLines) {
   EXPECT_EQ(failed, 2);
   EXPECT_NE(err.str().find("rows.txt:3: expected 6 or 9 numbers, got 5"), std::string::npos) << err.str();
   EXPECT_NE(err.str().find("rows.txt:4: joints violate"), std::string::npos) << err.str();
-  // Two good rows, identical, tip in mm of the first reference row (0.05 mm).
+  // Row k answers row k: good, placeholder, placeholder, good. The good ones are the
+  // tip of the first reference row within 0.05 mm (a distance, as test_kinematics).
   std::istringstream res(out.str());
-  double x, y, z, qw, qx, qy, qz;
-  for (int k = 0; k < 2; ++k) {
-    ASSERT_TRUE(res >> x >> y >> z >> qw >> qx >> qy >> qz);
-    EXPECT_NEAR(x, 12.527, 0.05);
-    EXPECT_NEAR(y, 0.0, 0.05);
-    EXPECT_NEAR(z, 97.204, 0.05);
+  std::string line;
+  std::vector<std::string> rows;
+  while (std::getline(res, line)) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 4u) << out.str();
+  EXPECT_EQ(rows[1], kFkPlaceholderRow);
+  EXPECT_EQ(rows[2], kFkPlaceholderRow);
+  for (int k : {0, 3}) {
+    std::istringstream r(rows[k]);
+    double x, y, z, qw, qx, qy, qz;
+    ASSERT_TRUE(r >> x >> y >> z >> qw >> qx >> qy >> qz) << rows[k];
+    EXPECT_LE((Eigen::Vector3d(x, y, z) - Eigen::Vector3d(12.527, 0.0, 97.204)).norm(), 0.05);
     EXPECT_NEAR(qw * qw + qx * qx + qy * qy + qz * qz, 1.0, 1e-8);
   }
-  EXPECT_FALSE(res >> x);
 }
 
 TEST(FkRows, NineNumbersAddATipForce) {
