@@ -1,6 +1,20 @@
 # ctcr::fluid -- DFSPH particle fluid; Eigen + std::thread only (see README.md).
+# One stage of the sub-step per file (README.md, "Layout"; detail/solver.h).
 add_library(ctcr_fluid STATIC
   fluid.cpp
+  model.cpp
+  time_step.cpp
+  neighbours.cpp
+  contacts.cpp
+  density.cpp
+  pressure_operator.cpp
+  pressure_solve.cpp
+  pressure_cg.cpp
+  pressure_gmres.cpp
+  forces.cpp
+  integrate.cpp
+  sink_source.cpp
+  sleep.cpp
   baked_sdf.cpp
   seeding.cpp
   wall_film.cpp

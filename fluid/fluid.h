@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "fluid/boundary.h"
+#include "fluid/detail/table.h"
 #include "fluid/fluid_params.h"
 #include "fluid/sink.h"
 
@@ -30,7 +31,7 @@ namespace ctcr::fluid {
 namespace detail {
 struct BakedSdf;   // grid of distance and normal in a body frame
 struct Workspace;  // scratch arrays and the worker pool
-class Solver;      // one world step's sub-steps (fluid.cpp)
+class Solver;      // one world step's sub-steps (detail/solver.h)
 /// Copies as empty: a copied state builds its own scratch space lazily.
 struct WorkspaceHandle {
   std::unique_ptr<Workspace> ptr;
@@ -94,22 +95,26 @@ class FluidModel {
   // two lattice layers beside a flat wall sit exactly at rest density.
   double wall_shift_ = 0.0, wall_scale_ = 1.0;
   double hydro_shift_ = 0.0;  // the value-only fit's shift (hydrostatic wall pressure)
-  double pressure_scale_ = 1.0;  // physical / solver pressure (gradient consistency, fluid.cpp)
   static constexpr int kHydroTableSize = 257;
   std::vector<double> wall_hydro_t_, wall_hydro_n_;  // hydrostatic wall pressure vs distance
   double hydro_step_ = 0.0;
   std::vector<double> wall_friction_t_, wall_friction_n_;  // wall viscosity vs distance (1/m^2)
   /// One of the wall_hydro_* or wall_friction_* tables at shifted distance ds.
-  double HydroTable(const std::vector<double>& table, double ds) const;
-  // Fixed by the parameters (fluid.cpp): Akinci coefficients (0 with surface tension off),
+  double HydroTable(const std::vector<double>& table, double ds) const {
+    return detail::LerpTable(table, (ds + h_) / hydro_step_, detail::TableEnds::kLastInterval);
+  }
+  // Fixed by the parameters (model.cpp): Akinci coefficients (0 with surface tension off),
   // the wall friction rate per friction-table unit (m^2/s), and the sub-step's viscous and
   // capillary bounds (s).
   double cohesion_gamma_ = 0.0, wall_gamma_ = 0.0, wall_friction_rate_ = 0.0;
   double dt_viscous_s_ = std::numeric_limits<double>::infinity();
   double dt_capillary_s_ = std::numeric_limits<double>::infinity();
   double WallPsi(double d) const;
-  /// A wall table (volume, slope or cohesion) at shifted distance ds, linear, clamped.
-  double WallTable(const std::vector<double>& table, double ds) const;
+  /// A wall table (volume, slope or cohesion) at shifted distance ds, linear, its end
+  /// values beyond its ends.
+  double WallTable(const std::vector<double>& table, double ds) const {
+    return detail::LerpTable(table, (ds - table_d0_) / table_step_, detail::TableEnds::kEndValues);
+  }
   /// psi and its gradient at shifted volume distance ds, whose gradient is gv.
   double WallVolumeAt(double ds, const Eigen::Vector3d& gv, Eigen::Vector3d* grad) const {
     *grad = wall_scale_ * WallTable(wall_volume_slope_, ds) * gv;

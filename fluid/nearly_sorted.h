@@ -1,6 +1,6 @@
 #pragma once
 // Sorting the particles' cell keys, which are nearly sorted from the last
-// sub-step (internal to fluid.cpp; included by its test only).
+// sub-step (internal to neighbours.cpp; included by its test only).
 
 #include <algorithm>
 #include <cstdint>

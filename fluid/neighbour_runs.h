@@ -1,5 +1,5 @@
 #pragma once
-// The neighbour search's inner step (internal to fluid.cpp; included by its test
+// The neighbour search's inner step (internal to neighbours.cpp; included by its test
 // only): the particles of one contiguous index run of the cell grid that lie
 // within the support radius of a particle, as indices in run order.
 

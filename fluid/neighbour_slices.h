@@ -1,5 +1,5 @@
 #pragma once
-// Neighbour lists stored in slices of kLanes particles (internal to fluid.cpp;
+// Neighbour lists stored in slices of kLanes particles (internal to the solver, detail/solver.h;
 // included by its test only).
 //
 // Sliced ELLPACK ("SELL-C" with C = kLanes, Kreutzer et al. 2014): slot

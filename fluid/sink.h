@@ -19,6 +19,9 @@ struct Sink {
   double capture_radius_m = 1.0e-3;                      // m
   double flow_cap_m3_per_s = 1.0e-6;                     // m^3/s (1 mL/s)
   bool enabled = true;
+  /// m, how far the draw reaches around position_W: 2 capture radii (a sleeping pool
+  /// wakes when it comes near).
+  double draw_reach_m() const { return 2.0 * capture_radius_m; }
 };
 
 /// Emits liquid through a disk of radius radius_m at position_W, moving along

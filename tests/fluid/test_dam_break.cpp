@@ -44,7 +44,7 @@ void RunDamBreak(double a, double spacing) {
 
 // Measured (2026-12-15): Z = 1.310, 1.828, 2.405, 3.077, 3.742, i.e. +7, +9.5, +3, +3, +2%
 // against the data with wall_pressure_factor 1.5 (Akinci factor 1: +4, +7, +3, +2, +1%;
-// before the hydrostatic wall pressure, fluid.cpp: +7..+11%).
+// before the hydrostatic wall pressure, model.cpp: +7..+11%).
 TEST(DamBreak, MartinMoyceFrontAtDecimetreScale) { RunDamBreak(0.05, 2.5e-3); }
 // Twice the column at the same spacing (4x the particles, ~30 s): run by hand with
 // --gtest_also_run_disabled_tests. Measured +9, +9, +5, +5, +4% (wall factor 1.5; 1: +7, +9, +5, +4, +3%).

@@ -65,7 +65,7 @@ TEST(Hydrostatic, ColumnAtRest) {
   const double slope = (cnt * szp - sz * sp) / (cnt * szz - sz * sz);
   const double rho_g = p.rest_density_kg_per_m3 * 9.81;
   std::printf("dp/dz %.1f Pa/m vs -rho g %.1f\n", slope, -rho_g);
-  // Measured 1.01-1.06 rho g over the last 0.1 s (hydrostatic wall pressure, fluid.cpp);
+  // Measured 1.01-1.06 rho g over the last 0.1 s (hydrostatic wall pressure, model.cpp);
   // 1.036 with wall_pressure_factor 1.5 at dt_max 1 ms.
   EXPECT_NEAR(-slope / rho_g, 1.0, kPressureGradientTol);
 

@@ -42,7 +42,7 @@ TEST(CubicKernel, DerivativeMatchesFiniteDifference) {
   }
 }
 
-// The continuum identity -1/3 int r W'(r) dV = 1 (fluid.cpp, the pressure scale): radial
+// The continuum identity -1/3 int r W'(r) dV = 1 (model.cpp, the reported pressure): radial
 // midpoint quadrature with 20,000 points, error ~1e-8.
 TEST(CubicKernel, GradientMomentIsOneInTheContinuum) {
   constexpr double kMomentTol = 1e-6;
@@ -57,7 +57,7 @@ TEST(CubicKernel, GradientMomentIsOneInTheContinuum) {
 }
 
 // On a cubic lattice of spacing s with h = 2 s, -sum_j V x_ij (x) grad W_ij (V = s^3) is
-// c I with the lattice's c = 1.02 that fluid.cpp quotes beside the pressure scale (the
+// c I with the lattice's c = 1.02 that model.cpp quotes beside the reported pressure (the
 // continuum's is 1, above). A wrong gradient (a factor, the sign, one piece's slope) moves
 // c or breaks the isotropy; the plain gradient sum over a symmetric lattice vanishes for
 // any radial dW, so it could not tell.

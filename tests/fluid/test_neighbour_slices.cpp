@@ -122,7 +122,7 @@ TEST(SlotIndices, LaneSumsEqualRowSumsExactly) {
   std::vector<float> g_slot(slot.size(), -0.0f);
   for (int r = 0; r < kLanes; ++r)
     for (int32_t k = 0; k < lane_count[r]; ++k) g_slot[kLanes * k + r] = g[lane_off[r] + k];
-  // As the sweeps in fluid.cpp do it: lane vectors, one slice row at a time.
+  // As the solver's sweeps do it (pressure_operator.cpp): lane vectors, one slice row at a time.
   const LaneD x_i = GatherLanes(x.data(), lanes);
   LaneD lane{};
   for (int32_t k = 0; k < width; ++k)

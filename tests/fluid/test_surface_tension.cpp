@@ -27,9 +27,9 @@ constexpr double kMomentumTol = 1e-9;
 // reads 0.84-1.20x the sigma set over R 3-5 mm at 0.5 mm and swings of 0.1-0.2 of the
 // mean square radius (drop_probe; the spread is the cohesion's spurious elasticity,
 // fluid/MEASUREMENTS.md). Without the calibration it read 4-5x. The calibration
-// (kKirkwoodBuffExcess, fluid.cpp) was fitted on these same drops, so this test guards it
+// (kKirkwoodBuffExcess, model.cpp) was fitted on these same drops, so this test guards it
 // against regressions. Beyond them it reads stiffer (R 6 mm: 1.5x; R 3 mm at 0.25 mm:
-// 1.4x; fluid.cpp, MEASUREMENTS.md), which is not asserted here.
+// 1.4x; model.cpp, MEASUREMENTS.md), which is not asserted here.
 constexpr double kRayleighSigmaTol = 0.25;
 
 // A drop on a floor settles to a spherical cap (Laplace: uniform curvature), so its

@@ -1,4 +1,4 @@
-// The adaptive sub-step's bounds beyond the CFL condition (fluid.cpp: the viscous step).
+// The adaptive sub-step's bounds beyond the CFL condition (model.cpp: the viscous step).
 #include <gtest/gtest.h>
 
 #include <stdexcept>
