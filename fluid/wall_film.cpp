@@ -281,190 +281,214 @@ void SeedFilm(const WallFilmModel& film, const FluidModel& fluid, WallFilmState&
   s.thickness_m = Thickness(film, s.p_B, s.thickness_m, InOnePiece, kSeedSupportPasses);
 }
 
-FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, WallFilmState& s,
-                        FluidState& liquid, const FilmStepInputs& in) {
-  if (!(in.dt_s > 0.0)) throw std::invalid_argument("FilmStepInputs.dt_s must be > 0");
-  const WallFilmParams& P = film.params();
-  const int body = film.body();
-  const int M = P.parcels_per_particle;
-  const double v = film.parcel_volume_m3();
-  const double R = P.kernel_radius_m;  // m, least support
-  const double sp = fluid.params().particle_spacing_m;
-  const double h = fluid.support_radius_m();
-  const Eigen::Isometry3d& X_W_B = in.pose.X_W_body;
-  const Eigen::Isometry3d X_B_W = X_W_B.inverse();
-  const auto& g = fluid.params().gravity_m_per_s2;
-  const Eigen::Vector3d g_W = in.gravity_scale * Eigen::Vector3d(g[0], g[1], g[2]);
-  const Eigen::Vector3d g_B = X_B_W.linear() * g_W;
-  FilmStepResult res;
-  // Loops whose iterations write only their own entries run on the fluid's workers.
-  const ForRange parallel = [&](int64_t count, const std::function<void(int64_t, int64_t)>& fn) {
-    detail::ParallelFor(fluid, liquid, count, fn);
-  };
+namespace {
 
-  // 1. Pool particles (more than strand_max_neighbours neighbours) are what a parcel
-  // merges into; stranded ones (fewer, within a spacing of the wall, not beside a capsule,
-  // on a thin film) join the film; a droplet on a puddle does neither.
-  const int64_t n = liquid.size();
-  const std::vector<Eigen::Vector3d> p_W = Positions(liquid);
-  const PointGrid particles(p_W, h);
-  std::vector<char> stranded(n, 0);
-  // Pool or not, counted only where asked (the wall's layer, the film's reach): counting
-  // all 12,000 particles' neighbours was most of the film's step.
-  std::vector<int8_t> pool_memo(n, -1);
-  const auto is_pool = [&](int64_t i) {
+// One StepFilm: its inputs, the liquid's positions and grid, and what its stages hand on
+// (the stranded particles, the parcels gone, the particles returned). The stages, in
+// order: FindStranded, Deposit, Drain, DrawBySinks, MergeIntoPool, ReturnPuddles,
+// ReturnPending, Exchange.
+class FilmStep {
+ public:
+  FilmStep(const WallFilmModel& film, const FluidModel& fluid, WallFilmState& s, FluidState& liquid,
+           const FilmStepInputs& in)
+      : film_(film), fluid_(fluid), s_(s), liquid_(liquid), in_(in), P(film.params()),
+        body(film.body()), M(P.parcels_per_particle), v(film.parcel_volume_m3()),
+        R(P.kernel_radius_m), sp(fluid.params().particle_spacing_m), h(fluid.support_radius_m()),
+        X_W_B(in.pose.X_W_body), X_B_W(X_W_B.inverse()), n(liquid.size()), p_W(Positions(liquid)),
+        particles(p_W, h), stranded(n, 0), pool_memo(n, -1) {
+    const auto& g = fluid.params().gravity_m_per_s2;
+    g_W = in.gravity_scale * Eigen::Vector3d(g[0], g[1], g[2]);
+    g_B = X_B_W.linear() * g_W;
+    // Loops whose iterations write only their own entries run on the fluid's workers.
+    parallel = [this](int64_t count, const std::function<void(int64_t, int64_t)>& fn) {
+      detail::ParallelFor(fluid_, liquid_, count, fn);
+    };
+  }
+
+  FilmStepResult Run() {
+    FindStranded();
+    Deposit();
+    Drain();
+    DrawBySinks();
+    MergeIntoPool();
+    ReturnPuddles();
+    ReturnPending();
+    Exchange();
+    return res;
+  }
+
+ private:
+  // Pool particles (more than strand_max_neighbours neighbours) are what a parcel merges
+  // into. Pool or not, counted only where asked (the wall's layer, the film's reach):
+  // counting all 12,000 particles' neighbours was most of the film's step.
+  bool IsPool(int64_t i) {
     if (pool_memo[i] < 0) {
       const int most = P.strand_max_neighbours;
-      pool_memo[i] = (liquid.mass_fraction.empty() || liquid.mass_fraction[i] >= 1.0) &&  // not a sink's
+      pool_memo[i] = (liquid_.mass_fraction.empty() || liquid_.mass_fraction[i] >= 1.0) &&  // not a sink's
                      particles.CountNear(p_W[i], h, most, [&](int64_t j) { return j != i; }) > most;
     }
     return pool_memo[i] == 1;
-  };
-  std::vector<Eigen::Vector3d> foot_B;
-  // A droplet joins the film only where the film stays well under max_thickness_m with it:
-  // a particle the film has just made of a puddle would otherwise spread back into it.
-  const PointGrid film_grid(s.p_B, R);
-  const Wendland2D film_kernel(R);
-  const auto film_at = [&](const Eigen::Vector3d& p_B) { return v * film_grid.SumNear(p_B, R, film_kernel); };
-  // Liquid beside a capsule (the tube) is no stranded droplet: the tube takes its
-  // neighbours' place, and the sink at its tip is there to draw it.
-  const auto near_capsule = [&](const Eigen::Vector3d& q_W) {
-    for (const Capsule& c : in.capsules)
-      if (CapsuleDistance(c, q_W) < h) return true;
-    return false;
-  };
-  // The wall's layer and its pool counts first, on the workers (each particle writes only
-  // its own entries); then the stranded ones in order.
-  std::vector<char> on_wall(n, 0);
-  parallel(n, [&](int64_t i0, int64_t i1) {
-    for (int64_t i = i0; i < i1; ++i) {
-      if (!liquid.mass_fraction.empty() && liquid.mass_fraction[i] < 1.0) continue;  // a sink's
-      if (fluid.BodyDistance(body, X_B_W * p_W[i]) >= sp) continue;
-      on_wall[i] = 1;
-      is_pool(i);
-    }
-  });
-  for (int64_t i = 0; i < n; ++i) {
-    if (!on_wall[i] || is_pool(i)) continue;
-    const Eigen::Vector3d p_B = X_B_W * p_W[i];
-    if (!near_capsule(p_W[i]) && film_at(p_B) + P.deposit_thickness_m <= kAbsorbHysteresis * P.max_thickness_m) {
-      stranded[i] = 1;
-      foot_B.push_back(p_B);
-    }
   }
-  // 2. Each spreads over a disc of the deposit thickness, parcels on Vogel's spiral.
-  const double r_disc = std::sqrt(fluid.particle_volume_m3() / (M_PI * P.deposit_thickness_m));
-  for (Eigen::Vector3d f : foot_B) {
-    const Eigen::Vector3d n_B = Project(fluid, body, f);
-    const Eigen::Vector3d t1 = n_B.unitOrthogonal(), t2 = n_B.cross(t1);
-    for (int k = 0; k < M; ++k) {
-      const double r = r_disc * std::sqrt((k + 0.5) / M), a = k * kGoldenAngle;
-      Eigen::Vector3d p = f + r * (std::cos(a) * t1 + std::sin(a) * t2);
-      Project(fluid, body, p);
-      s.p_B.push_back(p);
-      s.thickness_m.push_back(P.deposit_thickness_m);
-    }
-  }
-  res.absorbed_particles = int64_t(foot_B.size());
-  s.absorbed_particles += res.absorbed_particles;
 
-  // 3. Drainage: u = g_t h^2 / (3 nu), sub-stepped so no parcel moves over a tenth of R.
-  double t = 0.0;
-  std::vector<Eigen::Vector3d> u_B(s.p_B.size()), n_B(s.p_B.size());
-  // The wall's normal at each parcel; after a move, the one its projection ends on.
-  parallel(s.parcels(), [&](int64_t i0, int64_t i1) {
-    for (int64_t i = i0; i < i1; ++i) fluid.BodyDistance(body, s.p_B[i], &n_B[i]);
-  });
-  while (t < in.dt_s * (1.0 - 1e-12) && !s.p_B.empty()) {
-    s.thickness_m = Thickness(film, s.p_B, s.thickness_m, parallel);
-    const std::vector<double>& th = s.thickness_m;
-    double umax = 0.0;
-    for (size_t i = 0; i < s.p_B.size(); ++i) {
-      const Eigen::Vector3d g_t = g_B - g_B.dot(n_B[i]) * n_B[i];
-      const double hi = std::min(th[i], P.max_thickness_m);
-      u_B[i] = g_t * (hi * hi / (3.0 * film.kinematic_viscosity()));
-      umax = std::max(umax, u_B[i].norm());
-    }
-    const double remain = in.dt_s - t;
-    const double pieces = std::max(1.0, std::ceil(remain * umax / (kMaxMoveOfKernel * R) - 1e-9));
-    const double dt = remain / pieces;
-    parallel(s.parcels(), [&](int64_t i0, int64_t i1) {
+  // 1. Stranded particles (few neighbours, within a spacing of the wall, not beside a
+  // capsule, on a thin film) join the film; a droplet on a puddle does neither.
+  void FindStranded() {
+    // A droplet joins the film only where the film stays well under max_thickness_m with it:
+    // a particle the film has just made of a puddle would otherwise spread back into it.
+    const PointGrid film_grid(s_.p_B, R);
+    const Wendland2D film_kernel(R);
+    const auto film_at = [&](const Eigen::Vector3d& p_B) { return v * film_grid.SumNear(p_B, R, film_kernel); };
+    // Liquid beside a capsule (the tube) is no stranded droplet: the tube takes its
+    // neighbours' place, and the sink at its tip is there to draw it.
+    const auto near_capsule = [&](const Eigen::Vector3d& q_W) {
+      for (const Capsule& c : in_.capsules)
+        if (CapsuleDistance(c, q_W) < h) return true;
+      return false;
+    };
+    // The wall's layer and its pool counts first, on the workers (each particle writes only
+    // its own entries); then the stranded ones in order.
+    std::vector<char> on_wall(n, 0);
+    parallel(n, [&](int64_t i0, int64_t i1) {
       for (int64_t i = i0; i < i1; ++i) {
-        s.p_B[i] += dt * u_B[i];
-        n_B[i] = Project(fluid, body, s.p_B[i]);
+        if (!liquid_.mass_fraction.empty() && liquid_.mass_fraction[i] < 1.0) continue;  // a sink's
+        if (fluid_.BodyDistance(body, X_B_W * p_W[i]) >= sp) continue;
+        on_wall[i] = 1;
+        IsPool(i);
       }
     });
-    res.max_speed_m_per_s = std::max(res.max_speed_m_per_s, umax);
-    t += dt;
-    ++res.substeps;
+    for (int64_t i = 0; i < n; ++i) {
+      if (!on_wall[i] || IsPool(i)) continue;
+      const Eigen::Vector3d p_B = X_B_W * p_W[i];
+      if (!near_capsule(p_W[i]) && film_at(p_B) + P.deposit_thickness_m <= kAbsorbHysteresis * P.max_thickness_m) {
+        stranded[i] = 1;
+        foot_B.push_back(p_B);
+      }
+    }
+  }
+
+  // 2. Each spreads over a disc of the deposit thickness, parcels on Vogel's spiral.
+  void Deposit() {
+    const double r_disc = std::sqrt(fluid_.particle_volume_m3() / (M_PI * P.deposit_thickness_m));
+    for (Eigen::Vector3d f : foot_B) {
+      const Eigen::Vector3d n_B = Project(fluid_, body, f);
+      const Eigen::Vector3d t1 = n_B.unitOrthogonal(), t2 = n_B.cross(t1);
+      for (int k = 0; k < M; ++k) {
+        const double r = r_disc * std::sqrt((k + 0.5) / M), a = k * kGoldenAngle;
+        Eigen::Vector3d p = f + r * (std::cos(a) * t1 + std::sin(a) * t2);
+        Project(fluid_, body, p);
+        s_.p_B.push_back(p);
+        s_.thickness_m.push_back(P.deposit_thickness_m);
+      }
+    }
+    res.absorbed_particles = int64_t(foot_B.size());
+    s_.absorbed_particles += res.absorbed_particles;
+  }
+
+  // 3. Drainage: u = g_t h^2 / (3 nu), sub-stepped so no parcel moves over a tenth of R.
+  void Drain() {
+    double t = 0.0;
+    std::vector<Eigen::Vector3d> u_B(s_.p_B.size()), n_B(s_.p_B.size());
+    // The wall's normal at each parcel; after a move, the one its projection ends on.
+    parallel(s_.parcels(), [&](int64_t i0, int64_t i1) {
+      for (int64_t i = i0; i < i1; ++i) fluid_.BodyDistance(body, s_.p_B[i], &n_B[i]);
+    });
+    while (t < in_.dt_s * (1.0 - 1e-12) && !s_.p_B.empty()) {
+      s_.thickness_m = Thickness(film_, s_.p_B, s_.thickness_m, parallel);
+      const std::vector<double>& th = s_.thickness_m;
+      double umax = 0.0;
+      for (size_t i = 0; i < s_.p_B.size(); ++i) {
+        const Eigen::Vector3d g_t = g_B - g_B.dot(n_B[i]) * n_B[i];
+        const double hi = std::min(th[i], P.max_thickness_m);
+        u_B[i] = g_t * (hi * hi / (3.0 * film_.kinematic_viscosity()));
+        umax = std::max(umax, u_B[i].norm());
+      }
+      const double remain = in_.dt_s - t;
+      const double pieces = std::max(1.0, std::ceil(remain * umax / (kMaxMoveOfKernel * R) - 1e-9));
+      const double dt = remain / pieces;
+      parallel(s_.parcels(), [&](int64_t i0, int64_t i1) {
+        for (int64_t i = i0; i < i1; ++i) {
+          s_.p_B[i] += dt * u_B[i];
+          n_B[i] = Project(fluid_, body, s_.p_B[i]);
+        }
+      });
+      res.max_speed_m_per_s = std::max(res.max_speed_m_per_s, umax);
+      t += dt;
+      ++res.substeps;
+    }
   }
 
   // 4. Sinks draw parcels in their capture zone, nearest first, within the flow cap less
   // what they took as particles (in order, the particles' share from the first).
-  std::vector<char> gone(s.p_B.size(), 0);
-  int64_t owed = int64_t(M) * in.sink_particles_this_step;
-  for (const Sink& sk : in.sinks) {
-    if (!sk.enabled) continue;
-    int64_t budget = int64_t(std::floor(sk.flow_cap_m3_per_s * in.dt_s / v)) - owed;
-    owed = std::max<int64_t>(-budget, 0);
-    if (budget <= 0) continue;
-    const Eigen::Vector3d c_B = X_B_W * sk.position_W;
-    std::vector<std::pair<double, int64_t>> cand;
-    for (size_t i = 0; i < s.p_B.size(); ++i) {
-      const double d2 = (s.p_B[i] - c_B).squaredNorm();
-      if (!gone[i] && d2 < sk.capture_radius_m * sk.capture_radius_m) cand.push_back({d2, int64_t(i)});
+  void DrawBySinks() {
+    gone.assign(s_.p_B.size(), 0);
+    int64_t owed = int64_t(M) * in_.sink_particles_this_step;
+    for (const Sink& sk : in_.sinks) {
+      if (!sk.enabled) continue;
+      int64_t budget = int64_t(std::floor(sk.flow_cap_m3_per_s * in_.dt_s / v)) - owed;
+      owed = std::max<int64_t>(-budget, 0);
+      if (budget <= 0) continue;
+      const Eigen::Vector3d c_B = X_B_W * sk.position_W;
+      std::vector<std::pair<double, int64_t>> cand;
+      for (size_t i = 0; i < s_.p_B.size(); ++i) {
+        const double d2 = (s_.p_B[i] - c_B).squaredNorm();
+        if (!gone[i] && d2 < sk.capture_radius_m * sk.capture_radius_m) cand.push_back({d2, int64_t(i)});
+      }
+      std::sort(cand.begin(), cand.end());
+      const int64_t take = std::min<int64_t>(budget, int64_t(cand.size()));
+      for (int64_t c = 0; c < take; ++c) gone[cand[c].second] = 1;
+      res.removed_parcels += take;
     }
-    std::sort(cand.begin(), cand.end());
-    const int64_t take = std::min<int64_t>(budget, int64_t(cand.size()));
-    for (int64_t c = 0; c < take; ++c) gone[cand[c].second] = 1;
-    res.removed_parcels += take;
+    s_.removed_parcels += res.removed_parcels;
   }
-  s.removed_parcels += res.removed_parcels;
 
   // 5. Parcels that reach the pool leave the film; each M of them return one particle at
-  // the pool's edge: the first free place up the wall from the last to join.
-  for (size_t i = 0; i < s.p_B.size(); ++i) {
-    if (gone[i]) continue;
-    const bool near = particles.CountNear(X_W_B * s.p_B[i], kMergeSpacings * sp, 0,
-                                          [&](int64_t j) { return !stranded[j] && is_pool(j); }) > 0;
-    if (!near) continue;
-    gone[i] = 1;
-    ++s.pending_parcels;
-    s.p_B_pending = s.p_B[i];
+  // the pool's edge: the first free place up the wall from the last to join
+  // (ReturnPending).
+  void MergeIntoPool() {
+    for (size_t i = 0; i < s_.p_B.size(); ++i) {
+      if (gone[i]) continue;
+      const bool near = particles.CountNear(X_W_B * s_.p_B[i], kMergeSpacings * sp, 0,
+                                            [&](int64_t j) { return !stranded[j] && IsPool(j); }) > 0;
+      if (!near) continue;
+      gone[i] = 1;
+      ++s_.pending_parcels;
+      s_.p_B_pending = s_.p_B[i];
+    }
   }
-  std::vector<Eigen::Vector3d> add_W;
-  const double room = kReturnRoomSpacings * sp;
+
   // Room for a particle at c_W: off the wall and the capsules, no particle staying
-  // (stranded ones leave) or returned this step within `room`.
-  const auto free_at = [&](const Eigen::Vector3d& c_W) {
-    if (fluid.BodyDistance(body, X_B_W * c_W) < 0.5 * sp) return false;
-    for (const Capsule& c : in.capsules)
+  // (stranded ones leave) or returned this step within kReturnRoomSpacings.
+  bool FreeAt(const Eigen::Vector3d& c_W) {
+    const double room = kReturnRoomSpacings * sp;
+    if (fluid_.BodyDistance(body, X_B_W * c_W) < 0.5 * sp) return false;
+    for (const Capsule& c : in_.capsules)
       if (CapsuleDistance(c, c_W) < 0.5 * sp) return false;
     if (particles.CountNear(c_W, room, 0, [&](int64_t j) { return !stranded[j]; }) > 0) return false;
     for (const auto& a : add_W)
       if ((a - c_W).squaredNorm() < room * room) return false;
     return true;
-  };
+  }
+
   // A puddle: the thickest parcels first, each with its M - 1 nearest in the film.
-  {
+  void ReturnPuddles() {
     // The drainage's last estimate, taken under a tenth of a support before the move.
-    const std::vector<double>& th = s.thickness_m;
+    const std::vector<double>& th = s_.thickness_m;
     std::vector<std::pair<double, int64_t>> thick;
-    for (size_t i = 0; i < s.p_B.size(); ++i)
+    for (size_t i = 0; i < s_.p_B.size(); ++i)
       if (!gone[i] && th[i] > P.max_thickness_m) thick.push_back({-th[i], int64_t(i)});
     std::sort(thick.begin(), thick.end());
-    const PointGrid parcels(s.p_B, R);
+    const PointGrid parcels(s_.p_B, R);
     std::vector<std::pair<double, int64_t>> group;
     // The room first: a puddle with no room for its particle (in a corner, against the
     // tube) stays and is tried again every step, so its group is gathered only when the
     // particle can go (the room does not depend on the group).
     for (const auto& [neg_h, i] : thick) {
       if (gone[i]) continue;
-      Eigen::Vector3d f_B = s.p_B[i];
-      const Eigen::Vector3d c_W = X_W_B * f_B + 0.5 * sp * (X_W_B.linear() * Project(fluid, body, f_B));
-      if (!free_at(c_W)) continue;
+      Eigen::Vector3d f_B = s_.p_B[i];
+      const Eigen::Vector3d c_W = X_W_B * f_B + 0.5 * sp * (X_W_B.linear() * Project(fluid_, body, f_B));
+      if (!FreeAt(c_W)) continue;
       group.clear();
-      parcels.ForNear(s.p_B[i], R, [&](int64_t j, double d2) { if (!gone[j]) group.push_back({d2, j}); });
+      parcels.ForNear(s_.p_B[i], R, [&](int64_t j, double d2) { if (!gone[j]) group.push_back({d2, j}); });
       if (int64_t(group.size()) < M) continue;
       // The M nearest (distinct indices: a strict order, so the same M as a full sort).
       std::partial_sort(group.begin(), group.begin() + M, group.end());
@@ -472,36 +496,77 @@ FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, Wall
       add_W.push_back(c_W);
     }
   }
-  if (s.pending_parcels >= M) {
-    Eigen::Vector3d f_B = s.p_B_pending;
-    const Eigen::Vector3d n_W = X_W_B.linear() * Project(fluid, body, f_B);
+
+  // The merged parcels' particles, up the wall from the last to join.
+  void ReturnPending() {
+    if (s_.pending_parcels < M) return;
+    Eigen::Vector3d f_B = s_.p_B_pending;
+    const Eigen::Vector3d n_W = X_W_B.linear() * Project(fluid_, body, f_B);
     const Eigen::Vector3d up_W = g_W.norm() > 0.0 ? Eigen::Vector3d(-g_W.normalized()) : n_W;
-    for (int k = 0; k < kReturnTries && s.pending_parcels >= M; ++k) {
+    for (int k = 0; k < kReturnTries && s_.pending_parcels >= M; ++k) {
       const Eigen::Vector3d c_W = X_W_B * f_B + 0.5 * sp * n_W + (0.5 * sp * k) * up_W;
-      if (!free_at(c_W)) continue;
+      if (!FreeAt(c_W)) continue;
       // In the pool, not stranded beside it (it would spread back into the film).
       const int most = P.strand_max_neighbours;
-      if (particles.CountNear(c_W, h, most, [&](int64_t j) { return !stranded[j] && is_pool(j); }) <= most)
+      if (particles.CountNear(c_W, h, most, [&](int64_t j) { return !stranded[j] && IsPool(j); }) <= most)
         continue;
       add_W.push_back(c_W);
-      s.pending_parcels -= M;
+      s_.pending_parcels -= M;
     }
   }
-  res.returned_particles = int64_t(add_W.size());
-  s.returned_particles += res.returned_particles;
-  int64_t o = 0;
-  for (size_t i = 0; i < s.p_B.size(); ++i)
-    if (!gone[i]) {
-      s.p_B[o] = s.p_B[i];
-      s.thickness_m[o++] = s.thickness_m[i];
-    }
-  s.p_B.resize(o);
-  s.thickness_m.resize(o);
-  if (!foot_B.empty() || !add_W.empty()) ExchangeParticles(liquid, foot_B.empty() ? std::vector<char>{} : stranded, add_W);
 
-  for (double th : s.thickness_m) res.max_thickness_m = std::max(res.max_thickness_m, th);
-  res.parcels = s.parcels();
-  return res;
+  // The parcels gone leave the film; the stranded particles leave the liquid and the
+  // returned ones join it.
+  void Exchange() {
+    res.returned_particles = int64_t(add_W.size());
+    s_.returned_particles += res.returned_particles;
+    int64_t o = 0;
+    for (size_t i = 0; i < s_.p_B.size(); ++i)
+      if (!gone[i]) {
+        s_.p_B[o] = s_.p_B[i];
+        s_.thickness_m[o++] = s_.thickness_m[i];
+      }
+    s_.p_B.resize(o);
+    s_.thickness_m.resize(o);
+    if (!foot_B.empty() || !add_W.empty())
+      ExchangeParticles(liquid_, foot_B.empty() ? std::vector<char>{} : stranded, add_W);
+    for (double th : s_.thickness_m) res.max_thickness_m = std::max(res.max_thickness_m, th);
+    res.parcels = s_.parcels();
+  }
+
+  const WallFilmModel& film_;
+  const FluidModel& fluid_;
+  WallFilmState& s_;
+  FluidState& liquid_;
+  const FilmStepInputs& in_;
+  const WallFilmParams& P;
+  const int body;
+  const int M;
+  const double v;   // m^3 per parcel
+  const double R;   // m, least support
+  const double sp;  // m, particle spacing
+  const double h;   // m, the liquid's support radius
+  const Eigen::Isometry3d X_W_B;
+  const Eigen::Isometry3d X_B_W;
+  Eigen::Vector3d g_W, g_B;
+  ForRange parallel;
+  const int64_t n;  // particles
+  const std::vector<Eigen::Vector3d> p_W;
+  const PointGrid particles;
+  std::vector<char> stranded;
+  std::vector<int8_t> pool_memo;
+  std::vector<Eigen::Vector3d> foot_B;  // the stranded particles, body frame
+  std::vector<char> gone;               // parcels leaving the film
+  std::vector<Eigen::Vector3d> add_W;   // particles returned to the liquid
+  FilmStepResult res;
+};
+
+}  // namespace
+
+FilmStepResult StepFilm(const WallFilmModel& film, const FluidModel& fluid, WallFilmState& s,
+                        FluidState& liquid, const FilmStepInputs& in) {
+  if (!(in.dt_s > 0.0)) throw std::invalid_argument("FilmStepInputs.dt_s must be > 0");
+  return FilmStep(film, fluid, s, liquid, in).Run();
 }
 
 FilmAccount Account(const WallFilmModel& film, const WallFilmState& s, const FluidState& liquid) {

@@ -36,6 +36,9 @@ Scene MakeScene(const std::string& name, FluidParams p) {
 
 }  // namespace
 
+// Over 120 lines, on purpose: a probe that reads top to bottom, its options one per line
+// with their ranges (half the body), then the settle, the measured steps and one printed
+// line per block; split, its options would sit apart from the loop that reads them.
 int main(int argc, char** argv) try {
   CLI::App app{"Fluid stability and cost probe: one bench scene, per-block errors and speed"};
   app.option_defaults()->always_capture_default();
