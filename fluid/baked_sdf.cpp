@@ -1,4 +1,4 @@
-#include "fluid/baked_sdf.h"
+#include "fluid/detail/baked_sdf.h"
 
 #include <algorithm>
 #include <cmath>

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <limits>
 
-#include "fluid/baked_sdf.h"
+#include "fluid/detail/baked_sdf.h"
 #include "fluid/detail/solver.h"
 
 namespace ctcr::fluid::detail {

@@ -13,7 +13,7 @@
 
 #include "fluid/detail/sleep.h"
 #include "fluid/detail/solver.h"
-#include "fluid/parallel_for.h"
+#include "fluid/detail/parallel_for.h"
 
 namespace ctcr::fluid {
 

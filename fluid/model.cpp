@@ -12,10 +12,10 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "fluid/baked_sdf.h"
+#include "fluid/detail/baked_sdf.h"
 #include "fluid/fluid.h"
 #include "fluid/kernels.h"
-#include "fluid/range_checker.h"
+#include "fluid/detail/range_checker.h"
 
 namespace ctcr::fluid {
 

@@ -8,8 +8,8 @@
 #include <cstring>
 
 #include "fluid/detail/solver.h"
-#include "fluid/nearly_sorted.h"
-#include "fluid/neighbour_runs.h"
+#include "fluid/detail/nearly_sorted.h"
+#include "fluid/detail/neighbour_runs.h"
 
 namespace ctcr::fluid::detail {
 

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "fluid/baked_sdf.h"
+#include "fluid/detail/baked_sdf.h"
 #include "fluid/detail/solver.h"
 
 namespace ctcr::fluid::detail {

@@ -6,8 +6,8 @@
 #include <string>
 #include <utility>
 
-#include "fluid/parallel_for.h"
-#include "fluid/range_checker.h"
+#include "fluid/detail/parallel_for.h"
+#include "fluid/detail/range_checker.h"
 
 namespace ctcr::fluid {
 namespace {

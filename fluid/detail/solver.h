@@ -22,8 +22,8 @@
 
 #include "fluid/fluid.h"
 #include "fluid/kernels.h"
-#include "fluid/neighbour_slices.h"
-#include "fluid/thread_pool.h"
+#include "fluid/detail/neighbour_slices.h"
+#include "fluid/detail/thread_pool.h"
 
 namespace ctcr::fluid::detail {
 

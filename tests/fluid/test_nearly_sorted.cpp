@@ -1,4 +1,4 @@
-#include "fluid/nearly_sorted.h"
+#include "fluid/detail/nearly_sorted.h"
 
 #include <gtest/gtest.h>
 

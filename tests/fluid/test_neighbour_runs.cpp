@@ -1,8 +1,8 @@
-// The neighbour search's inner step (fluid/neighbour_runs.h): every form gives
+// The neighbour search's inner step (fluid/detail/neighbour_runs.h): every form gives
 // the candidates within the radius, strictly, in run order, without the skipped
 // one; the vector form equals the portable loop for every run length, including
 // the partial last group of 8.
-#include "fluid/neighbour_runs.h"
+#include "fluid/detail/neighbour_runs.h"
 
 #include <gtest/gtest.h>
 

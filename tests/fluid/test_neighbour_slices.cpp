@@ -1,4 +1,4 @@
-#include "fluid/neighbour_slices.h"
+#include "fluid/detail/neighbour_slices.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "fluid/thread_pool.h"
+#include "fluid/detail/thread_pool.h"
 
 #include <gtest/gtest.h>
 

@@ -9,7 +9,7 @@
 #include <immintrin.h>
 #endif
 
-#include "fluid/neighbour_slices.h"
+#include "fluid/detail/neighbour_slices.h"
 
 namespace ctcr::fluid::detail {
 
