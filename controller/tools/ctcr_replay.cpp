@@ -133,6 +133,74 @@ ImageMask LabelMask(const cv::Mat& labels, int value) {
   return m;
 }
 
+// Segmentation IoU of one frame against its labels/ image (liquid 2, green 4, yellow 5).
+struct FrameIou {
+  bool have = false;
+  std::optional<double> liquid, green, yellow;  // empty: the class is absent from the frame
+};
+
+FrameIou LabelIou(const std::string& dir, const json& f, const Frame& frame, const CameraCalibration& calib,
+                  const ctcr::controller::ControllerConfig& config,
+                  const ctcr::controller::ColourSegmenter& segmenter) {
+  FrameIou out;
+  if (!f.contains("labels") || f.at("labels").get<std::string>().empty()) return out;
+  const cv::Mat labels = LoadLabels(dir + "/" + f.at("labels").get<std::string>(), frame);
+  const auto blood = ctcr::controller::SegmentBlood(frame, calib, config.blood);
+  const auto masks = segmenter.Segment(frame);
+  out.liquid = ClassIou(blood.liquid, LabelMask(labels, 2));
+  out.green = ClassIou(masks.green, LabelMask(labels, 4));
+  out.yellow = ClassIou(masks.yellow, LabelMask(labels, 5));
+  out.have = true;
+  return out;
+}
+
+void PrintJson(int index, const ctcr::controller::Decision& d, const FrameIou& fi) {
+  const auto iou_json = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+  const auto& det = d.detections;
+  json o = {{"index", index},
+            {"stamp_s", d.stamp_s},
+            {"state", ToString(d.state)},
+            {"frame", ToString(det.frame_status)},
+            {"command", ToString(d.command.kind)},
+            {"direction_B", {d.command.direction_B.x(), d.command.direction_B.y(), d.command.direction_B.z()}},
+            {"step_mm", d.command.step_m * 1e3},
+            {"liquid_px", det.liquid_px},
+            {"regions", det.region_count},
+            {"excluded_regions", det.excluded_regions},
+            {"target_hidden", det.target_hidden},
+            {"green_px", det.green_px},
+            {"yellow_px", det.yellow_px},
+            {"tip_source", det.tip_source},
+            {"p_B_tip_mm", {det.p_B_tip.x() * 1e3, det.p_B_tip.y() * 1e3, det.p_B_tip.z() * 1e3}},
+            {"liquid_px_around_tip", det.liquid_px_around_tip},
+            {"target_px", {det.target_px.x(), det.target_px.y()}},
+            {"p_B_target_mm", {det.p_B_target.x() * 1e3, det.p_B_target.y() * 1e3, det.p_B_target.z() * 1e3}},
+            {"ik_converged", d.ik_converged},
+            {"reason", d.reason}};
+  if (fi.have)
+    o["iou"] = {{"liquid", iou_json(fi.liquid)}, {"green", iou_json(fi.green)}, {"yellow", iou_json(fi.yellow)}};
+  std::cout << o.dump() << "\n";
+}
+
+void PrintText(int index, const ctcr::controller::Decision& d, const FrameIou& fi) {
+  const auto iou_text = [](const std::optional<double>& v) {
+    char b[16];
+    std::snprintf(b, sizeof b, "%.3f", v.value_or(0.0));
+    return v ? std::string(b) : std::string("absent");
+  };
+  const auto& det = d.detections;
+  std::printf("%6d %9.3f %-15s %-8s dir=(%+.2f %+.2f %+.2f) step=%.2fmm liquid=%dpx/%d "
+              "green=%d yellow=%d around_tip=%d tip=%s | %s",
+              index, d.stamp_s, ToString(d.state), ToString(d.command.kind), d.command.direction_B.x(),
+              d.command.direction_B.y(), d.command.direction_B.z(), d.command.step_m * 1e3, det.liquid_px,
+              det.region_count, det.green_px, det.yellow_px, det.liquid_px_around_tip, det.tip_source.c_str(),
+              d.reason.c_str());
+  if (fi.have)
+    std::printf(" | IoU liquid %s green %s yellow %s", iou_text(fi.liquid).c_str(), iou_text(fi.green).c_str(),
+                iou_text(fi.yellow).c_str());
+  std::printf("\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -186,66 +254,11 @@ int main(int argc, char** argv) {
       const ctcr::controller::Decision d = controller.Step(&frame, q);
       if (joints_mode == "commanded") q = d.q_target;
 
-      bool have_iou = false;
-      std::optional<double> iou_liquid, iou_green, iou_yellow;
-      if (iou && f.contains("labels") && !f.at("labels").get<std::string>().empty()) {
-        const cv::Mat labels = LoadLabels(dir + "/" + f.at("labels").get<std::string>(), frame);
-        const auto blood = ctcr::controller::SegmentBlood(frame, calib, config.blood);
-        const auto masks = segmenter.Segment(frame);
-        iou_liquid = ClassIou(blood.liquid, LabelMask(labels, 2));
-        iou_green = ClassIou(masks.green, LabelMask(labels, 4));
-        iou_yellow = ClassIou(masks.yellow, LabelMask(labels, 5));
-        have_iou = true;
-      }
-      const auto iou_json = [](const std::optional<double>& v) {
-        return v ? json(*v) : json(nullptr);  // null: the class is absent from the frame
-      };
-      const auto iou_text = [](const std::optional<double>& v) {
-        char b[16];
-        std::snprintf(b, sizeof b, "%.3f", v.value_or(0.0));
-        return v ? std::string(b) : std::string("absent");
-      };
-      const auto& det = d.detections;
+      const FrameIou fi = iou ? LabelIou(dir, f, frame, calib, config, segmenter) : FrameIou{};
       if (as_json) {
-        json o = {{"index", index},
-                  {"stamp_s", d.stamp_s},
-                  {"state", ToString(d.state)},
-                  {"frame", ToString(det.frame_status)},
-                  {"command", ToString(d.command.kind)},
-                  {"direction_B", {d.command.direction_B.x(), d.command.direction_B.y(),
-                                   d.command.direction_B.z()}},
-                  {"step_mm", d.command.step_m * 1e3},
-                  {"liquid_px", det.liquid_px},
-                  {"regions", det.region_count},
-                  {"excluded_regions", det.excluded_regions},
-                  {"target_hidden", det.target_hidden},
-                  {"green_px", det.green_px},
-                  {"yellow_px", det.yellow_px},
-                  {"tip_source", det.tip_source},
-                  {"p_B_tip_mm", {det.p_B_tip.x() * 1e3, det.p_B_tip.y() * 1e3, det.p_B_tip.z() * 1e3}},
-                  {"liquid_px_around_tip", det.liquid_px_around_tip},
-                  {"target_px", {det.target_px.x(), det.target_px.y()}},
-                  {"p_B_target_mm", {det.p_B_target.x() * 1e3, det.p_B_target.y() * 1e3,
-                                     det.p_B_target.z() * 1e3}},
-                  {"ik_converged", d.ik_converged},
-                  {"reason", d.reason}};
-        if (have_iou)
-          o["iou"] = {{"liquid", iou_json(iou_liquid)},
-                      {"green", iou_json(iou_green)},
-                      {"yellow", iou_json(iou_yellow)}};
-        std::cout << o.dump() << "\n";
+        PrintJson(index, d, fi);
       } else {
-        std::printf("%6d %9.3f %-15s %-8s dir=(%+.2f %+.2f %+.2f) step=%.2fmm liquid=%dpx/%d "
-                    "green=%d yellow=%d around_tip=%d tip=%s | %s",
-                    index, d.stamp_s, ToString(d.state), ToString(d.command.kind),
-                    d.command.direction_B.x(), d.command.direction_B.y(),
-                    d.command.direction_B.z(), d.command.step_m * 1e3, det.liquid_px,
-                    det.region_count, det.green_px, det.yellow_px, det.liquid_px_around_tip,
-                    det.tip_source.c_str(), d.reason.c_str());
-        if (have_iou)
-          std::printf(" | IoU liquid %s green %s yellow %s", iou_text(iou_liquid).c_str(),
-                      iou_text(iou_green).c_str(), iou_text(iou_yellow).c_str());
-        std::printf("\n");
+        PrintText(index, d, fi);
       }
     }
     const auto& s = controller.status();
