@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "engine/tube_body.h"
+#include "engine/tube_sweep.h"
 
 namespace ctcr::engine {
 
@@ -47,6 +48,12 @@ struct Candidate {
   Eigen::Vector3d f_B = Eigen::Vector3d::Zero();
   Eigen::Vector3d anchor_B = Eigen::Vector3d::Zero();  // the tube's material point at the last step
   bool sliding = false;
+  // A barrier: the plane (point, normal T_B.col(0)) where a snap's sweep first
+  // met the phantom, held at a fixed arc length and frictionless, since the
+  // SDF's nearest surface may lie on the far side of the wall it crossed.
+  bool barrier = false;
+  Eigen::Vector3d plane_B = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;
 };
 
 Shape SolveShape(const robot::CtcrModel& plant, const TubeContactConfig& cfg, const robot::Joints& q,
@@ -71,69 +78,153 @@ Eigen::Matrix3d ContactFrame(const Eigen::Vector3d& n) {
   return T;
 }
 
-// Cubic Hermite on the last step's backbone (phantom frame) at arc length s.
-Eigen::Vector3d PreviousPoint(const TubeContactState& st, double s) {
-  const auto& S = st.prev_s_m;
-  const auto& P = st.prev_p_P;
-  if (s <= S.front()) return P.front();
-  if (s >= S.back()) return P.back();
-  const std::size_t k = std::upper_bound(S.begin(), S.end(), s) - S.begin();
-  const double h = S[k] - S[k - 1], t = (s - S[k - 1]) / h;
-  const Eigen::Vector3d& a = P[k - 1];
-  const Eigen::Vector3d& b = P[k];
-  // Tangents from the neighbours (the sampled backbone's own tangents are
-  // not kept): central differences, one-sided at the ends.
-  auto tangent = [&](std::size_t i) -> Eigen::Vector3d {
-    const std::size_t lo = i == 0 ? 0 : i - 1, hi = std::min(i + 1, S.size() - 1);
-    return (P[hi] - P[lo]) / (S[hi] - S[lo]);
-  };
-  const Eigen::Vector3d ta = tangent(k - 1), tb = tangent(k);
-  const double t2 = t * t, t3 = t2 * t;
-  return (2 * t3 - 3 * t2 + 1) * a + (t3 - 2 * t2 + t) * h * ta + (-2 * t3 + 3 * t2) * b + (t3 - t2) * h * tb;
+// A barrier at arc length s: the point's axis held on the plane through
+// where its path came within r of the solid, so the capsule touches there.
+Candidate Barrier(double s, const SweepEntry& e, CollisionTube tube, int capsule, double r,
+                  const Eigen::Vector3d& p_B, const Eigen::Isometry3d& X_W_B, const Eigen::Isometry3d& X_W_P) {
+  Candidate b;
+  b.barrier = true;
+  b.c.s_m = s;
+  b.c.tube = tube;
+  b.c.capsule_index = capsule;
+  b.c.n_W = X_W_P.linear() * e.n_P;
+  b.c.p_W_surface = X_W_P * e.p_P - r * b.c.n_W;
+  b.c.p_W_axis = X_W_B * p_B;
+  b.plane_B = X_W_B.inverse() * (X_W_P * e.p_P);
+  b.radius_m = r;
+  b.T_B = ContactFrame(X_W_B.linear().transpose() * b.c.n_W);
+  b.c.gap_m = b.T_B.col(0).dot(p_B - b.plane_B);
+  b.anchor_B = p_B;
+  return b;
+}
+
+// An ordinary contact at one of the shape's proximities, its friction
+// anchored at the tube's material point of the last step.
+Candidate AtProximity(const CapsuleProximity& n, const Shape& shape, const robot::Joints& q,
+                      const Eigen::Isometry3d& X_W_B, const Eigen::Isometry3d& X_W_P, const TubeContactState& st,
+                      double s_tip) {
+  const Eigen::Isometry3d X_B_W = X_W_B.inverse();
+  Candidate c;
+  c.c.s_m = std::clamp(n.s_m, kEndClearanceM, s_tip);
+  c.c.tube = n.tube;
+  c.c.capsule_index = n.capsule_index;
+  c.c.p_W_axis = n.p_W_axis;
+  c.c.n_W = n.n_W;
+  c.c.gap_m = n.gap_m;
+  const double r = shape.body.radius_m[n.capsule_index];
+  c.c.p_W_surface = n.p_W_axis - (n.gap_m + r) * n.n_W;
+  c.T_B = ContactFrame(X_B_W.linear() * n.n_W);
+  // The material now at s was at s - dbeta a step ago (the outermost tube
+  // feeds along its axis), and its surface turns with the tube.
+  const int tube = static_cast<int>(n.tube);
+  if (st.has_prev && !st.release_friction) {
+    const double dbeta = q[3 + tube] - st.prev_q[3 + tube];
+    const Eigen::Vector3d a_W = X_W_P * PreviousPointP(st, c.c.s_m - dbeta);
+    const Eigen::Vector3d t_W =
+        (shape.body.p_W[n.capsule_index + 1] - shape.body.p_W[n.capsule_index]).normalized();
+    const double dalpha = q[tube] - st.prev_q[tube];
+    c.anchor_B = X_B_W * (a_W - r * dalpha * t_W.cross(n.n_W));
+  } else {
+    c.anchor_B = X_B_W * n.p_W_axis;
+  }
+  return c;
+}
+
+// The earlier iterate's barriers on this shape: each keeps its plane and arc
+// length; its gap is the shape's point there (a load point of this shape, so
+// exact) against the plane. Past a corner the plane no longer bounds the
+// solid, so a point still inside is pushed along the normal until it is out.
+std::vector<Candidate> KeptBarriers(const Shape& shape, const std::vector<Candidate>& earlier,
+                                    const Eigen::Isometry3d& X_W_B, const Eigen::Isometry3d& X_W_P,
+                                    const PhantomCollider& collider) {
+  std::vector<Candidate> kept;
+  for (std::size_t i = 0; i < earlier.size(); ++i) {
+    if (!earlier[i].barrier) continue;
+    Candidate b = earlier[i];
+    const Eigen::Vector3d& p_B = shape.statics.p_B_load[i];
+    b.c.p_W_axis = X_W_B * p_B;
+    b.anchor_B = p_B;
+    b.c.gap_m = std::min(b.T_B.col(0).dot(p_B - b.plane_B),
+                         collider.SignedDistanceP(X_W_P.inverse() * b.c.p_W_axis) - b.radius_m);
+    kept.push_back(b);
+  }
+  return kept;
+}
+
+int NearestBarrier(const std::vector<Candidate>& barriers, double s) {
+  int best = -1;
+  double best_d = kMatchM;
+  for (std::size_t i = 0; i < barriers.size(); ++i)
+    if (const double d = std::abs(barriers[i].c.s_m - s); d < best_d) best_d = d, best = int(i);
+  return best;
+}
+
+// Sweeping (a snap caught by the phantom), a proximity n: a point that went
+// in is held on the side its path came from (a barrier), not pushed out to
+// the nearest surface, which may lie beyond the wall it crossed; one back
+// outside is an ordinary contact again and takes its barrier's force
+// (*handed_over). False where n stays an ordinary contact.
+bool SweepProximity(const CapsuleProximity& n, const Shape& shape, const Eigen::Isometry3d& X_W_B,
+                    const Eigen::Isometry3d& X_W_P, const TubeContactState& st, const PhantomCollider& collider,
+                    double s_tip, std::vector<Candidate>* barriers, std::vector<Candidate>* handed_over) {
+  const double s = std::clamp(n.s_m, kEndClearanceM, s_tip);
+  const int nb = NearestBarrier(*barriers, s);
+  if (n.gap_m >= 0.0) {
+    if (nb >= 0) {
+      handed_over->push_back((*barriers)[nb]);
+      barriers->erase(barriers->begin() + nb);
+    }
+    return false;
+  }
+  const double r = shape.body.radius_m[n.capsule_index];
+  const SweepEntry e = FirstEntry(PreviousPointP(st, s), X_W_P.inverse() * n.p_W_axis, r, collider);
+  if (!e.found) return false;
+  Candidate b = Barrier(s, e, n.tube, n.capsule_index, r, X_W_B.inverse() * n.p_W_axis, X_W_B, X_W_P);
+  if (nb >= 0) {
+    b.f_B = (*barriers)[nb].f_B;
+    (*barriers)[nb] = b;
+  } else {
+    barriers->push_back(b);
+  }
+  return true;
 }
 
 // Candidates from the shape's proximity list, each with the force of the
-// nearest earlier contact within kMatchM.
+// nearest earlier contact within kMatchM; with `sweep`, barriers too.
 std::vector<Candidate> Candidates(const Shape& shape, const std::vector<Candidate>& earlier,
                                   const robot::Joints& q, const Eigen::Isometry3d& X_W_B,
                                   const Eigen::Isometry3d& X_W_P, const TubeContactState& st,
-                                  double s_tip) {
-  const Eigen::Isometry3d X_B_W = X_W_B.inverse();
-  std::vector<Candidate> out;
+                                  double s_tip, const PhantomCollider* sweep) {
+  const bool sweeping = sweep && st.has_prev;
+  std::vector<Candidate> out, handed_over;
+  std::vector<Candidate> barriers = sweeping ? KeptBarriers(shape, earlier, X_W_B, X_W_P, *sweep)
+                                             : std::vector<Candidate>{};
   for (const CapsuleProximity& n : shape.check.near) {
+    if (sweeping && SweepProximity(n, shape, X_W_B, X_W_P, st, *sweep, s_tip, &barriers, &handed_over)) continue;
     if (!out.empty() && n.s_m - out.back().c.s_m < kOneContactM) {
       if (n.gap_m >= out.back().c.gap_m) continue;
       out.pop_back();  // the deeper of the two stands for both
     }
-    Candidate c;
-    c.c.s_m = std::clamp(n.s_m, kEndClearanceM, s_tip);
-    c.c.tube = n.tube;
-    c.c.capsule_index = n.capsule_index;
-    c.c.p_W_axis = n.p_W_axis;
-    c.c.n_W = n.n_W;
-    c.c.gap_m = n.gap_m;
-    const double r = shape.body.radius_m[n.capsule_index];
-    c.c.p_W_surface = n.p_W_axis - (n.gap_m + r) * n.n_W;
-    c.T_B = ContactFrame(X_B_W.linear() * n.n_W);
-    // The material now at s was at s - dbeta a step ago (the outermost tube
-    // feeds along its axis), and its surface turns with the tube.
-    const int tube = static_cast<int>(n.tube);
-    if (st.has_prev && !st.release_friction) {
-      const double dbeta = q[3 + tube] - st.prev_q[3 + tube];
-      const Eigen::Vector3d a_W = X_W_P * PreviousPoint(st, c.c.s_m - dbeta);
-      const Eigen::Vector3d t_W =
-          (shape.body.p_W[n.capsule_index + 1] - shape.body.p_W[n.capsule_index]).normalized();
-      const double dalpha = q[tube] - st.prev_q[tube];
-      c.anchor_B = X_B_W * (a_W - r * dalpha * t_W.cross(n.n_W));
-    } else {
-      c.anchor_B = X_B_W * n.p_W_axis;
-    }
-    out.push_back(c);
+    out.push_back(AtProximity(n, shape, q, X_W_B, X_W_P, st, s_tip));
+  }
+  // A point whose path passed through the solid though both ends lie outside
+  // (across a corner) is held where the first such path met the phantom.
+  SweepEntry hit;
+  const int k = sweeping ? FirstHit(shape.body, X_W_P, st, *sweep,
+                                    [&](double s) { return NearestBarrier(barriers, s) >= 0; }, &hit)
+                         : -1;
+  if (k >= 0) {
+    const std::size_t seg = SegmentOfPoint(shape.body, k);
+    barriers.push_back(Barrier(std::clamp(shape.body.s_m[k], kEndClearanceM, s_tip), hit,
+                               ToCollisionTube(shape.body.tube[seg]), int(seg), shape.body.radius_m[seg],
+                               X_W_B.inverse() * shape.body.p_W[k], X_W_B, X_W_P));
   }
   // Each earlier force moves to the nearest candidate within kMatchM (summed
   // where two meet, so no force is counted twice); one farther from every
   // candidate has left the margin and is released.
-  for (const Candidate& e : earlier) {
+  for (const Candidate& e : earlier)
+    if (!e.barrier) handed_over.push_back(e);
+  for (const Candidate& e : handed_over) {
     Candidate* best = nullptr;
     double best_d = kMatchM;
     for (Candidate& c : out)
@@ -143,6 +234,7 @@ std::vector<Candidate> Candidates(const Shape& shape, const std::vector<Candidat
       best->sliding = best->sliding || e.sliding;
     }
   }
+  out.insert(out.end(), barriers.begin(), barriers.end());
   return out;
 }
 
@@ -175,7 +267,7 @@ void Pgs(const Eigen::MatrixXd& C, const std::vector<Eigen::Vector3d>& p0, doubl
       // Slip after the normal update, then the tangential force that cancels it.
       const Eigen::Vector2d slip = local.tail<2>() + W[i].block<2, 1>(1, 0) * (l[0] - lam[i][0]);
       Eigen::Vector2d lt = l.tail<2>() - Wtt_inv[i] * slip;
-      const double cap = mu * l[0];
+      const double cap = c.barrier ? 0.0 : mu * l[0];
       c.sliding = lt.norm() > cap;
       if (c.sliding) lt *= lt.norm() > 0.0 ? cap / lt.norm() : 0.0;
       l.tail<2>() = lt;
@@ -192,28 +284,6 @@ Eigen::Vector3d BaseForceB(const std::vector<Candidate>& cands) {
   Eigen::Vector3d f = Eigen::Vector3d::Zero();
   for (const Candidate& c : cands) f += c.f_B;
   return f;
-}
-
-// How far a backbone point went through the solid since the last step, m: the
-// deepest SDF on its straight path (sampled every 0.25 mm) when both ends lie
-// outside. A rod that snaps or is released moves far in one step; one that
-// would pass through a thin wall is refused, one that moves through free
-// space is not.
-double Tunnelling(const TubeBodyState& body, const Eigen::Isometry3d& X_W_P, const TubeContactState& st,
-                  const PhantomCollider& collider) {
-  constexpr double kSampleM = 0.25e-3;
-  if (!st.has_prev) return 0.0;
-  const Eigen::Isometry3d X_P_W = X_W_P.inverse();
-  double worst = 0.0;
-  for (std::size_t k = 0; k < body.p_W.size(); ++k) {
-    const Eigen::Vector3d b = X_P_W * body.p_W[k], a = PreviousPoint(st, body.s_m[k]);
-    const double len = (b - a).norm();
-    if (len <= kSampleM) continue;
-    if (collider.SignedDistanceP(a) < 0.0 || collider.SignedDistanceP(b) < 0.0) continue;
-    const int n = static_cast<int>(std::ceil(len / kSampleM));
-    for (int j = 1; j < n; ++j) worst = std::max(worst, -collider.SignedDistanceP(a + (b - a) * (double(j) / n)));
-  }
-  return worst;
 }
 
 std::vector<robot::PointForce> Loads(const std::vector<Candidate>& cands) {
@@ -285,20 +355,23 @@ struct Iterated {
 // nothing penetrates beyond the tolerance.
 Iterated Iterate(const robot::CtcrModel& plant, const TubeContactConfig& cfg, const robot::Joints& q,
                  const Eigen::Isometry3d& X_W_B, const PhantomCollider& collider, TubeContactState* st,
-                 double max_axial_force_N, std::vector<Candidate> cands) {
+                 double max_axial_force_N, std::vector<Candidate> cands, bool sweep = false) {
   const double s_tip = robot::TipArcLength(plant, q);
   const double tol = cfg.penetration_tol_mm * kMm;
   Iterated out;
   out.shape = SolveShape(plant, cfg, q, X_W_B, collider, Loads(cands), &st->statics);
   double relax = 1.0, err_prev = std::numeric_limits<double>::infinity();
   for (int it = 0; out.shape.statics.converged; ++it) {
-    std::vector<Candidate> next = Candidates(out.shape, cands, q, X_W_B, collider.pose(), *st, s_tip);
+    std::vector<Candidate> next = Candidates(out.shape, cands, q, X_W_B, collider.pose(), *st, s_tip,
+                                             sweep ? &collider : nullptr);
     out.iterations = it;
     // Settled: nothing penetrates beyond the tolerance and no force pushes
     // where the tube does not touch.
     double err = MaxPenetration(out.shape.check);
-    for (const Candidate& c : next)
+    for (const Candidate& c : next) {
       if (c.T_B.col(0).dot(c.f_B) > 0.0) err = std::max(err, c.c.gap_m);
+      if (c.barrier) err = std::max(err, -c.c.gap_m);
+    }
     if (!cfg.enabled || next.empty() || (it > 0 && err <= tol) || it == cfg.max_outer_iterations) {
       cands = std::move(next);
       break;
@@ -332,10 +405,26 @@ Iterated Iterate(const robot::CtcrModel& plant, const TubeContactConfig& cfg, co
 
 }  // namespace
 
+namespace {
+
+// How far a solve is from acceptable: 0 when its shape converged, penetrates
+// no deeper than max_penetration_mm and its sweep passed no deeper than
+// tunnel_depth_mm; else the larger excess, m (infinite for a failed solve).
+double Unaccepted(const TubeContactConfig& cfg, const Iterated& sol, const Eigen::Isometry3d& X_W_P,
+                  const TubeContactState& st, const PhantomCollider& collider) {
+  if (!sol.abort.empty() || !sol.shape.statics.converged) return std::numeric_limits<double>::infinity();
+  if (!cfg.enabled) return 0.0;
+  const double pen = MaxPenetration(sol.shape.check) - cfg.max_penetration_mm * kMm;
+  const double tun = TunnellingDepth(sol.shape.body, X_W_P, st, collider) - cfg.tunnel_depth_mm * kMm;
+  return std::max({0.0, pen, tun});
+}
+
+}  // namespace
+
 TubeContactResult SolveTubeContact(const robot::CtcrModel& plant, const TubeContactConfig& cfg,
                                    const robot::Joints& q, const Eigen::Isometry3d& X_W_B,
                                    const PhantomCollider& collider, TubeContactState* st,
-                                   double max_axial_force_N) {
+                                   double max_axial_force_N, SnapCatch snap_catch) {
   TubeContactResult res;
   const Eigen::Isometry3d& X_W_P = collider.pose();
   const double s_tip = robot::TipArcLength(plant, q);
@@ -352,11 +441,33 @@ TubeContactResult SolveTubeContact(const robot::CtcrModel& plant, const TubeCont
       warm.push_back(c);
     }
   const bool had_contacts = !warm.empty();
-  Iterated sol = Iterate(plant, cfg, q, X_W_B, collider, st, max_axial_force_N, std::move(warm));
+  const robot::StaticsState statics_before = st->statics;
+  Iterated sol = Iterate(plant, cfg, q, X_W_B, collider, st, max_axial_force_N, warm);
   // Past a snap of the loaded rod the warm forces lead nowhere: start again
   // from the free shape, whose contacts the loop then finds afresh.
   if (!sol.shape.statics.converged && had_contacts && sol.abort.empty())
     sol = Iterate(plant, cfg, q, X_W_B, collider, st, max_axial_force_N, {});
+  // A shape reached only through the solid (a snap past a corner or across a
+  // wall): the rod is caught where its sweep meets the phantom. Where the tube
+  // touched nothing, a shape that went into the phantom (too deep to push
+  // out, or pushing the stages back) is such a snap too, if asked for.
+  const double excess = Unaccepted(cfg, sol, X_W_P, *st, collider);
+  const bool tunnelled_only =
+      std::isfinite(excess) && MaxPenetration(sol.shape.check) <= cfg.max_penetration_mm * kMm;
+  const bool snapped_in = snap_catch == SnapCatch::kAlsoInto && !had_contacts && sol.shape.statics.converged;
+  if (cfg.enabled && st->has_prev && excess > 0.0 && (tunnelled_only || snapped_in)) {
+    const robot::StaticsState plain = st->statics;
+    st->statics = statics_before;  // the sweep starts where the rod was
+    Iterated caught =
+        Iterate(plant, cfg, q, X_W_B, collider, st, std::numeric_limits<double>::infinity(), warm, true);
+    if (Unaccepted(cfg, caught, X_W_P, *st, collider) == 0.0)
+      sol = std::move(caught);
+    else
+      st->statics = plain;
+  }
+  const double tunnel = cfg.enabled && sol.abort.empty() && sol.shape.statics.converged
+                            ? TunnellingDepth(sol.shape.body, X_W_P, *st, collider)
+                            : 0.0;
   res.outer_iterations = sol.iterations;
   if (!sol.abort.empty()) {
     res.failure = sol.abort;
@@ -383,7 +494,6 @@ TubeContactResult SolveTubeContact(const robot::CtcrModel& plant, const TubeCont
   AddForces(res.contacts, &res.collision);
   res.max_penetration_m = MaxPenetration(res.collision);
   res.base_force_B = BaseForceB(cands);
-  const double tunnel = cfg.enabled ? Tunnelling(shape.body, X_W_P, *st, collider) : 0.0;
   RememberShape(shape, q, X_W_P, st);
   // With contact off the tube passes through the phantom: only the statics can fail.
   const double limit = cfg.max_penetration_mm * kMm;

@@ -98,6 +98,13 @@ struct TubeContactResult {
   int outer_iterations = 0;
 };
 
+/// Which shapes past a snap a solve catches on the phantom (engine/README.md,
+/// "Caught snaps") instead of refusing them.
+enum class SnapCatch {
+  kThroughSolid,  ///< a clear shape the tube reaches only through the solid
+  kAlsoInto,      ///< and, from a tube that touched nothing, a shape inside the phantom
+};
+
 /// The loaded shape at joints q against the phantom where `collider` holds it.
 /// X_W_B: the plant's base. `state` carries the warm start and the slip anchors.
 /// A solve whose forces push back along the base's -z harder than
@@ -105,7 +112,8 @@ struct TubeContactResult {
 TubeContactResult SolveTubeContact(const robot::CtcrModel& plant, const TubeContactConfig& config,
                                    const robot::Joints& q, const Eigen::Isometry3d& X_W_B,
                                    const PhantomCollider& collider, TubeContactState* state,
-                                   double max_axial_force_N = std::numeric_limits<double>::infinity());
+                                   double max_axial_force_N = std::numeric_limits<double>::infinity(),
+                                   SnapCatch snap_catch = SnapCatch::kThroughSolid);
 
 /// Sum and largest magnitude of the contact forces on the tube, N.
 Eigen::Vector3d TotalForceW(const std::vector<TubeContact>& contacts);

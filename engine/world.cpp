@@ -261,6 +261,17 @@ void World::UpdateBody(const robot::Joints& q_prev) {
                            config_.actuators.translation_force_limit_N);
       if ((moved = Accepts(r))) q_ = q_try;
     }
+    // Where every step would leave a free tube inside the phantom (a snap past
+    // a fold, SolveTubeContact's catch), it is caught there rather than held
+    // for good: tried last, since steps the world can take freely serve better.
+    for (const robot::Joints& q_try : {q_, q_rot_held}) {
+      if (moved || !before.contacts.empty()) break;
+      if (q_try == q_prev) continue;
+      contact_state_ = before;
+      r = SolveTubeContact(p.plant, config_.contact, q_try, X_W_B_, *p.collider, &contact_state_,
+                           config_.actuators.translation_force_limit_N, SnapCatch::kAlsoInto);
+      if ((moved = Accepts(r))) q_ = q_try;
+    }
     if (!moved) {
       held_ = {true, q_, q_prev, X_W_P};
       contact_state_ = before;

@@ -212,7 +212,12 @@ PhantomCollider BoxCollider(const Eigen::Vector3d& c, const Eigen::Vector3d& h) 
 // alike: a rigid turn), its tip swinging past a cube that neither shape touches,
 // centred on the tip's chord or beside it: the chord passes through the cube
 // `chord_depth` deep.
-TubeContactResult SwingPastCube(double chord_depth) {
+struct Swing {
+  TubeContactResult result;
+  Eigen::Vector3d p_tip_start, p_tip_free;  // base frame: before, and where it goes without the cube
+};
+
+Swing SwingPastCube(double chord_depth) {
   const robot::CtcrModel model;
   const robot::Joints q0 = model.Home();
   robot::Joints q1 = q0;
@@ -230,17 +235,31 @@ TubeContactResult SwingPastCube(double chord_depth) {
   const TubeContactResult start = SolveTubeContact(model, TubeContactConfig{}, q0, kX_W_B, cube, &st);
   EXPECT_TRUE(start.converged) << start.failure;
   EXPECT_TRUE(start.contacts.empty());
-  return SolveTubeContact(model, TubeContactConfig{}, q1, kX_W_B, cube, &st);
+  return {SolveTubeContact(model, TubeContactConfig{}, q1, kX_W_B, cube, &st), p0, p1};
 }
 
-TEST(TubeContact, AStepAcrossASolidIsRefusedACornerCutIsNot) {
+// A step whose sweep would carry the tip through the cube is caught at the
+// face the tip approached (the tube stops there, pressing on it) rather than
+// refused or let through; one whose chord only cuts a corner passes freely.
+TEST(TubeContact, AStepAcrossASolidIsCaughtAtItsFaceACornerCutIsNot) {
   const double limit = TubeContactConfig{}.tunnel_depth_mm * kMm;
-  const TubeContactResult through = SwingPastCube(2.0 * limit);
-  EXPECT_FALSE(through.converged);
-  EXPECT_NE(through.failure.find("would pass"), std::string::npos) << through.failure;
-  const TubeContactResult corner = SwingPastCube(0.5 * limit);
-  EXPECT_TRUE(corner.converged) << corner.failure;
-  EXPECT_TRUE(corner.contacts.empty());
+  const Swing through = SwingPastCube(2.0 * limit);
+  ASSERT_TRUE(through.result.converged) << through.result.failure;
+  EXPECT_LE(through.result.max_penetration_m, kMaxPenetrationM);
+  ASSERT_FALSE(through.result.contacts.empty());
+  EXPECT_GT(MaxForceN(through.result.contacts), 0.0);
+  // Held on the side it came from: every force pushes back toward the start,
+  // and the tip stopped short of the cube's far side.
+  const Eigen::Vector3d travel = through.p_tip_free - through.p_tip_start;
+  for (const TubeContact& c : through.result.contacts)
+    if (c.f_W.squaredNorm() > 0.0) {
+      EXPECT_LT(c.f_W.dot(travel), 0.0);
+    }
+  const Eigen::Vector3d p_tip = through.result.backbone.back().p_B;
+  EXPECT_LT((p_tip - through.p_tip_start).dot(travel), 0.5 * travel.squaredNorm());
+  const Swing corner = SwingPastCube(0.5 * limit);
+  EXPECT_TRUE(corner.result.converged) << corner.result.failure;
+  EXPECT_TRUE(corner.result.contacts.empty());
 }
 
 }  // namespace
