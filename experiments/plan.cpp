@@ -136,8 +136,10 @@ void LoadRecursive(const fs::path& path, const std::vector<Node>& overrides,
   // Overrides from including files, innermost first; absent keys keep values.
   for (const Node& o : overrides) Reader::ReadStruct(o, "trial", plan.trial);
 
+  // Only the count of placements: the trial loads the whole scenario (LoadScenario, whose
+  // check builds the phantom) when it runs.
   const int scenario_placements =
-      static_cast<int>(scenes::LoadScenario(plan.scenario).placements.size());
+      static_cast<int>(scenes::LoadScenarioSettings(plan.scenario).placements.size());
   std::set<std::string> ids;
   auto add = [&](int placement, std::uint64_t seed, const Node& where, const std::string& key) {
     if (placement >= scenario_placements)

@@ -36,25 +36,36 @@ std::vector<std::string> ScenarioNames() {
 
 std::string ScenarioDataDir() { return CTCR_SCENES_DATA_DIR; }
 
-ScenarioSpec LoadScenario(const std::string& name_or_path) {
+namespace {
+// A name ("bowl") is a file of scenes/data/; anything containing '/' or ending in .yaml
+// is a path.
+std::string ScenarioPath(const std::string& name_or_path) {
   const bool is_path = name_or_path.find('/') != std::string::npos ||
                        (name_or_path.size() > 5 &&
                         name_or_path.compare(name_or_path.size() - 5, 5, ".yaml") == 0);
-  const std::string path =
-      is_path ? name_or_path : ScenarioDataDir() + "/" + name_or_path + ".yaml";
+  return is_path ? name_or_path : ScenarioDataDir() + "/" + name_or_path + ".yaml";
+}
+}  // namespace
+
+ScenarioSpec LoadScenarioSettings(const std::string& name_or_path) {
+  const std::string path = ScenarioPath(name_or_path);
   if (!std::filesystem::is_regular_file(path)) {
     std::string known;
     for (const std::string& n : ScenarioNames()) known += (known.empty() ? "" : ", ") + n;
     throw std::invalid_argument("LoadScenario: no scenario file '" + path +
                                 "' (shipped scenarios: " + known + ")");
   }
-  ScenarioSpec spec = config::LoadYamlFile<ScenarioSpec>(path);
+  return config::LoadYamlFile<ScenarioSpec>(path);
+}
+
+ScenarioSpec LoadScenario(const std::string& name_or_path) {
+  ScenarioSpec spec = LoadScenarioSettings(name_or_path);
   // The liquid must fit below the top face; this needs the geometry, so it is
   // checked here rather than in Check().
   const Phantom phantom(spec.phantom);
   const double capacity_mL = CavityProfile(phantom).Capacity() * 1e6;
   if (spec.liquid_volume_mL > capacity_mL)
-    throw std::invalid_argument(path + ": liquid_volume_mL: value " +
+    throw std::invalid_argument(ScenarioPath(name_or_path) + ": liquid_volume_mL: value " +
                                 std::to_string(spec.liquid_volume_mL) +
                                 " exceeds the phantom's cavity volume " +
                                 std::to_string(capacity_mL) + " mL below its top face");

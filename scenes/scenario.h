@@ -72,4 +72,11 @@ std::string ScenarioDataDir();
 /// @throws std::invalid_argument naming the file, key, value and range.
 ScenarioSpec LoadScenario(const std::string& name_or_path);
 
+/// LoadScenario without the one check that needs the geometry (the liquid fits the
+/// cavity): every key and range is checked, no phantom is built. For callers that need
+/// only the file's settings, such as a plan counting placements (building the phantom
+/// took 50-350 ms a plan, most of the plan loader's time).
+/// @throws std::invalid_argument naming the file, key, value and range.
+ScenarioSpec LoadScenarioSettings(const std::string& name_or_path);
+
 }  // namespace ctcr::scenes
