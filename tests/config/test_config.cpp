@@ -71,6 +71,20 @@ TEST(Config, ADuplicateKeyIsRefusedNamingBothLines) {
   EXPECT_EQ(ErrorOf("inner: {samples: 2}\nmore: [{samples: 3}, {samples: 4}]\n"), "");
 }
 
+// A key that is a map or a list names no field: yaml-cpp threw YAML::TypedBadConversion
+// ("bad conversion", no file) from the key lookup (fuzz_plan,
+// tests/fuzz/crashes/plan-complex-key.yaml).
+TEST(Config, AKeyThatIsNotAPlainNameIsRefusedNamingItsLine) {
+  std::string e = ErrorOf("enabled: true\ninner:\n?   samples:\n      length_mm: 1\n");
+  EXPECT_NE(e.find("plan.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("must be a plain name, not a map"), std::string::npos) << e;
+  e = ErrorOf("? [a, b]\n: 1\n");
+  EXPECT_NE(e.find("plan.yaml:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("not a list"), std::string::npos) << e;
+  e = ErrorOf(": 1\n");
+  EXPECT_NE(e.find("not empty"), std::string::npos) << e;
+}
+
 TEST(Config, NestingDeeperThanAnyKeyIsRefusedClearly) {
   std::string deep;
   for (int i = 0; i < 10000; ++i) deep += "[";

@@ -54,15 +54,22 @@ void CheckKeysUniqueAndDepth(const YAML::Node& root, const std::string& source) 
     }
     std::map<std::string, int> lines;  // key -> 1-based line of its first occurrence
     for (const auto& kv : n) {
-      if (kv.first.IsScalar()) {
-        const int line = kv.first.Mark().line + 1;
-        const auto [it, inserted] = lines.emplace(kv.first.Scalar(), line);
-        if (!inserted)
-          throw std::invalid_argument(source + ":" + std::to_string(line) + ": key '" +
-                                      kv.first.Scalar() + "' appears twice in one map (lines " +
-                                      std::to_string(it->second) + " and " +
-                                      std::to_string(line) + "); keep one");
-      }
+      const int line = kv.first.Mark().line + 1;
+      // A key that is a map, a list or empty (`? {a: 1}: x`, `? [a]`, `: x`) names no
+      // field; yaml-cpp threw YAML::TypedBadConversion for it from Keys() and Child(),
+      // which no caller expects and whose message names no file (found by fuzz_plan).
+      if (!kv.first.IsScalar())
+        throw std::invalid_argument(source + ":" + std::to_string(line) +
+                                    ": a map key must be a plain name, not " +
+                                    (kv.first.IsMap()        ? "a map"
+                                     : kv.first.IsSequence() ? "a list"
+                                                             : "empty"));
+      const auto [it, inserted] = lines.emplace(kv.first.Scalar(), line);
+      if (!inserted)
+        throw std::invalid_argument(source + ":" + std::to_string(line) + ": key '" +
+                                    kv.first.Scalar() + "' appears twice in one map (lines " +
+                                    std::to_string(it->second) + " and " +
+                                    std::to_string(line) + "); keep one");
       todo.emplace_back(kv.second, depth + 1);
     }
   }
