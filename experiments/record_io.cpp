@@ -19,6 +19,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 namespace ctcr::experiments {
 
@@ -81,6 +82,33 @@ double Num(const json& j, const char* key) {
   auto it = j.find(key);
   if (it == j.end() || it->is_null()) return std::numeric_limits<double>::quiet_NaN();
   return it->get<double>();
+}
+
+// An integer of type T, exactly: nlohmann's get<int>() converted a float such as 1e30
+// with a static_cast (undefined behaviour) and wrapped a seed of -7 to 2^64 - 7 (both
+// found by fuzz_record). A float, or an integer outside T's range, is refused.
+template <class T>
+T IntValue(const json& v, const std::string& key) {
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    if (std::in_range<T>(u)) return static_cast<T>(u);
+  } else if (v.is_number_integer()) {
+    const auto i = v.get<std::int64_t>();
+    if (std::in_range<T>(i)) return static_cast<T>(i);
+  }
+  throw std::invalid_argument("key '" + key + "': expected an integer in [" +
+                              std::to_string(std::numeric_limits<T>::min()) + ", " +
+                              std::to_string(std::numeric_limits<T>::max()) + "], got " +
+                              v.dump());
+}
+template <class T>
+T Int(const json& j, const char* key) {
+  return IntValue<T>(j.at(key), key);
+}
+// The same where a key may be absent (records written before it): `fallback` then.
+template <class T>
+T IntOr(const json& j, const char* key, T fallback) {
+  return j.contains(key) ? Int<T>(j, key) : fallback;
 }
 
 }  // namespace
@@ -183,26 +211,26 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
     const json& s = j.at("spec");
     r.spec.plan_name = s.at("plan_name").get<std::string>();
     r.spec.scenario = s.at("scenario").get<std::string>();
-    r.spec.placement = s.at("placement").get<int>();
-    r.spec.seed = s.at("seed").get<std::uint64_t>();
+    r.spec.placement = Int<int>(s, "placement");
+    r.spec.seed = Int<std::uint64_t>(s, "seed");
     r.spec.trial_id = s.at("trial_id").get<std::string>();
     out.config_json = j.at("config").dump();
     r.status = j.at("status").get<std::string>();
     r.reason = j.at("reason").get<std::string>();
-    r.liquid_particles = j.at("liquid_particles").get<int>();
+    r.liquid_particles = Int<int>(j, "liquid_particles");
     r.liquid_mL = Num(j, "liquid_mL");
     r.removed_percent = Num(j, "removed_percent");
     if (j.contains("film_mL")) r.film_mL = Num(j, "film_mL");
     if (j.contains("spilled_mL")) r.spilled_mL = Num(j, "spilled_mL");
     r.execution_time_s = Num(j, "execution_time_s");
-    if (j.contains("world_steps")) r.world_steps = j.at("world_steps").get<std::int64_t>();
+    if (j.contains("world_steps")) r.world_steps = Int<std::int64_t>(j, "world_steps");
     if (j.contains("world_dt_s")) r.world_dt_s = Num(j, "world_dt_s");
-    r.actions = j.at("actions").get<int>();
-    r.homing_count = j.at("homing_count").get<int>();
-    r.ik_table_fallbacks = j.at("ik_table_fallbacks").get<int>();
+    r.actions = Int<int>(j, "actions");
+    r.homing_count = Int<int>(j, "homing_count");
+    r.ik_table_fallbacks = Int<int>(j, "ik_table_fallbacks");
     r.max_penetration_m = Num(j, "max_penetration_m");
     if (j.contains("max_contact_force_N")) r.max_contact_force_N = Num(j, "max_contact_force_N");
-    if (j.contains("actuator_stalls")) r.actuator_stalls = j.at("actuator_stalls").get<std::int64_t>();
+    if (j.contains("actuator_stalls")) r.actuator_stalls = Int<std::int64_t>(j, "actuator_stalls");
     if (j.contains("load_cell_removed_g")) r.load_cell_removed_g = Num(j, "load_cell_removed_g");
     if (j.contains("sink_removed_g")) r.sink_removed_g = Num(j, "sink_removed_g");
     r.controller_rate_hz = Num(j, "controller_rate_hz");
@@ -212,28 +240,30 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
     if (j.contains("state_work"))  // records before it have none
       for (const auto& [k, v] : j.at("state_work").items()) {
         StateWork& w = r.state_work[k];
-        w.fluid_substeps = v.at("fluid_substeps").get<std::int64_t>();
-        w.solver_iterations = v.at("solver_iterations").get<std::int64_t>();
+        w.fluid_substeps = Int<std::int64_t>(v, "fluid_substeps");
+        w.solver_iterations = Int<std::int64_t>(v, "solver_iterations");
         w.fluid_particle_substeps =  // records before it have none
             v.contains("fluid_particle_substeps")
-                ? std::optional(v.at("fluid_particle_substeps").get<std::int64_t>())
+                ? std::optional(Int<std::int64_t>(v, "fluid_particle_substeps"))
                 : std::nullopt;
         w.world_step_wall_s = Num(v, "world_step_wall_s");
         w.world_steps = v.contains("world_steps")  // records before it have none
-                            ? std::optional(v.at("world_steps").get<std::int64_t>())
+                            ? std::optional(Int<std::int64_t>(v, "world_steps"))
                             : std::nullopt;
         if (v.contains("fluid_asleep_s")) w.fluid_asleep_s = Num(v, "fluid_asleep_s");
       }
     if (j.contains("warnings")) {  // records before them have none
       const json& v = j.at("warnings");
       TrialWarnings w;
-      w.world_fk_failures = v.at("world_fk_failures").get<std::int64_t>();
-      w.fluid_unconverged_solves = v.at("fluid_unconverged_solves").get<std::int64_t>();
-      w.controller_fk_failures = v.at("controller_fk_failures").get<int>();
-      w.ik_failures = v.at("ik_failures").get<int>();
+      w.world_fk_failures = Int<std::int64_t>(v, "world_fk_failures");
+      w.fluid_unconverged_solves = Int<std::int64_t>(v, "fluid_unconverged_solves");
+      w.controller_fk_failures = Int<int>(v, "controller_fk_failures");
+      w.ik_failures = Int<int>(v, "ik_failures");
       r.warnings = w;
     }
-    if (j.contains("faults")) r.faults = j.at("faults").get<std::map<std::string, std::int64_t>>();
+    if (j.contains("faults"))
+      for (const auto& [k, v] : j.at("faults").items())
+        r.faults[k] = IntValue<std::int64_t>(v, "faults." + k);
     // Records written before the contact duration get it from their world step (0: none
     // in the config).
     const json& cfg = j.at("config");
@@ -252,14 +282,16 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
       } else if (world_dt_s > 0.0) {
         // The steps in contact from the step times, as the engine counts them
         // (ContactEventLog), times the world step.
-        const int steps =
-            static_cast<int>(std::llround((e.t_end_s - e.t_start_s) / world_dt_s)) + 1;
-        e.duration_s = steps * world_dt_s;
+        // In double: an int overflowed for a span of 2^31 steps (a record edited by hand
+        // or cut short), and llround of a non-finite span is unspecified. The same value
+        // as the integer count for every span a trial records.
+        const double steps = std::round((e.t_end_s - e.t_start_s) / world_dt_s) + 1.0;
+        if (std::isfinite(steps)) e.duration_s = steps * world_dt_s;
       }
       if (c.contains("peak_force_N")) e.peak_force_N = Num(c, "peak_force_N");
       if (c.contains("impulse_N_s")) e.impulse_N_s = Num(c, "impulse_N_s");
-      if (c.contains("start_step")) e.start_step = c.at("start_step").get<std::int64_t>();
-      if (c.contains("end_step")) e.end_step = c.at("end_step").get<std::int64_t>();
+      if (c.contains("start_step")) e.start_step = Int<std::int64_t>(c, "start_step");
+      if (c.contains("end_step")) e.end_step = Int<std::int64_t>(c, "end_step");
       r.collisions.push_back(e);
     }
     for (const auto& t : j.at("timeline")) {
@@ -273,9 +305,9 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
                                             : p.at(k).get<double>();
       s2.min_clearance_m = Num(t, "min_clearance_m");
       s2.decision = t.value("decision", std::string());  // records before it have none
-      s2.step = t.value("step", std::int64_t{-1});       // nor this
-      s2.liquid_px = t.value("liquid_px", -1);         // nor these
-      s2.liquid_px_around_tip = t.value("liquid_px_around_tip", -1);
+      s2.step = IntOr<std::int64_t>(t, "step", -1);     // nor this
+      s2.liquid_px = IntOr(t, "liquid_px", -1);          // nor these
+      s2.liquid_px_around_tip = IntOr(t, "liquid_px_around_tip", -1);
       s2.contact_force_N = t.contains("contact_force_N") ? Num(t, "contact_force_N") : -1.0;
       r.timeline.push_back(s2);
     }

@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -254,6 +256,55 @@ TEST(RecordIo, NotARecordIsRejectedNamingTheSource) {
     EXPECT_NE(std::string(e.what()).find("trials/a.json"), std::string::npos);
   }
   EXPECT_THROW(RecordFromJson("{\"format\": \"ctcr-suc", "b"), std::invalid_argument);
+}
+
+// The reader's integers are exact and in range: nlohmann's get<int>() converted a float
+// such as 1e30 with a static_cast (undefined behaviour under UBSan, fuzz_record,
+// tests/fuzz/crashes/record-float-*.json) and wrapped a seed of -7 to 2^64 - 7.
+TEST(RecordIo, IntegersThatAreFloatsOrOutOfRangeAreRefusedNamingTheKey) {
+  const std::string text = RecordToJson(Sample(), ConfigToJson(Defaults()), 1.25);
+  const auto error_of = [&](const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json j = nlohmann::json::parse(text);
+    edit(j);
+    try {
+      RecordFromJson(j.dump(1), "trials/x.json");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::string e = error_of([](nlohmann::json& j) { j["spec"]["placement"] = 1e30; });
+  EXPECT_NE(e.find("trials/x.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("key 'placement': expected an integer"), std::string::npos) << e;
+  e = error_of([](nlohmann::json& j) { j["spec"]["seed"] = -7; });
+  EXPECT_NE(e.find("key 'seed'"), std::string::npos) << e;
+  e = error_of([](nlohmann::json& j) { j["actions"] = 2147483648LL; });  // INT_MAX + 1
+  EXPECT_NE(e.find("key 'actions'"), std::string::npos) << e;
+  e = error_of([](nlohmann::json& j) { j["timeline"][0]["liquid_px"] = 5e20; });
+  EXPECT_NE(e.find("key 'liquid_px'"), std::string::npos) << e;
+  e = error_of([](nlohmann::json& j) { j["faults"] = {{"dropped_frames", 0.5}}; });
+  EXPECT_NE(e.find("key 'faults.dropped_frames'"), std::string::npos) << e;
+  // The edges themselves still load.
+  EXPECT_EQ(error_of([](nlohmann::json& j) {
+              j["spec"]["seed"] = std::numeric_limits<std::uint64_t>::max();
+              j["actions"] = 2147483647;
+            }),
+            "");
+}
+
+// A contact span of more steps than an int holds overflowed the step count that old
+// records' durations are made from (undefined behaviour); it is now counted in double.
+TEST(RecordIo, AContactSpanTooLongForAnIntStillGetsItsDuration) {
+  nlohmann::json j = nlohmann::json::parse(RecordToJson(Sample(), ConfigToJson(Defaults()), 1.25));
+  j["collisions"] = nlohmann::json::array(
+      {{{"t_start_s", 0.0}, {"t_end_s", 1e10}, {"max_depth_m", 1e-4}, {"tube", "inner"},
+        {"controller_state", "homing"}},
+       {{"t_start_s", 0.0}, {"t_end_s", nullptr}, {"max_depth_m", 1e-4}, {"tube", "inner"},
+        {"controller_state", "homing"}}});
+  const StoredRecord r = RecordFromJson(j.dump(1), "long.json");
+  ASSERT_EQ(r.record.collisions.size(), 2u);
+  EXPECT_EQ(r.record.collisions[0].duration_s, (2.5e12 + 1.0) * 0.004);
+  EXPECT_FALSE(r.record.collisions[1].duration_s.has_value());  // no end: none made up
 }
 
 TEST(RecordIo, AtomicWriteReplacesAndLeavesNoTempFile) {
