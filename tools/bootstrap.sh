@@ -20,6 +20,9 @@ PACKAGES=(
   slurmctld slurmd munge slurm-client
   # the outputs' JSON Schemas, checked under Debian's python3 (tests/experiments/test_schemas.py)
   python3-jsonschema
+  # the libFuzzer targets of tests/fuzz/ (clang's -fsanitize=fuzzer; its runtime is a
+  # package of its own, which --no-install-recommends leaves out)
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()
