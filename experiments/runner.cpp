@@ -49,6 +49,17 @@ int FluidThreadShare(int jobs) {
   return std::max(1, cores / std::max(jobs, 1));
 }
 
+// An exception's message, for a progress line; never empty.
+std::string ExceptionText(const std::exception_ptr& e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const std::exception& x) {
+    return *x.what() ? x.what() : "an exception without a message";
+  } catch (...) {
+  }
+  return "an exception of unknown type";
+}
+
 // What a trial left for the summary line and the failed count.
 struct Ran {
   TrialRecord rec;
@@ -221,15 +232,26 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
       display.Start(t.spec.trial_id);
       const ProgressFn progress = [&](const Progress& p) { display.Update(t.spec.trial_id, p); };
       Ran ran;
+      bool recorded = false;
       try {
         ran = request.process_per_trial
                   ? RunInChild(t, config, trial_fn, request.out_dir, progress, forker)
                   : RunAndWrite(t, config, trial_fn, request.out_dir, progress);
+        recorded = true;
         std::lock_guard<std::mutex> lock(mu);
         result.ran_ids.push_back(t.spec.trial_id);
         if (ran.rec.status == "failed") ++result.failed;
         RegenerateTables(request.out_dir);
       } catch (...) {
+        // The progress line says why: on a full disk it read "failed:" and nothing more
+        // (issue 39). The I/O errors name the file and the errno text.
+        const std::string why = ExceptionText(std::current_exception());
+        if (!recorded) {
+          ran.rec.status = "failed";
+          ran.rec.reason = "no record written: " + why;
+        } else {
+          display.Note("[" + t.spec.trial_id + "] tables not written: " + why);
+        }
         std::lock_guard<std::mutex> lock(mu);
         if (!first_error) first_error = std::current_exception();
         stop = true;

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "experiments/record_io.h"
+#include "experiments/results.h"
 #include "tests/experiments/fake_trial.h"
 #include "tests/experiments/test_support.h"
 
@@ -194,6 +195,34 @@ TEST(Runner, FailedTrialIsRecordedAndTheBatchGoesOn) {
   EXPECT_EQ(m.calls, 1);
   EXPECT_EQ(RecordFromJson(ReadFile(RecordPath(out.path(), "bowl-p1-s2")), "f").record.status,
             "finished");
+}
+
+// A trial whose files cannot be written (a full disk) stops the batch; its progress line
+// said "failed:" and nothing more (issue 39). It now names the file and the errno text,
+// in the runner's own process and from a trial's child. Here a folder stands where the
+// timeline goes, so its rename fails with EISDIR as a full disk fails with ENOSPC.
+TEST(Runner, ATrialWhoseFilesCannotBeWrittenSaysWhyOnItsProgressLine) {
+  auto trials = BowlTrials();
+  trials.resize(1);
+  const std::string id = trials[0].spec.trial_id;
+  for (const bool in_child : {false, true}) {
+    TempDir out;
+    fs::create_directories(TimelinePath(out.path(), id));
+    std::ostringstream lines;
+    {
+      ProgressDisplay display(lines, ProgressStyle::kLines, 1);
+      RunRequest req;
+      req.out_dir = out.path();
+      req.process_per_trial = in_child;
+      FakeTrialCounter n;
+      EXPECT_THROW(RunTrials(trials, Counting(&n), req, display), std::runtime_error);
+    }
+    const std::string text = lines.str();
+    EXPECT_NE(text.find("failed: no record written: cannot rename "), std::string::npos)
+        << (in_child ? "child: " : "") << text;
+    EXPECT_NE(text.find(TimelinePath(out.path(), id) + ": Is a directory"), std::string::npos)
+        << text;
+  }
 }
 
 // The same files from trials in child processes as in the runner's own, an
