@@ -167,6 +167,8 @@ std::string RecordToJson(const TrialRecord& r, const std::string& config_json, d
                      {"controller_fk_failures", r.warnings->controller_fk_failures},
                      {"ik_failures", r.warnings->ik_failures}};
   if (!r.faults.empty()) j["faults"] = r.faults;  // only where faults were injected
+  if (!r.scene_hash.empty()) j["scene_hash"] = r.scene_hash;
+  if (!r.build.empty()) j["build"] = r.build;
   json col = json::array();
   for (const auto& c : r.collisions) {
     col.push_back({{"t_start_s", c.t_start_s},
@@ -264,6 +266,8 @@ StoredRecord RecordFromJson(const std::string& text, const std::string& source) 
     if (j.contains("faults"))
       for (const auto& [k, v] : j.at("faults").items())
         r.faults[k] = IntValue<std::int64_t>(v, "faults." + k);
+    if (j.contains("scene_hash")) r.scene_hash = j.at("scene_hash").get<std::string>();
+    if (j.contains("build")) r.build = j.at("build").get<std::string>();
     // Records written before the contact duration get it from their world step (0: none
     // in the config).
     const json& cfg = j.at("config");

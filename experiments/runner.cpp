@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -14,6 +16,7 @@
 #include "experiments/child_process.h"
 #include "experiments/record_io.h"
 #include "experiments/results.h"
+#include "scenes/scenario.h"
 
 namespace ctcr::experiments {
 
@@ -49,6 +52,27 @@ int FluidThreadShare(int jobs) {
   return std::max(1, cores / std::max(jobs, 1));
 }
 
+#ifndef CTCR_GIT_COMMIT
+#define CTCR_GIT_COMMIT ""
+#endif
+
+// The scenario file's hash as the trial reads it; empty where it cannot be read (the
+// trial then fails on its own, saying why).
+std::string SceneHashOrEmpty(const TrialSpec& spec) {
+  try {
+    return scenes::ScenarioContentHash(spec.scenario);
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
+// A trial's record, with what it ran on.
+TrialRecord Stamped(TrialRecord rec, const std::string& scene_hash) {
+  rec.scene_hash = scene_hash;
+  rec.build = BuildIdentity();
+  return rec;
+}
+
 // An exception's message, for a progress line; never empty.
 std::string ExceptionText(const std::exception_ptr& e) {
   try {
@@ -80,6 +104,7 @@ void WriteRecord(const std::string& out_dir, const PlannedTrial& t, const TrialR
 Ran RunAndWrite(const PlannedTrial& t, const TrialConfig& config, const TrialFn& trial_fn,
                 const std::string& out_dir, const ProgressFn& progress) {
   auto w0 = std::chrono::steady_clock::now();
+  const std::string scene_hash = SceneHashOrEmpty(t.spec);
   Ran ran;
   TrialRecord& rec = ran.rec;
   try {
@@ -100,6 +125,7 @@ Ran RunAndWrite(const PlannedTrial& t, const TrialConfig& config, const TrialFn&
     rec.reason = "exception of unknown type";
   }
   rec.spec = t.spec;  // the record always names the trial it was asked for
+  rec = Stamped(std::move(rec), scene_hash);
   ran.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   WriteRecord(out_dir, t, rec, ran.wall_s);
   return ran;
@@ -114,6 +140,7 @@ constexpr int kChildIoErrorExit = 3;
 Ran RunInChild(const PlannedTrial& t, const TrialConfig& config, const TrialFn& trial_fn,
                const std::string& out_dir, const ProgressFn& progress, ChildProcesses::Worker& forker) {
   auto w0 = std::chrono::steady_clock::now();
+  const std::string scene_hash = SceneHashOrEmpty(t.spec);
   std::string io_error;
   const ChildEnd end = forker.Run(
       [&](const SendLine& send) {
@@ -140,6 +167,7 @@ Ran RunInChild(const PlannedTrial& t, const TrialConfig& config, const TrialFn& 
     return Ran{stored.record, stored.wall_s};
   }
   Ran ran;
+  ran.rec = Stamped(TrialRecord{}, scene_hash);
   ran.rec.spec = t.spec;
   ran.rec.status = "failed";
   ran.rec.reason = "crashed: the trial's process " + end.Describe() +
@@ -150,6 +178,33 @@ Ran RunInChild(const PlannedTrial& t, const TrialConfig& config, const TrialFn& 
 }
 
 }  // namespace
+
+const std::string& BuildIdentity() {
+  static const std::string id = [] {
+    std::string which = CTCR_GIT_COMMIT;
+    if (!which.empty()) {
+      which = "git " + which;
+    } else {
+      // No git at configure time (a source tarball): the executable's own bytes.
+      std::ifstream in("/proc/self/exe", std::ios::binary);
+      std::uint64_t h = 14695981039346656037ull;  // FNV-1a, 64 bit
+      char buf[65536];
+      bool any = false;
+      while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+        any = true;
+        for (std::streamsize i = 0; i < in.gcount(); ++i) {
+          h ^= static_cast<unsigned char>(buf[i]);
+          h *= 1099511628211ull;
+        }
+      }
+      char hex[17];
+      std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+      which = any ? std::string("exe fnv1a64:") + hex : "unknown";
+    }
+    return which + "; " + CTCR_BUILD_ID;
+  }();
+  return id;
+}
 
 std::string FramesDir(const std::string& run_dir, const std::string& trial_id) {
   return (fs::path(run_dir) / "frames" / trial_id).string();
@@ -191,6 +246,17 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
     if (old.config_json != ConfigToJson(t.config))
       throw std::invalid_argument(path + ": record was made with a different trial: config than "
                                   "the plan's now; use another --out (or delete the record)");
+    // An edited scenes/data file changes every result of its trials, yet no key of the
+    // plan (issue 39). Records from before the hash are not checked.
+    if (!old.record.scene_hash.empty()) {
+      const std::string now = SceneHashOrEmpty(t.spec);
+      if (old.record.scene_hash != now)
+        throw std::invalid_argument(
+            path + ": trial " + t.spec.trial_id + " was run on scenario '" + t.spec.scenario +
+            "' with scene hash " + old.record.scene_hash + ", its file has " +
+            (now.empty() ? "none (unreadable)" : now) +
+            " now (an edited scenes/data file); use another --out (or delete the record)");
+    }
     if (old.record.status == "failed" && request.retry_failed) {
       todo.push_back(&t);
     } else {

@@ -42,7 +42,9 @@ struct RunResult {
 /// Runs `trials` (in order, `jobs` at a time). Before anything runs it checks
 /// the directory: without resume, an existing record of a selected trial is an
 /// error (results are never overwritten); with resume, a record made with a
-/// different TrialConfig or spec is an error. After each trial its timeline
+/// different TrialConfig or spec, or on a scenario file whose content hash differs
+/// from the file's now (an edited scenes/data file), is an error. Each record keeps
+/// that hash and the BuildIdentity(). After each trial its timeline
 /// CSV and then its record are written atomically, and the tables regenerated.
 /// An exception from `trial_fn` becomes a failed record with its message; with
 /// process_per_trial, so does a trial process that dies.
@@ -68,6 +70,11 @@ bool ApplyFrameOptions(C& config, bool save_frames, const std::string& frames_di
     return false;
   }
 }
+
+/// The build that runs: "git <commit>[+dirty]" as configured (CMake reads it at every
+/// configure, which `make` runs each time), or without git "exe fnv1a64:<hash of this
+/// executable>", or "unknown", then "; " and CTCR_BUILD_ID (compiler, processor, native).
+const std::string& BuildIdentity();
 
 /// <out>/frames/<trial_id>
 std::string FramesDir(const std::string& run_dir, const std::string& trial_id);

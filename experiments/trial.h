@@ -151,6 +151,11 @@ struct TrialRecord {
   /// The faults of `trial: faults:` the trial ran through, by kind (experiments/faults.h,
   /// FaultCounts), in camera frames; empty when none was on.
   std::map<std::string, std::int64_t> faults;
+  /// What it ran on, set by the runner: the scenario file's content hash
+  /// (scenes::ScenarioContentHash) and the build (BuildIdentity, runner.h). Empty in
+  /// records written before them.
+  std::string scene_hash;
+  std::string build;
   std::vector<CollisionEvent> collisions;
   std::vector<TimelineSample> timeline;
 };

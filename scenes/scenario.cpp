@@ -1,6 +1,9 @@
 #include "scenes/scenario.h"
 
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <stdexcept>
 
@@ -56,6 +59,27 @@ ScenarioSpec LoadScenarioSettings(const std::string& name_or_path) {
                                 "' (shipped scenarios: " + known + ")");
   }
   return config::LoadYamlFile<ScenarioSpec>(path);
+}
+
+std::string ScenarioContentHash(const std::string& name_or_path) {
+  const std::string path = ScenarioPath(name_or_path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in || std::filesystem::is_directory(path))
+    throw std::invalid_argument("ScenarioContentHash: cannot read scenario file '" + path + "'");
+  // FNV-1a, 64 bit: no cryptographic claim, a change detector that needs no library.
+  constexpr std::uint64_t kOffsetBasis = 14695981039346656037ull;
+  constexpr std::uint64_t kPrime = 1099511628211ull;
+  std::uint64_t h = kOffsetBasis;
+  char buf[4096];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= kPrime;
+    }
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return std::string("fnv1a64:") + hex;
 }
 
 ScenarioSpec LoadScenario(const std::string& name_or_path) {

@@ -79,4 +79,10 @@ ScenarioSpec LoadScenario(const std::string& name_or_path);
 /// @throws std::invalid_argument naming the file, key, value and range.
 ScenarioSpec LoadScenarioSettings(const std::string& name_or_path);
 
+/// The content hash of the file LoadScenario reads for `name_or_path` (the scenario's
+/// whole scene: phantom, fill and placements), "fnv1a64:<16 hex digits>" of its bytes.
+/// Records keep it, so that `run --resume` sees an edited scene file.
+/// @throws std::invalid_argument if the file cannot be read.
+std::string ScenarioContentHash(const std::string& name_or_path);
+
 }  // namespace ctcr::scenes

@@ -18,6 +18,7 @@
 
 #include "experiments/record_io.h"
 #include "experiments/results.h"
+#include "scenes/scenario.h"
 #include "tests/experiments/fake_trial.h"
 #include "tests/experiments/test_support.h"
 
@@ -165,6 +166,41 @@ TEST(Runner, ResumeRefusesRecordsMadeWithAnotherConfig) {
   for (auto& t : trials) t.config.sim_time_cap_s += 1.0;
   FakeTrialCounter n;
   EXPECT_THROW(RunBatch(trials, Counting(&n), out.path(), 1, true), std::invalid_argument);
+  EXPECT_EQ(n.calls, 0);
+}
+
+// Each record keeps the scenario file's content hash and the build; `--resume` over a
+// record whose scene hash is not the file's now (an edited scenes/data file, issue 39)
+// is refused naming the trial and both hashes. Records from before the hash resume.
+TEST(Runner, RecordsKeepSceneHashAndBuildAndResumeRefusesAnotherScene) {
+  auto trials = BowlTrials();
+  TempDir out;
+  RunBatch(trials, Counting(nullptr), out.path(), 2);
+  const std::string path = RecordPath(out.path(), "bowl-p0-s1");
+  const StoredRecord r = RecordFromJson(ReadFile(path), path);
+  EXPECT_EQ(r.record.scene_hash, scenes::ScenarioContentHash("bowl"));
+  EXPECT_EQ(r.record.build, BuildIdentity());
+  EXPECT_NE(BuildIdentity().find("; "), std::string::npos) << BuildIdentity();
+  EXPECT_NE(BuildIdentity().rfind("unknown", 0), 0u) << "neither a commit nor the executable";
+
+  nlohmann::json j = nlohmann::json::parse(ReadFile(path));
+  j["scene_hash"] = "fnv1a64:0123456789abcdef";
+  WriteFileAtomic(path, j.dump(1));
+  FakeTrialCounter n;
+  try {
+    RunBatch(trials, Counting(&n), out.path(), 1, true);
+    ADD_FAILURE() << "resumed over a record of another scene";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("trial bowl-p0-s1"), std::string::npos) << m;
+    EXPECT_NE(m.find("fnv1a64:0123456789abcdef"), std::string::npos) << m;
+    EXPECT_NE(m.find(scenes::ScenarioContentHash("bowl")), std::string::npos) << m;
+  }
+  EXPECT_EQ(n.calls, 0);
+
+  j.erase("scene_hash");  // a record from before the hash
+  WriteFileAtomic(path, j.dump(1));
+  RunBatch(trials, Counting(&n), out.path(), 1, true);
   EXPECT_EQ(n.calls, 0);
 }
 

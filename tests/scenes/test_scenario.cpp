@@ -118,6 +118,25 @@ TEST(Scenario, LiquidThatOverflowsTheCavityIsRejected) {
   EXPECT_NE(e.find("bad_scenario.yaml"), std::string::npos) << e;
 }
 
+// Records keep the scenario file's hash so that `run --resume` sees an edited scene: one
+// byte changes it, the same bytes under another name do not, and the name resolves to the
+// file LoadScenario reads.
+TEST(Scenario, ContentHashFollowsTheFileBytes) {
+  ASSERT_EQ(ErrorOf(kMinimal, "hash_a.yaml"), "");  // writes the file
+  const std::string h = ScenarioContentHash("./hash_a.yaml");
+  EXPECT_EQ(h.size(), 8u + 16u) << h;
+  EXPECT_EQ(h.rfind("fnv1a64:", 0), 0u) << h;
+  EXPECT_EQ(ErrorOf(kMinimal, "hash_b.yaml"), "");
+  EXPECT_EQ(ScenarioContentHash("./hash_b.yaml"), h);
+  std::string edited = kMinimal;
+  edited.replace(edited.find("1.0"), 3, "1.1");
+  EXPECT_EQ(ErrorOf(edited, "hash_b.yaml"), "");
+  EXPECT_NE(ScenarioContentHash("./hash_b.yaml"), h);
+  EXPECT_EQ(ScenarioContentHash("bowl"), ScenarioContentHash(ScenarioDataDir() + "/bowl.yaml"));
+  EXPECT_NE(ScenarioContentHash("bowl"), ScenarioContentHash("two_spheres"));
+  EXPECT_THROW(ScenarioContentHash("bowel"), std::invalid_argument);
+}
+
 TEST(Scenario, NoPlacementsOrUnknownNameIsRejected) {
   const std::string e = ErrorOf("phantom:\n  cavities:\n    - {radius_mm: 10}\n");
   EXPECT_NE(e.find("placements"), std::string::npos) << e;
