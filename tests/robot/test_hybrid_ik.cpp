@@ -21,6 +21,15 @@ constexpr double kRequiredSuccess = 0.99; // issue 3: at least 99% of targets
 // issue's 99%. Misses are targets whose solution lies near the inner/middle
 // distal-end coincidence (a kink of the tip in beta).
 constexpr double kCurrentFloor = 0.9975;
+// A solve that says it converged is within IkConfig's tolerance (0.02 mm) of the target,
+// measured by an independent FK of the joints it returns.
+const double kConvergedTolM = IkConfig{}.tolerance_mm * 1e-3;
+// The reported residual is the FK distance of the returned joints, to rounding.
+constexpr double kResidualMatchM = 1e-9;
+// 1-5 mm controller steps without the table: 172 of the 200 (86%) converge on the pinned
+// build; the floor lets two more miss (floating point of other builds), not a regression
+// of three (the bound was 80%, which 12 more misses passed).
+constexpr int kSmallStepConvergedFloor = 170;
 
 std::shared_ptr<const LookupTable> Table(const CtcrModel& model, int n_samples = 40000) {
   LookupTableConfig cfg;
@@ -93,6 +102,13 @@ TEST(HybridIk, SmallControllerStepsConvergeQuicklyWithoutTheTable) {
     const IkResult res = ik.Solve(req, &st);
     EXPECT_TRUE(IsValid(model, res.q));
     EXPECT_FALSE(res.used_table);
+    const double err =
+        (SolveFk(model, res.q, nullptr, FkOutput::kTipOnly).X_B_tip.translation() - req.p_B_target)
+            .norm();
+    EXPECT_NEAR(res.residual, err, kResidualMatchM) << "step " << k;
+    if (res.converged) {
+      EXPECT_LE(err, kConvergedTolM) << "step " << k << " says converged";
+    }
     ++total;
     converged += res.converged;
     if (res.converged) iterations.push_back(res.iterations);
@@ -106,7 +122,7 @@ TEST(HybridIk, SmallControllerStepsConvergeQuicklyWithoutTheTable) {
   EXPECT_LE(median, 10);
   EXPECT_LE(p90, 40);
   // Random steps near the workspace boundary can be unreachable; most are not.
-  EXPECT_GT(converged, 0.8 * total);
+  EXPECT_GE(converged, kSmallStepConvergedFloor) << "of " << total;
 }
 
 TEST(HybridIk, UnreachableTargetsReturnTheClosestValidJoints) {
@@ -142,14 +158,39 @@ TEST(HybridIk, UnreachableTargetsReturnTheClosestValidJoints) {
   }
 }
 
+// Joints far outside the limits are projected before the first step: the solve from them
+// is the solve from their projection, bit for bit, and it reaches a target near there.
+// (It checked only that the joints came back within the limits, which a final projection
+// alone gives.)
 TEST(HybridIk, WildStartJointsAreProjectedFirst) {
   const CtcrModel model;
   const HybridIk ik(model, IkConfig{}, nullptr);
   IkRequest req;
   req.q_current << 20.0, -20.0, 0.0, 0.5, -0.5, 0.1;  // far outside the limits
-  req.p_B_target = Eigen::Vector3d(0.005, 0.0, 0.1);
+  const Joints q_projected = ProjectToLimits(model, req.q_current);
+  ASSERT_TRUE(IsValid(model, q_projected));
+  // A reachable target a few mm from the projected start (alphas at +-4 pi, the betas at
+  // -40, -40, 0 mm): the tip of joints near it, every tube turned and slid a little.
+  Joints q_goal = q_projected;
+  q_goal.head<3>() += Eigen::Vector3d(-0.3, 0.3, 0.3);
+  q_goal.tail<3>() += Eigen::Vector3d(-3e-3, -2e-3, -1e-3);
+  q_goal = ProjectToLimits(model, q_goal);
+  req.p_B_target = SolveFk(model, q_goal, nullptr, FkOutput::kTipOnly).X_B_tip.translation();
+  const double start_distance_m =
+      (SolveFk(model, q_projected, nullptr, FkOutput::kTipOnly).X_B_tip.translation() -
+       req.p_B_target).norm();
+  ASSERT_GT(start_distance_m, 1e-3) << "the target must need a solve";
   const IkResult res = ik.Solve(req, nullptr);
-  EXPECT_TRUE(IsValid(model, res.q));
+  ASSERT_TRUE(IsValid(model, res.q));
+  EXPECT_TRUE(res.converged);
+  EXPECT_LE(res.residual, kConvergedTolM);
+  IkRequest from_projected = req;
+  from_projected.q_current = q_projected;
+  const IkResult ref = ik.Solve(from_projected, nullptr);
+  EXPECT_EQ(res.q, ref.q);
+  EXPECT_EQ(res.iterations, ref.iterations);
+  EXPECT_EQ(res.residual, ref.residual);
+  EXPECT_GT(res.iterations, 0);
 }
 
 TEST(HybridIk, BadConfigThrows) {
