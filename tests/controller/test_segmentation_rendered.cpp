@@ -1,7 +1,7 @@
 // Segmentation against the renderer's ground-truth labels on the four
 // phantoms (issue 7): IoU >= 0.9 for liquid, >= 0.8 for each ring (the
 // paper's learned tube segmentation reached 0.8), and the tip from vision
-// within 1 mm of the plant's tip when the rings are visible. Links
+// within 1 mm of the plant's tip; the rings must be in view on every phantom. Links
 // ctcr::engine for the frames only; the controller library does not.
 #include <cstdio>
 
@@ -23,7 +23,14 @@ namespace {
 constexpr double kMinLiquidIoU = 0.9;   // issue 7
 constexpr double kMinMarkerIoU = 0.8;   // issue 7 (paper's U-Net level)
 constexpr double kTipTol_m = 1e-3;      // issue 7
-constexpr int kMinRingPx = 10;          // fewer ground-truth pixels: ring not really in view
+// Every phantom's frame shows both rings whole (73-132 ground-truth pixels each, measured
+// 2026-12-25); fewer than 40, about half the smallest, and a ring is hidden or cut off. The
+// test asked for rings on one phantom of four, and skipped the ring and tip checks where
+// a phantom showed fewer than 10 px.
+constexpr int kMinRingPx = 40;
+// The tube is placed by the nominal IK: it must have reached its target, within the IK's
+// own tolerance (an unconverged solve puts the rings somewhere the test never meant).
+const double kIkTolM = robot::IkConfig{}.tolerance_mm * 1e-3;
 
 ImageMask LabelMask(const engine::render::RenderOutput& out, engine::render::Label l) {
   ImageMask m = ImageMask::Zeros(out.width, out.height);
@@ -32,7 +39,6 @@ ImageMask LabelMask(const engine::render::RenderOutput& out, engine::render::Lab
 }
 
 TEST(SegmentationRendered, FourPhantomsMeetIoUAndTipTargets) {
-  int frames_with_rings = 0;
   for (const std::string& name : scenes::ScenarioNames()) {
     SCOPED_TRACE(name);
     const scenes::ScenarioSpec scenario = scenes::LoadScenario(name);
@@ -68,6 +74,8 @@ TEST(SegmentationRendered, FourPhantomsMeetIoUAndTipTargets) {
     ik_req.q_current = world.joints();
     robot::FkState st;
     const robot::IkResult sol = ik.Solve(ik_req, &st);
+    ASSERT_TRUE(sol.converged) << "IK residual " << sol.residual * 1e3 << " mm";
+    ASSERT_LE(sol.residual, kIkTolM);
     const robot::FkResult fk = robot::SolveFk(world.nominal_model(), sol.q, &st);
     scene.tubes.at(0) = engine::RenderTubeBody(engine::MakeTubeBody(fk.backbone, world.X_W_B_plant()));
     const engine::render::RenderOutput out = render();
@@ -87,22 +95,20 @@ TEST(SegmentationRendered, FourPhantomsMeetIoUAndTipTargets) {
     std::printf("%-15s liquid IoU %.3f (%d px)  green IoU %.3f (%d px)  yellow IoU %.3f (%d px)",
                 name.c_str(), iou_liquid, gt_liquid.Count(), iou_green, gt_green.Count(),
                 iou_yellow, gt_yellow.Count());
-    if (gt_green.Count() >= kMinRingPx && gt_yellow.Count() >= kMinRingPx) {
-      ++frames_with_rings;
-      EXPECT_GE(iou_green, kMinMarkerIoU);
-      EXPECT_GE(iou_yellow, kMinMarkerIoU);
-      const TipDetection tip =
-          EstimateTip(masks, frame, calib, TipEstimatorConfig{}, fk.X_B_tip.linear().col(2));
-      ASSERT_TRUE(tip.found);
-      const Eigen::Vector3d p_B_true =
-          world.X_W_B_nominal().inverse() * (world.X_W_B_plant() * fk.X_B_tip.translation());
-      const double err = (tip.p_B_tip - p_B_true).norm();
-      std::printf("  tip error %.3f mm", err * 1e3);
-      EXPECT_LT(err, kTipTol_m);
-    }
+    EXPECT_GE(gt_green.Count(), kMinRingPx) << "the green ring is not in view";
+    EXPECT_GE(gt_yellow.Count(), kMinRingPx) << "the yellow ring is not in view";
+    EXPECT_GE(iou_green, kMinMarkerIoU);
+    EXPECT_GE(iou_yellow, kMinMarkerIoU);
+    const TipDetection tip =
+        EstimateTip(masks, frame, calib, TipEstimatorConfig{}, fk.X_B_tip.linear().col(2));
+    ASSERT_TRUE(tip.found);
+    const Eigen::Vector3d p_B_true =
+        world.X_W_B_nominal().inverse() * (world.X_W_B_plant() * fk.X_B_tip.translation());
+    const double err = (tip.p_B_tip - p_B_true).norm();
+    std::printf("  tip error %.3f mm", err * 1e3);
+    EXPECT_LT(err, kTipTol_m);
     std::printf("\n");
   }
-  EXPECT_GE(frames_with_rings, 1) << "no frame showed the rings: the marker targets were not tested";
 }
 
 }  // namespace
