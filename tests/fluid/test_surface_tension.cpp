@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "fluid/bench/drop_scene.h"
@@ -28,9 +29,16 @@ constexpr double kMomentumTol = 1e-9;
 // mean square radius (drop_probe; the spread is the cohesion's spurious elasticity,
 // fluid/MEASUREMENTS.md). Without the calibration it read 4-5x. The calibration
 // (kKirkwoodBuffExcess, model.cpp) was fitted on these same drops, so this test guards it
-// against regressions. Beyond them it reads stiffer (R 6 mm: 1.5x; R 3 mm at 0.25 mm:
+// against regressions; the held-out test below checks that it carries over. Beyond them it reads stiffer (R 6 mm: 1.5x; R 3 mm at 0.25 mm:
 // 1.4x; model.cpp, MEASUREMENTS.md), which is not asserted here.
 constexpr double kRayleighSigmaTol = 0.25;
+// A radius the fit never saw, R 4.5 mm at 0.5 mm: 0.956x measured (2026-12-25). The fitted
+// drops read 0.84-1.12x at this amplitude, hence the band; the coefficient 20% off
+// (kKirkwoodBuffExcess 4 for 5) read 1.46x here and failed it. Not every radius carries over so well: R 3.5 mm
+// reads 0.74x, outside even the fitted drops' 25% (fluid/MEASUREMENTS.md, 2026-12-25), so
+// the calibration holds to 25% from R 4 mm up, not over R 3-5 mm as its note said.
+constexpr double kHeldOutRadiusM = 4.5e-3;
+constexpr double kHeldOutSigmaTol = 0.15;
 
 // A drop on a floor settles to a spherical cap (Laplace: uniform curvature), so its
 // contact angle from height and volume and from height and base radius agree. Half a
@@ -75,6 +83,17 @@ TEST(SurfaceTension, ADropRingsAtRayleighsFrequency) {
         << "R " << radius_m * 1e3 << " mm: w " << o.fit.natural_omega() << " rad/s, Rayleigh "
         << o.rayleigh_omega;
   }
+}
+
+// A radius the calibration never saw (it was fitted on R 3, 4 and 5 mm): the constant must
+// carry over, not only reproduce the drops it was fitted on.
+TEST(SurfaceTension, ADropOfAHeldOutRadiusRingsAtRayleighsFrequency) {
+  const FluidParams p = Blood(5e-4);
+  const bench::Oscillation o = bench::MeasureQuadrupoleOscillation(p, kHeldOutRadiusM, 0.2, 0.4);
+  ASSERT_EQ(o.t_s.size(), 400u) << "a step failed";
+  const double ratio = o.effective_sigma(p, kHeldOutRadiusM) / p.surface_tension_n_per_m;
+  std::printf("R %.1f mm: effective sigma %.3f x the set one\n", kHeldOutRadiusM * 1e3, ratio);
+  EXPECT_NEAR(ratio, 1.0, kHeldOutSigmaTol);
 }
 
 bench::Cap SettledCap(double adhesion) {

@@ -219,6 +219,13 @@ PoolScene MakePoolScene(int threads = FluidParams{}.thread_count) {
 // seeding ran half a parcel step above its top edge).
 constexpr double kFilmAbovePoolTolerance = 0.04;
 
+// The film left after 0.5 s, of v0. Jeffreys' profile over the whole film leaves 0.51 v0,
+// and its side margins can only drain slower: a floor. Measured 0.609; a drainage 20%
+// faster or slower (viscosity, gravity along the wall) reads beyond 0.05 of it, and twice
+// the viscosity 0.86. (The test asked only v < 0.7 v0.)
+constexpr double kDrainedJeffreysFloor = 0.51;
+constexpr double kDrainedCeiling = 0.609 + 0.05;
+
 TEST(WallFilm, DrainsIntoThePoolWhichTakesItBackAsParticles) {
   PoolScene w = MakePoolScene();
   FluidModel& fluid = *w.box.model;
@@ -244,7 +251,8 @@ TEST(WallFilm, DrainsIntoThePoolWhichTakesItBackAsParticles) {
   EXPECT_GT(count, 40);  // 49 parcels: a mean, not a few
   EXPECT_NEAR(r, 1.0, kFilmAbovePoolTolerance);
   const double v = FilmVolumeM3(*w.film, w.state);
-  EXPECT_LT(v, 0.7 * v0);  // Jeffreys over the whole film: 0.51 v0; its side margins drain slower
+  EXPECT_GE(v / v0, kDrainedJeffreysFloor);
+  EXPECT_LE(v / v0, kDrainedCeiling);
   // What left the film is in the pool, as whole particles but for the pending ones.
   EXPECT_GE(w.state.returned_particles, int64_t((v0 - v) / fluid.particle_volume_m3()) - 1);
   EXPECT_LT(w.state.pending_parcels, 2 * w.film->params().parcels_per_particle);
@@ -298,6 +306,13 @@ TEST(WallFilm, AFarParticleChangesNothing) {
   for (int64_t i = 0; i < a.box.state.size(); ++i) ASSERT_EQ(a.box.state.position(i), rest[i]) << i;
 }
 
+// A stranded particle's disc of the deposit thickness h, its parcels' mean thickness as the
+// film reads it: 0.739 h measured (16 parcels on Vogel's spiral; the smoothing reads the
+// rim thinner). Its volume is exact (below), so this checks the spread: a disc radius 10%
+// off changes its area, and the mean, by about 20%. (The band was 0.5-2 h.)
+constexpr double kDepositMeanRatio = 0.739;
+constexpr double kDepositMeanTol = 0.07;
+
 TEST(WallFilm, AStrandedParticleSpreadsIntoTheFilmAndAPoolStays) {
   FluidParams p = BloodParams();
   auto sc = testing::MakeBoxScene(p, Eigen::Vector3d(8e-3, 8e-3, 8e-3), Eigen::Vector3d(3e-3, 3e-3, 1.5e-3));
@@ -318,8 +333,7 @@ TEST(WallFilm, AStrandedParticleSpreadsIntoTheFilmAndAPoolStays) {
   // Spread to the deposit thickness: the disc's mean (its centre reads more, its rim less).
   double mean = 0.0;
   for (double th : s.thickness_m) mean += th / s.parcels();
-  EXPECT_GT(mean, 0.5 * film.params().deposit_thickness_m);
-  EXPECT_LT(mean, 2.0 * film.params().deposit_thickness_m);
+  EXPECT_NEAR(mean / film.params().deposit_thickness_m, kDepositMeanRatio, kDepositMeanTol);
   const FilmAccount acc = Account(film, s, sc.state);
   EXPECT_EQ(acc.entered, acc.held);
   EXPECT_EQ(FilmVolumeM3(film, s), sc.model->particle_volume_m3());

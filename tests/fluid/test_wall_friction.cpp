@@ -103,12 +103,15 @@ TEST(WallFriction, AFreeSlipCupExertsNoTorque) {
 constexpr double kFilmDepth = 3e-3;          // m: 6 lattice layers at 0.5 mm
 constexpr double kFilmViscosity = 0.35;      // Pa s (100 x blood: developed in 27 ms)
 constexpr double kFilmTilt = 10.0 * std::numbers::pi / 180.0;
-// Mean speed / Nusselt's over the film's middle, 40-80 ms. Measured 1.21 / 1.20 / 1.21:
-// the SPH floor's no-slip plane lies b = 0.21 mm (0.4 spacings) inside the solid, and a
-// slip length adds 3 b / H (a 3-layer film read 1.43 at its peak: b again 0.21 mm). Half
-// the friction reads 1.41, free slip 4.1-6.0 (accelerating); so the bounds allow
-// 0 <= b <= 0.3 mm.
-constexpr double kFilmSpeedMin = 0.95, kFilmSpeedMax = 1.3;
+// Mean speed / Nusselt's over the film's middle, 40-80 ms. The SPH floor's no-slip plane
+// lies b inside the solid, and a slip length b makes the mean speed Nusselt's times
+// 1 + 3 b / H. b = 0.21 mm (0.42 spacings) was read off a 3-layer film (1.43 at its peak,
+// H 1.5 mm), not this one; for H = 3 mm it predicts 1.21, and this film measured
+// 1.21 / 1.20 / 1.21. Half the friction reads 1.41, free slip 4.1-6.0 (accelerating).
+constexpr double kSlipLengthM = 0.21e-3;
+// The three samples' spread (0.01) and b known to +-0.02 mm (+-0.02 here): a slip length
+// of 0.28 mm or of 0.14 mm fails (the bounds were 0.95-1.3, b from -0.1 to 0.3 mm).
+constexpr double kFilmSpeedTol = 0.03;
 
 TEST(WallFriction, AFilmRunsDownATiltedFloorAtNusseltsSpeed) {
   FluidParams p = BloodParams();
@@ -134,8 +137,8 @@ TEST(WallFriction, AFilmRunsDownATiltedFloorAtNusseltsSpeed) {
       }
     ASSERT_GT(n, 0);
     const double ratio = vx / n / u_nusselt;
-    EXPECT_GT(ratio, kFilmSpeedMin) << "t " << k * in.dt_s << " s";
-    EXPECT_LT(ratio, kFilmSpeedMax) << "t " << k * in.dt_s << " s";
+    EXPECT_NEAR(ratio, 1.0 + 3.0 * kSlipLengthM / kFilmDepth, kFilmSpeedTol)
+        << "t " << k * in.dt_s << " s";
   }
 }
 
