@@ -91,6 +91,15 @@ TEST(World, HomeTipIsAboveTheLiquidAndSuctionInAirRemovesNothing) {
   EXPECT_EQ(w.liquid().present_particles, start.initial_particles);
 }
 
+// How far removal may fall short of the flow cap's integral since the first removal:
+// the integral's extra step (1.7 particles here), the captures still fading out
+// (sink_fade_substeps: 1 at the end here, up to a step's flow), and the budget's fraction
+// (< 1). Measured 4.6 short of 378.6 (2026-12-25); 8 leaves about two steps' flow of
+// slack. A sink that gets 5% less flow, or a capture zone that runs dry for 3% of the
+// time, fails; the bound was half the cap (the fluid's own sink test holds it to one
+// particle, where it counts captures, not removals).
+constexpr double kFlowShortfallParticles = 8.0;
+
 TEST(World, SuctionInLiquidHoldsItsFlowCapAndMassIsExact) {
   const auto scenario = scenes::LoadScenario("bowl");
   World w(CoarseConfig(), scenario, 0);
@@ -119,9 +128,9 @@ TEST(World, SuctionInLiquidHoldsItsFlowCapAndMassIsExact) {
   const double cap_particles =
       w.flow_cap_m3_per_s() * (w.time_s() - t_first_removal + w.dt_s()) / end.particle_volume_m3;
   EXPECT_LE(end.removed_particles - removed_at_first, cap_particles + 1.0);
-  // And, submerged in a full bowl, close to it: the sink is flow limited.
-  constexpr double kMinFlowFraction = 0.5;  // liquid refills the capture zone at least this fast
-  EXPECT_GE(end.removed_particles - removed_at_first, kMinFlowFraction * cap_particles - 1.0);
+  // And, submerged in a full bowl, at it: the sink is flow limited, so it removes the cap's
+  // flow but for what the count's window leaves out (kFlowShortfallParticles).
+  EXPECT_GE(end.removed_particles - removed_at_first, cap_particles - kFlowShortfallParticles);
   EXPECT_GT(w.liquid().removed_fraction(), 0.0);
   (void)start;
 }
