@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Closed-loop trials through the real `ctcr-suction` program.
 
-usage: test_closed_loop.py removal RUNNER PLAN OUT   -- removed % >= 95, the timeline's
+usage: test_closed_loop.py removal RUNNER PLAN OUT   -- finished with removed % >= 99.9, the timeline's
          liquid pixels from the pool at the start to a tenth at most at the end, the
          fluid asleep only while the tube first approaches, the load cell's removed mass
          within 2% of the sink's count
@@ -16,7 +16,10 @@ import shutil
 import subprocess
 import sys
 
-MIN_REMOVED_PERCENT = 95.0  # issue 8: a short coarse Bowl trial removes at least 95%
+# The coarse Bowl trial (1,500 particles) removes them all and finishes at 10.2 s of its
+# 25 s cap (2026-12-25); 99.9% lets one particle stay (0.067%), not two. It asked 95%
+# (issue 8), which 75 particles left behind passed.
+MIN_REMOVED_PERCENT = 99.9
 GENERAL_MIN_REMOVED_PERCENT = 99.9  # issue 39: placements no plan has, finished as the rest
 LOAD_CELL_REL = 0.02  # issue 37: the load cell's removed mass matches the sink's count within 2%
 WALL_CLOCK_KEYS = ("wall_s", "controller_rate_hz")  # measured, not simulated
@@ -48,9 +51,10 @@ def main():
         for name, r in run(runner, plan, out / "a", 1).items():
             print(f"{name}: status={r['status']} removed={r['removed_percent']:.2f}% "
                   f"time={r['execution_time_s']:.1f}s reason={r['reason']}")
-            if r["status"] == "failed" or r["removed_percent"] < MIN_REMOVED_PERCENT:
+            # Finished: Finish Suction decided it, not the cap.
+            if r["status"] != "finished" or r["removed_percent"] < MIN_REMOVED_PERCENT:
                 sys.exit(f"FAIL: {name} removed {r['removed_percent']:.2f}% "
-                         f"(need {MIN_REMOVED_PERCENT}%), status {r['status']}")
+                         f"(need {MIN_REMOVED_PERCENT}% and Finish Suction), status {r['status']}")
             # The timeline records what the controller saw: the pool from home at the
             # start, far fewer liquid pixels at the end, the tip's window within the frame.
             tl = r["timeline"]

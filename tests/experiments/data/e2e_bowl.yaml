@@ -1,5 +1,6 @@
 # The default suite's closed-loop trial: Bowl, coarse fluid (1 mm particles,
-# 1500 of them), one placement and seed. Must remove at least 95%.
+# 1500 of them), one placement and seed. Must finish with at least 99.9% removed
+# (test_closed_loop.py: it removes all and finishes at 10.2 s).
 name: e2e_bowl
 scenario: bowl
 placements: [0]
