@@ -4,9 +4,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
-#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <mutex>

@@ -12,9 +12,11 @@ if(NOT CTCR_FUZZ_CXX)
 else()
   # libFuzzer's runtime ships apart from clang on Debian 12 (libclang-rt-14-dev).
   execute_process(COMMAND ${CTCR_FUZZ_CXX} -print-resource-dir
-                  OUTPUT_VARIABLE _fuzz_res OUTPUT_STRIP_TRAILING_WHITESPACE)
+                  OUTPUT_VARIABLE _fuzz_res OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
   file(GLOB _fuzz_rt "${_fuzz_res}/lib/linux/libclang_rt.fuzzer-*.a")
-  if(NOT _fuzz_rt)
+  if(NOT _fuzz_res)
+    set(_fuzz_why "${CTCR_FUZZ_CXX} is not a working clang++ (-print-resource-dir gave nothing)")
+  elseif(NOT _fuzz_rt)
     set(_fuzz_why "${CTCR_FUZZ_CXX} has no libFuzzer runtime in ${_fuzz_res}/lib/linux (tools/bootstrap.sh installs libclang-rt-14-dev)")
   endif()
 endif()
