@@ -1,15 +1,19 @@
 // libFuzzer target over the trial-record reader (experiments/record_io.h) that report,
 // merge and `run --resume` use: a record file's bytes in, std::invalid_argument or a
 // record out. A record it accepts must survive a round trip: writing it and reading it
-// back gives the same text again (tests/fuzz/README.md).
+// back gives the same text again, and the tables and the report that `report` writes from
+// it are made without an exception (tests/fuzz/README.md).
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "experiments/record_io.h"
+#include "experiments/report.h"
+#include "experiments/results.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace ctcr::experiments;
@@ -35,5 +39,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                  once.c_str(), twice.c_str());
     std::abort();
   }
+  // What `report` (and every run, after each trial) makes of the records it read: each
+  // table and the report. Any exception here is a bug: the record was accepted.
+  const std::vector<StoredRecord> records = {first, second};
+  (void)TrialsCsv(records);
+  (void)CollisionsCsv(records);
+  (void)TimelineCsv(first.record);
+  (void)SummaryJson(records);
+  (void)FormatReport(records);
+  (void)FormatTable2(records);
   return 0;
 }

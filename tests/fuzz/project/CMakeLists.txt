@@ -1,7 +1,8 @@
 # The fuzz targets of tests/fuzz/, a project of their own: libFuzzer needs clang
 # (-fsanitize=fuzzer), and the main build is GCC's. It compiles only the loaders' sources
 # (the plan loader with the config layer and the scenario files, and the record reader),
-# instrumented with -fsanitize=fuzzer,address,undefined. tests/fuzz/CMakeLists.txt builds it
+# instrumented with -fsanitize=fuzzer,address,undefined; and the tables and the report that
+# `report` makes of the records read. tests/fuzz/CMakeLists.txt builds it
 # as an ExternalProject with Debian's clang++ and registers the run (test_fuzz_loaders).
 cmake_minimum_required(VERSION 3.22)
 project(ctcr_fuzz LANGUAGES CXX)
@@ -24,6 +25,7 @@ set(S ${CTCR_SOURCE_DIR})
 
 add_library(fuzz_loaders STATIC
   ${S}/experiments/plan.cpp ${S}/experiments/record_io.cpp ${S}/tools/config/yaml.cpp
+  ${S}/experiments/results.cpp ${S}/experiments/report.cpp ${S}/experiments/paper_table2.cpp
   ${S}/scenes/scenario.cpp ${S}/scenes/phantom.cpp ${S}/scenes/fill.cpp
   ${S}/scenes/mesher.cpp ${S}/scenes/triangle_mesh.cpp)
 target_include_directories(fuzz_loaders PUBLIC ${S})
