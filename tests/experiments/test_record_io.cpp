@@ -307,6 +307,28 @@ TEST(RecordIo, AContactSpanTooLongForAnIntStillGetsItsDuration) {
   EXPECT_FALSE(r.record.collisions[1].duration_s.has_value());  // no end: none made up
 }
 
+// What a trial ran on round-trips; records written before it load with both empty and
+// write neither back.
+TEST(RecordIo, SceneHashAndBuildRoundTripAndOldRecordsLeaveThemEmpty) {
+  TrialRecord r = Sample();
+  r.scene_hash = "fnv1a64:0123456789abcdef";
+  r.build = "git 44543e9; GNU 12.2.0 x86_64 native=OFF";
+  const std::string text = RecordToJson(r, ConfigToJson(Defaults()), 1.25);
+  const StoredRecord back = RecordFromJson(text, "mem");
+  EXPECT_EQ(back.record.scene_hash, r.scene_hash);
+  EXPECT_EQ(back.record.build, r.build);
+  nlohmann::json j = nlohmann::json::parse(text);
+  j.erase("scene_hash");
+  j.erase("build");
+  const StoredRecord old = RecordFromJson(j.dump(1), "old.json");
+  EXPECT_EQ(old.record.scene_hash, "");
+  EXPECT_EQ(old.record.build, "");
+  const nlohmann::json again =
+      nlohmann::json::parse(RecordToJson(old.record, old.config_json, old.wall_s));
+  EXPECT_FALSE(again.contains("scene_hash"));
+  EXPECT_FALSE(again.contains("build"));
+}
+
 TEST(RecordIo, AtomicWriteReplacesAndLeavesNoTempFile) {
   TempDir d;
   std::string p = d / "x/y.json";
