@@ -72,4 +72,17 @@ std::string ScenarioDataDir();
 /// @throws std::invalid_argument naming the file, key, value and range.
 ScenarioSpec LoadScenario(const std::string& name_or_path);
 
+/// LoadScenario without the one check that needs the geometry (the liquid fits the
+/// cavity): every key and range is checked, no phantom is built. For callers that need
+/// only the file's settings, such as a plan counting placements (building the phantom
+/// took 50-350 ms a plan, most of the plan loader's time).
+/// @throws std::invalid_argument naming the file, key, value and range.
+ScenarioSpec LoadScenarioSettings(const std::string& name_or_path);
+
+/// The content hash of the file LoadScenario reads for `name_or_path` (the scenario's
+/// whole scene: phantom, fill and placements), "fnv1a64:<16 hex digits>" of its bytes.
+/// Records keep it, so that `run --resume` sees an edited scene file.
+/// @throws std::invalid_argument if the file cannot be read.
+std::string ScenarioContentHash(const std::string& name_or_path);
+
 }  // namespace ctcr::scenes

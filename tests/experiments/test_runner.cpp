@@ -17,6 +17,8 @@
 #include <thread>
 
 #include "experiments/record_io.h"
+#include "experiments/results.h"
+#include "scenes/scenario.h"
 #include "tests/experiments/fake_trial.h"
 #include "tests/experiments/test_support.h"
 
@@ -167,6 +169,41 @@ TEST(Runner, ResumeRefusesRecordsMadeWithAnotherConfig) {
   EXPECT_EQ(n.calls, 0);
 }
 
+// Each record keeps the scenario file's content hash and the build; `--resume` over a
+// record whose scene hash is not the file's now (an edited scenes/data file, issue 39)
+// is refused naming the trial and both hashes. Records from before the hash resume.
+TEST(Runner, RecordsKeepSceneHashAndBuildAndResumeRefusesAnotherScene) {
+  auto trials = BowlTrials();
+  TempDir out;
+  RunBatch(trials, Counting(nullptr), out.path(), 2);
+  const std::string path = RecordPath(out.path(), "bowl-p0-s1");
+  const StoredRecord r = RecordFromJson(ReadFile(path), path);
+  EXPECT_EQ(r.record.scene_hash, scenes::ScenarioContentHash("bowl"));
+  EXPECT_EQ(r.record.build, BuildIdentity());
+  EXPECT_NE(BuildIdentity().find("; "), std::string::npos) << BuildIdentity();
+  EXPECT_NE(BuildIdentity().rfind("unknown", 0), 0u) << "neither a commit nor the executable";
+
+  nlohmann::json j = nlohmann::json::parse(ReadFile(path));
+  j["scene_hash"] = "fnv1a64:0123456789abcdef";
+  WriteFileAtomic(path, j.dump(1));
+  FakeTrialCounter n;
+  try {
+    RunBatch(trials, Counting(&n), out.path(), 1, true);
+    ADD_FAILURE() << "resumed over a record of another scene";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("trial bowl-p0-s1"), std::string::npos) << m;
+    EXPECT_NE(m.find("fnv1a64:0123456789abcdef"), std::string::npos) << m;
+    EXPECT_NE(m.find(scenes::ScenarioContentHash("bowl")), std::string::npos) << m;
+  }
+  EXPECT_EQ(n.calls, 0);
+
+  j.erase("scene_hash");  // a record from before the hash
+  WriteFileAtomic(path, j.dump(1));
+  RunBatch(trials, Counting(&n), out.path(), 1, true);
+  EXPECT_EQ(n.calls, 0);
+}
+
 TEST(Runner, FailedTrialIsRecordedAndTheBatchGoesOn) {
   auto trials = BowlTrials();
   TempDir out;
@@ -194,6 +231,34 @@ TEST(Runner, FailedTrialIsRecordedAndTheBatchGoesOn) {
   EXPECT_EQ(m.calls, 1);
   EXPECT_EQ(RecordFromJson(ReadFile(RecordPath(out.path(), "bowl-p1-s2")), "f").record.status,
             "finished");
+}
+
+// A trial whose files cannot be written (a full disk) stops the batch; its progress line
+// said "failed:" and nothing more (issue 39). It now names the file and the errno text,
+// in the runner's own process and from a trial's child. Here a folder stands where the
+// timeline goes, so its rename fails with EISDIR as a full disk fails with ENOSPC.
+TEST(Runner, ATrialWhoseFilesCannotBeWrittenSaysWhyOnItsProgressLine) {
+  auto trials = BowlTrials();
+  trials.resize(1);
+  const std::string id = trials[0].spec.trial_id;
+  for (const bool in_child : {false, true}) {
+    TempDir out;
+    fs::create_directories(TimelinePath(out.path(), id));
+    std::ostringstream lines;
+    {
+      ProgressDisplay display(lines, ProgressStyle::kLines, 1);
+      RunRequest req;
+      req.out_dir = out.path();
+      req.process_per_trial = in_child;
+      FakeTrialCounter n;
+      EXPECT_THROW(RunTrials(trials, Counting(&n), req, display), std::runtime_error);
+    }
+    const std::string text = lines.str();
+    EXPECT_NE(text.find("failed: no record written: cannot rename "), std::string::npos)
+        << (in_child ? "child: " : "") << text;
+    EXPECT_NE(text.find(TimelinePath(out.path(), id) + ": Is a directory"), std::string::npos)
+        << text;
+  }
 }
 
 // The same files from trials in child processes as in the runner's own, an
