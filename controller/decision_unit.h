@@ -279,7 +279,7 @@ DecisionOutput Decide(const DecisionConfig& config, const Observation& obs, Deci
 /// max_visits_without_progress visits, or on the max_depthless_home_frames-th frame in a
 /// row seeing liquid without depth; away from home on its max_homing_timeouts-th motion
 /// timeout. Before that a caller may run on while the decision
-/// is made (experiments/trial.cpp steps the world meanwhile).
+/// is made (experiments/trial_loop.cpp steps the world meanwhile).
 bool MayFinish(const DecisionConfig& config, const DecisionMemory& memory);
 
 /// Tells the unit that the command it issued could not be turned into joint

@@ -41,7 +41,7 @@ add_library(ctcr_experiments_faults STATIC faults.cpp)
 target_include_directories(ctcr_experiments_faults PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctcr_experiments_faults PUBLIC Eigen3::Eigen)
 
-add_executable(ctcr-suction main.cpp trial.cpp)
+add_executable(ctcr-suction main.cpp trial.cpp trial_loop.cpp)
 target_link_libraries(ctcr-suction PRIVATE ctcr_experiments_faults)
 target_link_libraries(ctcr-suction PRIVATE ctcr::engine ctcr::controller)
 target_link_libraries(ctcr-suction PRIVATE ctcr::experiments_core)

@@ -2,7 +2,7 @@
 // Faults injected between the simulated camera and joint sensors and the controller
 // (`trial: faults:`), seeded by the trial's seed: the same plan and seed give the same
 // faults on every run. All off by default, and a plan without them runs the loop as
-// before: the injector is not even made (experiments/trial.cpp).
+// before: the injector is not even made (experiments/trial_loop.cpp).
 
 namespace ctcr::experiments {
 

@@ -1,6 +1,6 @@
 #pragma once
 // One worker thread that runs jobs one at a time, in the order given. The trial loop
-// (trial.cpp) renders a frame and runs the controller on it there while the world steps
+// (trial_loop.cpp) renders a frame and runs the controller on it there while the world steps
 // on; the renderer is made, used and destroyed on that one thread, as its GL context
 // needs.
 

@@ -1,6 +1,6 @@
 #pragma once
 // The two hooks the `ctcr-suction` program links from the real simulation
-// (experiments/trial.cpp); the runner library takes them as functions, so its
+// (experiments/trial.cpp and trial_loop.cpp); the runner library takes them as functions, so its
 // tests drive it with a deterministic fake and need no engine/ or controller/.
 
 #include <string>

@@ -140,7 +140,7 @@ struct TrialRecord {
   std::optional<std::int64_t> actuator_stalls;
   /// Liquid removed as the phantom mount's virtual load cell weighs it, g: its mean over a
   /// window closing a lead before the sink first removes a particle, less its mean over
-  /// the trial's last window, over g (trial.cpp, LoadCellScale). Empty in records before it.
+  /// the trial's last window, over g (load_cell_scale.h). Empty in records before it.
   std::optional<double> load_cell_removed_g;
   /// The sink's count beside it: removed particles (and film) times the particle mass, g.
   std::optional<double> sink_removed_g;

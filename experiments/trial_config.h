@@ -51,7 +51,7 @@ struct TrialConfig {
     a("faults", faults, "Faults injected between the sensors and the controller (off by default)");
   }
   /// Empty when consistent, else a message naming the keys. The sensor noise seed is no
-  /// setting here: each trial replaces it with its own seed (RunLoop, trial.cpp).
+  /// setting here: each trial replaces it with its own seed (experiments/trial_loop.cpp).
   std::string Check() const {
     if (world.render.sensor.seed != engine::render::SensorNoiseConfig{}.seed)
       return "world.render.sensor.seed (" + std::to_string(world.render.sensor.seed) +
