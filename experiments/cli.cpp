@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <system_error>
+#include <unordered_set>
 
 #include "experiments/child_process.h"
 #include "experiments/cost.h"
@@ -178,225 +179,275 @@ DatasetResult DatasetInChild(const DatasetFn& fn, const PlannedTrial& t, const D
   return res;
 }
 
+// Each subcommand: its options, the function that declares them, the one that does it.
+
+struct RunOptions {
+  Selection sel;
+  RunRequest req;
+  std::string progress = "auto";
+  bool notebook = false;
+};
+
+CLI::App* AddRun(CLI::App& app, RunOptions& o) {
+  auto* run = app.add_subcommand("run", "Run the trials of one or more plans into --out");
+  run->add_option("plans", o.sel.plans, "Plan files (YAML)")->required()->check(CLI::ExistingFile);
+  run->add_option("--out", o.req.out_dir, "Run directory for records and tables")->required();
+  run->add_option("--trials", o.sel.trials,
+                  "Selection: indices (3), ranges (0-5), ids (bowl-p0-s1) or patterns (bowl-*), "
+                  "comma-separated; indices count over all plans as `list` shows them");
+  run->add_option("--jobs", o.req.jobs, "Trials in parallel (threads); results do not depend on it")
+      ->check(CLI::Range(1, 256));
+  run->add_option("--shard", o.sel.shard,
+                  "K/N: shard K of N (0 <= K < N) of the selected trials, split by cost, for "
+                  "array jobs");
+  AddCostsFrom(run, o.sel);
+  run->add_flag("--resume", o.req.resume, "Skip trials whose record exists in --out");
+  run->add_flag("--retry-failed", o.req.retry_failed, "With --resume: run failed trials again");
+  run->add_flag("--frames", o.req.save_frames, "Save camera frames under --out/frames/<trial_id>");
+  run->add_option("--progress", o.progress, "auto | bars | lines | quiet")
+      ->check(CLI::IsMember({"auto", "bars", "lines", "quiet"}));
+  run->add_flag("--notebook", o.notebook, "Write and execute the notebook when done");
+  return run;
+}
+
+// run.json's entry for one invocation: what ran, where and on what.
+std::string InvocationJson(const RunOptions& o, const std::string& started, std::size_t selected,
+                           const RunResult& res) {
+  nlohmann::json info = {{"started_utc", started},
+                         {"plans", o.sel.plans},
+                         {"trials_selected", selected},
+                         {"ran", res.ran_ids.size()},
+                         {"skipped", res.skipped_ids.size()},
+                         {"failed", res.failed},
+                         {"jobs", o.req.jobs},
+                         {"shard", o.sel.shard},
+                         {"build", CTCR_BUILD_ID},
+                         {"cpu", CpuModel()},
+                         {"host", HostName()},
+                         {"pid", static_cast<long>(::getpid())},
+                         {"wall_s", res.wall_s}};
+  if (!o.sel.costs_from.empty()) info["costs_from"] = o.sel.costs_from;
+  return info.dump();
+}
+
+int DoRun(RunOptions o, const CliHooks& hooks, std::ostream& out, std::ostream& err) {
+  CheckCostsFrom(o.sel, o.req.out_dir);
+  const Selected sel = Select(o.sel);
+  const auto& trials = sel.trials;
+  const std::string started = UtcNow();
+  RunResult res;
+  {
+    ProgressDisplay display(err, StyleFromName(o.progress), static_cast<int>(trials.size()));
+    display.SetCosts(sel.costs);
+    o.req.process_per_trial = hooks.process_per_trial;
+    res = RunTrials(trials, hooks.trial, o.req, display);
+  }
+  for (const auto& u : res.unreadable) err << "warning: tables leave out " << u << "\n";
+  auto records = LoadRecords(o.req.out_dir);
+  RecordInvocation(o.req.out_dir, InvocationJson(o, started, trials.size(), res));
+  WriteFileAtomic((fs::path(o.req.out_dir) / "report.txt").string(), FormatReport(records));
+  out << FormatTable2(records);
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "\nran %zu, skipped %zu, failed %d; wall %.1f s; results in ",
+                res.ran_ids.size(), res.skipped_ids.size(), res.failed, res.wall_s);
+  out << buf << o.req.out_dir << "\n";
+  // A batch job sees only the exit status: failed trials (a killed child, an
+  // unwritable cache) and an empty selection are not success.
+  const int status = res.failed > 0 || trials.empty() ? 1 : 0;
+  if (trials.empty()) err << "error: no trial selected\n";
+  if (!o.notebook) return status;
+  const int notebook_status = Notebook(hooks, o.req.out_dir, true, err);
+  return status != 0 ? status : notebook_status;
+}
+
+struct ReportOptions {
+  std::string dir;
+  bool no_write = false;
+};
+
+CLI::App* AddReport(CLI::App& app, ReportOptions& o) {
+  auto* report = app.add_subcommand("report", "Table II vs the paper and the collision analysis");
+  report->add_option("dir", o.dir, "Run directory")->required()->check(CLI::ExistingDirectory);
+  report->add_flag("--no-write", o.no_write,
+                   "Do not regenerate the tables and report.txt (read-only directory)");
+  return report;
+}
+
+int DoReport(const ReportOptions& o, std::ostream& out, std::ostream& err) {
+  std::vector<std::string> unreadable;
+  auto records = LoadRecords(o.dir, &unreadable);
+  for (const auto& u : unreadable) err << "warning: skipped " << u << "\n";
+  // Pointed at a folder of something else (the system's temporary folder), it wrote
+  // tables into it.
+  if (records.empty())
+    throw std::invalid_argument(o.dir + " holds no trial records (" + o.dir +
+                                "/trials/*.json): not a run directory; nothing written");
+  std::string text = FormatReport(records);
+  if (!o.no_write) {
+    // Shards of one run directory each wrote tables of what they saw;
+    // the records are the truth, so bring every table up to date.
+    RegenerateTables(o.dir);
+    WriteFileAtomic((fs::path(o.dir) / "report.txt").string(), text);
+  }
+  out << text;
+  return 0;
+}
+
+struct DatasetOptions {
+  Selection sel;
+  std::string out;
+  DatasetRequest req;
+  int jobs = 1;
+};
+
+CLI::App* AddDataset(CLI::App& app, DatasetOptions& o) {
+  auto* dataset = app.add_subcommand("dataset", "Frames and labels for segmentation training");
+  dataset->add_option("plans", o.sel.plans, "Plan files (YAML)")->required()->check(CLI::ExistingFile);
+  dataset->add_option("--out", o.out, "Dataset directory")->required();
+  dataset->add_option("--trials", o.sel.trials, "Selection, as for run");
+  dataset->add_option("--shard", o.sel.shard, "K/N, as for run");
+  AddCostsFrom(dataset, o.sel);
+  dataset->add_option("--jobs", o.jobs, "Trials in parallel (threads)")->check(CLI::Range(1, 256));
+  dataset->add_option("--frame-rate-hz", o.req.frame_rate_hz, "Hz; 0 = every camera frame")
+      ->check(CLI::Range(0.0, 1000.0));
+  return dataset;
+}
+
+// One dataset trial, never throwing: an error of its own (a folder it cannot
+// create, a child process that cannot start) fails it, and the others go on.
+DatasetResult DatasetTrial(const DatasetOptions& o, const CliHooks& hooks, const PlannedTrial& t,
+                           const ProgressFn& progress, ChildProcesses::Worker& forker) {
+  DatasetRequest r = o.req;
+  r.out_dir = (fs::path(o.out) / t.spec.trial_id).string();
+  DatasetResult res;
+  try {
+    std::error_code ec;
+    fs::create_directories(r.out_dir, ec);
+    if (ec) throw std::runtime_error("cannot create " + r.out_dir + ": " + ec.message());
+    return hooks.process_per_trial ? DatasetInChild(hooks.dataset, t, r, progress, forker)
+                                   : RunDataset(hooks.dataset, t, r, progress);
+  } catch (const std::exception& e) {
+    res.reason = e.what();
+  } catch (...) {
+    res.reason = "unknown exception";
+  }
+  return res;
+}
+
+int DoDataset(const DatasetOptions& o, const CliHooks& hooks, std::ostream& err) {
+  const Selected sel = Select(o.sel);
+  const auto& trials = sel.trials;
+  ProgressDisplay display(err, DetectProgressStyle(STDERR_FILENO), static_cast<int>(trials.size()));
+  display.SetCosts(sel.costs);
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> failed{0};
+  ChildProcesses children;
+  children.RunWorkers(o.jobs, [&](ChildProcesses::Worker& forker) {
+    for (std::size_t i; (i = next++) < trials.size();) {
+      const auto& t = trials[i];
+      display.Start(t.spec.trial_id);
+      const DatasetResult res = DatasetTrial(
+          o, hooks, t, [&](const Progress& p) { display.Update(t.spec.trial_id, p); }, forker);
+      if (res.status != "finished") ++failed;
+      display.Finish(t.spec.trial_id, res.status + ", " + std::to_string(res.frames) + " frames" +
+                                          (res.reason.empty() ? "" : ": " + res.reason));
+    }
+  });
+  return failed ? 1 : 0;
+}
+
+struct NotebookOptions {
+  std::string dir;
+  bool no_execute = false;
+};
+
+CLI::App* AddNotebook(CLI::App& app, NotebookOptions& o) {
+  auto* notebook = app.add_subcommand("notebook", "Write DIR/notebook.ipynb and execute it to HTML");
+  notebook->add_option("dir", o.dir, "Run directory")->required()->check(CLI::ExistingDirectory);
+  notebook->add_flag("--no-execute", o.no_execute, "Only write the .ipynb");
+  return notebook;
+}
+
+CLI::App* AddMerge(CLI::App& app, MergeRequest& o) {
+  auto* merge = app.add_subcommand(
+      "merge", "Combine run directories (an array job's shards) into OUT and rebuild its tables");
+  merge->add_option("out", o.out_dir, "Result directory (created; may be one of DIR)")->required();
+  merge->add_option("dirs", o.sources, "Run directories to combine")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  return merge;
+}
+
+int DoMerge(const MergeRequest& o, std::ostream& out, std::ostream& err) {
+  const MergeResult res = MergeRunDirs(o);
+  for (const auto& n : res.notes) err << "note: " << n << "\n";
+  out << FormatTable2(LoadRecords(o.out_dir));
+  out << "\nmerged " << res.records << " trial records from " << o.sources.size() << " director"
+      << (o.sources.size() == 1 ? "y" : "ies") << " into " << o.out_dir << "\n";
+  return 0;
+}
+
+CLI::App* AddList(CLI::App& app, Selection& o) {
+  auto* list = app.add_subcommand("list", "List the trials of plans with their indices");
+  list->add_option("plans", o.plans, "Plan files (YAML)")->required()->check(CLI::ExistingFile);
+  list->add_option("--trials", o.trials, "Selection, as for run");
+  list->add_option("--shard", o.shard, "K/N, as for run");
+  AddCostsFrom(list, o);
+  return list;
+}
+
+// Every trial of the plans in their order with the index that --trials counts,
+// those of this selection and shard only; linear in the plans' size.
+int DoList(const Selection& o, std::ostream& out) {
+  const auto all = ExpandTrials(LoadPlans(o.plans));
+  std::unordered_set<std::string> chosen;
+  for (const auto& c : Select(o).trials) chosen.insert(c.spec.trial_id);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (!chosen.count(all[i].spec.trial_id)) continue;
+    out << i << "\t" << all[i].spec.trial_id << "\t" << all[i].spec.scenario << "\tplacement "
+        << all[i].spec.placement << "\tseed " << all[i].spec.seed << "\n";
+  }
+  return 0;
+}
+
+int DoDescribe(std::ostream& out) {
+  for (const auto& f : config::Describe<TrialConfig>())
+    out << "trial." << f.key_path << "\t" << f.type << "\tdefault " << f.default_value << "\t" << f.range
+        << "\t" << f.description << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int RunCli(int argc, char** argv, const CliHooks& hooks, std::ostream& out, std::ostream& err) {
   CLI::App app{"ctcr-suction: the paper's suction experiments, reports and notebooks"};
   app.require_subcommand(1);
-
-  // run
-  Selection run_sel;
-  RunRequest req;
-  std::string progress = "auto";
-  bool run_notebook = false;
-  auto* run = app.add_subcommand("run", "Run the trials of one or more plans into --out");
-  run->add_option("plans", run_sel.plans, "Plan files (YAML)")->required()->check(CLI::ExistingFile);
-  run->add_option("--out", req.out_dir, "Run directory for records and tables")->required();
-  run->add_option("--trials", run_sel.trials,
-                  "Selection: indices (3), ranges (0-5), ids (bowl-p0-s1) or patterns (bowl-*), "
-                  "comma-separated; indices count over all plans as `list` shows them");
-  run->add_option("--jobs", req.jobs, "Trials in parallel (threads); results do not depend on it")
-      ->check(CLI::Range(1, 256));
-  run->add_option("--shard", run_sel.shard,
-                  "K/N: shard K of N (0 <= K < N) of the selected trials, split by cost, for "
-                  "array jobs");
-  AddCostsFrom(run, run_sel);
-  run->add_flag("--resume", req.resume, "Skip trials whose record exists in --out");
-  run->add_flag("--retry-failed", req.retry_failed, "With --resume: run failed trials again");
-  run->add_flag("--frames", req.save_frames, "Save camera frames under --out/frames/<trial_id>");
-  run->add_option("--progress", progress, "auto | bars | lines | quiet")
-      ->check(CLI::IsMember({"auto", "bars", "lines", "quiet"}));
-  run->add_flag("--notebook", run_notebook, "Write and execute the notebook when done");
-
-  // report
-  std::string report_dir;
-  bool report_no_write = false;
-  auto* report = app.add_subcommand("report", "Table II vs the paper and the collision analysis");
-  report->add_option("dir", report_dir, "Run directory")->required()->check(CLI::ExistingDirectory);
-  report->add_flag("--no-write", report_no_write,
-                   "Do not regenerate the tables and report.txt (read-only directory)");
-
-  // dataset
-  Selection ds_sel;
-  std::string ds_out;
-  DatasetRequest ds_req;
-  int ds_jobs = 1;
-  auto* dataset = app.add_subcommand("dataset", "Frames and labels for segmentation training");
-  dataset->add_option("plans", ds_sel.plans, "Plan files (YAML)")->required()->check(CLI::ExistingFile);
-  dataset->add_option("--out", ds_out, "Dataset directory")->required();
-  dataset->add_option("--trials", ds_sel.trials, "Selection, as for run");
-  dataset->add_option("--shard", ds_sel.shard, "K/N, as for run");
-  AddCostsFrom(dataset, ds_sel);
-  dataset->add_option("--jobs", ds_jobs, "Trials in parallel (threads)")->check(CLI::Range(1, 256));
-  dataset->add_option("--frame-rate-hz", ds_req.frame_rate_hz, "Hz; 0 = every camera frame")
-      ->check(CLI::Range(0.0, 1000.0));
-
-  // notebook
-  std::string nb_dir;
-  bool nb_no_exec = false;
-  auto* notebook = app.add_subcommand("notebook", "Write DIR/notebook.ipynb and execute it to HTML");
-  notebook->add_option("dir", nb_dir, "Run directory")->required()->check(CLI::ExistingDirectory);
-  notebook->add_flag("--no-execute", nb_no_exec, "Only write the .ipynb");
-
-  // merge
-  MergeRequest merge_req;
-  auto* merge = app.add_subcommand(
-      "merge", "Combine run directories (an array job's shards) into OUT and rebuild its tables");
-  merge->add_option("out", merge_req.out_dir, "Result directory (created; may be one of DIR)")
-      ->required();
-  merge->add_option("dirs", merge_req.sources, "Run directories to combine")
-      ->required()
-      ->check(CLI::ExistingDirectory);
-
-  // list
-  Selection list_sel;
-  auto* list = app.add_subcommand("list", "List the trials of plans with their indices");
-  list->add_option("plans", list_sel.plans, "Plan files (YAML)")->required()->check(CLI::ExistingFile);
-  list->add_option("--trials", list_sel.trials, "Selection, as for run");
-  list->add_option("--shard", list_sel.shard, "K/N, as for run");
-  AddCostsFrom(list, list_sel);
-
-  // describe
-  auto* describe = app.add_subcommand("describe", "Keys of a plan's trial: section");
-
+  RunOptions run_o;
+  ReportOptions report_o;
+  DatasetOptions dataset_o;
+  NotebookOptions notebook_o;
+  MergeRequest merge_o;
+  Selection list_o;
+  const auto* run = AddRun(app, run_o);
+  const auto* report = AddReport(app, report_o);
+  const auto* dataset = AddDataset(app, dataset_o);
+  const auto* notebook = AddNotebook(app, notebook_o);
+  const auto* merge = AddMerge(app, merge_o);
+  const auto* list = AddList(app, list_o);
+  const auto* describe = app.add_subcommand("describe", "Keys of a plan's trial: section");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e, out, err);
   }
-
   try {
-    if (*run) {
-      CheckCostsFrom(run_sel, req.out_dir);
-      const Selected sel = Select(run_sel);
-      const auto& trials = sel.trials;
-      std::string started = UtcNow();
-      RunResult res;
-      {
-        ProgressDisplay display(err, StyleFromName(progress), static_cast<int>(trials.size()));
-        display.SetCosts(sel.costs);
-        req.process_per_trial = hooks.process_per_trial;
-        res = RunTrials(trials, hooks.trial, req, display);
-      }
-      for (const auto& u : res.unreadable) err << "warning: tables leave out " << u << "\n";
-      auto records = LoadRecords(req.out_dir);
-      nlohmann::json info = {{"started_utc", started},
-                             {"plans", run_sel.plans},
-                             {"trials_selected", trials.size()},
-                             {"ran", res.ran_ids.size()},
-                             {"skipped", res.skipped_ids.size()},
-                             {"failed", res.failed},
-                             {"jobs", req.jobs},
-                             {"shard", run_sel.shard},
-                             {"build", CTCR_BUILD_ID},
-                             {"cpu", CpuModel()},
-                             {"host", HostName()},
-                             {"pid", static_cast<long>(::getpid())},
-                             {"wall_s", res.wall_s}};
-      if (!run_sel.costs_from.empty()) info["costs_from"] = run_sel.costs_from;
-      RecordInvocation(req.out_dir, info.dump());
-      WriteFileAtomic((fs::path(req.out_dir) / "report.txt").string(), FormatReport(records));
-      out << FormatTable2(records);
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "\nran %zu, skipped %zu, failed %d; wall %.1f s; results in ",
-                    res.ran_ids.size(), res.skipped_ids.size(), res.failed, res.wall_s);
-      out << buf << req.out_dir << "\n";
-      // A batch job sees only the exit status: failed trials (a killed child, an
-      // unwritable cache) and an empty selection are not success.
-      const int status = res.failed > 0 || trials.empty() ? 1 : 0;
-      if (trials.empty()) err << "error: no trial selected\n";
-      if (!run_notebook) return status;
-      const int notebook_status = Notebook(hooks, req.out_dir, true, err);
-      return status != 0 ? status : notebook_status;
-    }
-    if (*report) {
-      std::vector<std::string> unreadable;
-      auto records = LoadRecords(report_dir, &unreadable);
-      for (const auto& u : unreadable) err << "warning: skipped " << u << "\n";
-      // Pointed at a folder of something else (the system's temporary folder), it wrote
-      // tables into it.
-      if (records.empty())
-        throw std::invalid_argument(report_dir + " holds no trial records (" + report_dir +
-                                    "/trials/*.json): not a run directory; nothing written");
-      std::string text = FormatReport(records);
-      if (!report_no_write) {
-        // Shards of one run directory each wrote tables of what they saw;
-        // the records are the truth, so bring every table up to date.
-        RegenerateTables(report_dir);
-        WriteFileAtomic((fs::path(report_dir) / "report.txt").string(), text);
-      }
-      out << text;
-      return 0;
-    }
-    if (*dataset) {
-      const Selected sel = Select(ds_sel);
-      const auto& trials = sel.trials;
-      ProgressDisplay display(err, DetectProgressStyle(STDERR_FILENO),
-                              static_cast<int>(trials.size()));
-      display.SetCosts(sel.costs);
-      std::atomic<std::size_t> next{0};
-      std::atomic<int> failed{0};
-      ChildProcesses children;
-      // A worker never throws: an error of one trial (a folder it cannot create, a child
-      // process that cannot start) fails that trial, and the others go on.
-      auto worker = [&](ChildProcesses::Worker& forker) {
-        for (std::size_t i; (i = next++) < trials.size();) {
-          const auto& t = trials[i];
-          DatasetRequest r = ds_req;
-          r.out_dir = (fs::path(ds_out) / t.spec.trial_id).string();
-          display.Start(t.spec.trial_id);
-          const ProgressFn progress = [&](const Progress& p) { display.Update(t.spec.trial_id, p); };
-          DatasetResult res;
-          try {
-            std::error_code ec;
-            fs::create_directories(r.out_dir, ec);
-            if (ec) throw std::runtime_error("cannot create " + r.out_dir + ": " + ec.message());
-            res = hooks.process_per_trial ? DatasetInChild(hooks.dataset, t, r, progress, forker)
-                                          : RunDataset(hooks.dataset, t, r, progress);
-          } catch (const std::exception& e) {
-            res = DatasetResult{};
-            res.reason = e.what();
-          } catch (...) {
-            res = DatasetResult{};
-            res.reason = "unknown exception";
-          }
-          if (res.status != "finished") ++failed;
-          display.Finish(t.spec.trial_id, res.status + ", " + std::to_string(res.frames) +
-                                              " frames" +
-                                              (res.reason.empty() ? "" : ": " + res.reason));
-        }
-      };
-      children.RunWorkers(ds_jobs, worker);
-      return failed ? 1 : 0;
-    }
-    if (*notebook) return Notebook(hooks, nb_dir, !nb_no_exec, err);
-    if (*merge) {
-      const MergeResult res = MergeRunDirs(merge_req);
-      for (const auto& n : res.notes) err << "note: " << n << "\n";
-      out << FormatTable2(LoadRecords(merge_req.out_dir));
-      out << "\nmerged " << res.records << " trial records from " << merge_req.sources.size()
-          << " director" << (merge_req.sources.size() == 1 ? "y" : "ies") << " into "
-          << merge_req.out_dir << "\n";
-      return 0;
-    }
-    if (*list) {
-      auto all = ExpandTrials(LoadPlans(list_sel.plans));
-      const auto chosen = Select(list_sel).trials;
-      for (std::size_t i = 0; i < all.size(); ++i) {
-        bool in = false;
-        for (const auto& c : chosen) in = in || c.spec.trial_id == all[i].spec.trial_id;
-        if (!in) continue;
-        out << i << "\t" << all[i].spec.trial_id << "\t" << all[i].spec.scenario << "\tplacement "
-            << all[i].spec.placement << "\tseed " << all[i].spec.seed << "\n";
-      }
-      return 0;
-    }
-    if (*describe) {
-      for (const auto& f : config::Describe<TrialConfig>())
-        out << "trial." << f.key_path << "\t" << f.type << "\tdefault " << f.default_value << "\t"
-            << f.range << "\t" << f.description << "\n";
-      return 0;
-    }
+    if (*run) return DoRun(run_o, hooks, out, err);
+    if (*report) return DoReport(report_o, out, err);
+    if (*dataset) return DoDataset(dataset_o, hooks, err);
+    if (*notebook) return Notebook(hooks, notebook_o.dir, !notebook_o.no_execute, err);
+    if (*merge) return DoMerge(merge_o, out, err);
+    if (*list) return DoList(list_o, out);
+    if (*describe) return DoDescribe(out);
   } catch (const std::invalid_argument& e) {
     err << "error: " << e.what() << "\n";
     return 2;
