@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <system_error>
 #include <limits>
 #include <set>
 #include <stdexcept>
@@ -94,9 +95,13 @@ void LoadRecursive(const fs::path& path, const std::vector<Node>& overrides,
       if (!item.IsScalar())
         config::detail::Fail(item, "include[" + std::to_string(i) + "]", "expected a file name");
       fs::path child = path.parent_path() / item.Scalar();
-      if (!fs::exists(child))
+      // A name the file system refuses (a part over 255 bytes) is an error
+      // of the plan too, not of the program.
+      std::error_code ec;
+      if (!fs::exists(child, ec))
         config::detail::Fail(item, "include[" + std::to_string(i) + "]",
-                             "file '" + child.string() + "' does not exist");
+                             "file '" + child.string() + "' " + (ec ? "cannot be looked up: " + ec.message()
+                                                                    : std::string("does not exist")));
       LoadRecursive(child, next, stack, out);
     }
     stack.pop_back();
