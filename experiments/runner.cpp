@@ -210,16 +210,33 @@ std::string FramesDir(const std::string& run_dir, const std::string& trial_id) {
   return (fs::path(run_dir) / "frames" / trial_id).string();
 }
 
-RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& trial_fn,
-                    const RunRequest& request, ProgressDisplay& display) {
-  if (request.out_dir.empty()) throw std::invalid_argument("--out: a run directory is required");
-  if (request.jobs < 1)
-    throw std::invalid_argument("--jobs: value " + std::to_string(request.jobs) +
-                                " is out of range [1, inf)");
-  auto t0 = std::chrono::steady_clock::now();
-  RunResult result;
+namespace {
 
-  // Decide what runs before anything runs, so a wrong --out fails at once.
+// A record that --resume may keep: of the same spec, config and scene as the plan's now.
+void CheckResumable(const StoredRecord& old, const PlannedTrial& t, const std::string& path) {
+  if (!SameSpec(old.record.spec, t.spec))
+    throw std::invalid_argument(path + ": record is of another trial spec than the plan's " +
+                                t.spec.trial_id + "; use another --out");
+  if (old.config_json != ConfigToJson(t.config))
+    throw std::invalid_argument(path + ": record was made with a different trial: config than "
+                                "the plan's now; use another --out (or delete the record)");
+  // An edited scenes/data file changes every result of its trials, yet no key of the
+  // plan (issue 39). Records from before the hash are not checked.
+  if (!old.record.scene_hash.empty()) {
+    const std::string now = SceneHashOrEmpty(t.spec);
+    if (old.record.scene_hash != now)
+      throw std::invalid_argument(
+          path + ": trial " + t.spec.trial_id + " was run on scenario '" + t.spec.scenario +
+          "' with scene hash " + old.record.scene_hash + ", its file has " +
+          (now.empty() ? "none (unreadable)" : now) +
+          " now (an edited scenes/data file); use another --out (or delete the record)");
+  }
+}
+
+// What runs, decided before anything runs, so a wrong --out fails at once; the
+// trials --resume skips go into result->skipped_ids.
+std::vector<const PlannedTrial*> TrialsToRun(const std::vector<PlannedTrial>& trials, const RunRequest& request,
+                                             ProgressDisplay& display, RunResult* result) {
   std::vector<const PlannedTrial*> todo;
   std::vector<std::string> existing;
   for (const auto& t : trials) {
@@ -240,27 +257,11 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
       todo.push_back(&t);
       continue;
     }
-    if (!SameSpec(old.record.spec, t.spec))
-      throw std::invalid_argument(path + ": record is of another trial spec than the plan's " +
-                                  t.spec.trial_id + "; use another --out");
-    if (old.config_json != ConfigToJson(t.config))
-      throw std::invalid_argument(path + ": record was made with a different trial: config than "
-                                  "the plan's now; use another --out (or delete the record)");
-    // An edited scenes/data file changes every result of its trials, yet no key of the
-    // plan (issue 39). Records from before the hash are not checked.
-    if (!old.record.scene_hash.empty()) {
-      const std::string now = SceneHashOrEmpty(t.spec);
-      if (old.record.scene_hash != now)
-        throw std::invalid_argument(
-            path + ": trial " + t.spec.trial_id + " was run on scenario '" + t.spec.scenario +
-            "' with scene hash " + old.record.scene_hash + ", its file has " +
-            (now.empty() ? "none (unreadable)" : now) +
-            " now (an edited scenes/data file); use another --out (or delete the record)");
-    }
+    CheckResumable(old, t, path);
     if (old.record.status == "failed" && request.retry_failed) {
       todo.push_back(&t);
     } else {
-      result.skipped_ids.push_back(t.spec.trial_id);
+      result->skipped_ids.push_back(t.spec.trial_id);
       display.Skipped(t.spec.trial_id,
                       "[" + t.spec.trial_id + "] skipped: record exists (" + old.record.status + ")");
     }
@@ -269,6 +270,21 @@ RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& tria
     throw std::invalid_argument(request.out_dir + " already holds records of " +
                                 std::to_string(existing.size()) + " selected trial(s), e.g. " +
                                 existing.front() + "; pass --resume or use another --out");
+  return todo;
+}
+
+}  // namespace
+
+RunResult RunTrials(const std::vector<PlannedTrial>& trials, const TrialFn& trial_fn,
+                    const RunRequest& request, ProgressDisplay& display) {
+  if (request.out_dir.empty()) throw std::invalid_argument("--out: a run directory is required");
+  if (request.jobs < 1)
+    throw std::invalid_argument("--jobs: value " + std::to_string(request.jobs) +
+                                " is out of range [1, inf)");
+  auto t0 = std::chrono::steady_clock::now();
+  RunResult result;
+
+  const std::vector<const PlannedTrial*> todo = TrialsToRun(trials, request, display, &result);
   fs::create_directories(fs::path(request.out_dir) / "trials");
   // What a killed writer left; other tasks' fresh temp files stay (record_io.h).
   for (const fs::path& folder : {fs::path(request.out_dir), fs::path(request.out_dir) / "trials"})
